@@ -1,0 +1,43 @@
+# SPDX-License-Identifier: BSD-3-Clause
+cmake_minimum_required(VERSION 3.22)
+project(parmg VERSION 0.1.0 LANGUAGES C CXX DESCRIPTION "Pseudo-Analog Azimuth-Range radar Maps Generator")
+
+option(PARMG_BUILD_APPS "Build the parmg command line" ON)
+option(PARMG_BUILD_PLUGINS "Build the sensor-model plugins in plugins/" ON)
+option(PARMG_BUILD_TESTS "Build the tests" ON)
+option(PARMG_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(ParmgDefaults)
+
+# Everything that runs lands in build/bin, so the README can name one path.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_program(PARMG_CCACHE ccache)
+if(PARMG_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${PARMG_CCACHE}")
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# PCL's CMake config pulls in VTK, whose config needs MPI's C bindings: find them first.
+find_package(MPI REQUIRED COMPONENTS C)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt 9 REQUIRED)
+
+add_subdirectory(libparmg)
+if(PARMG_BUILD_PLUGINS)
+  add_subdirectory(plugins)
+endif()
+if(PARMG_BUILD_APPS)
+  find_package(CLI11 2 REQUIRED)
+  add_subdirectory(apps)
+endif()
+if(PARMG_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest 1.11 REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// parmg: the command line. Thin: parse, call the library, report.
+#include <exception>
+#include <iostream>
+#include <map>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "parmg/core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"PARMG: dense probabilistic occupancy grid maps from sparse automotive radar point clouds", "parmg"};
+  app.set_version_flag("--version", std::string("parmg ") + PARMG_VERSION);
+  app.require_subcommand(1);
+  std::map<const CLI::App*, parmg::cli::Action> actions;
+  const auto add = [&](parmg::cli::Action (*reg)(CLI::App&)) {
+    const std::size_t before = app.get_subcommands({}).size();
+    parmg::cli::Action action = reg(app);
+    actions[app.get_subcommands({}).at(before)] = std::move(action);
+  };
+  add(&parmg::cli::RegisterInspect);
+  add(&parmg::cli::RegisterDemo);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    for (const auto& [sub, action] : actions) {
+      if (sub->parsed()) return action();
+    }
+    return 2;
+  } catch (const parmg::InputError& e) {
+    std::cerr << "parmg: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "parmg: internal error: " << e.what() << "\n";
+    return 3;
+  }
+}

@@ -1,0 +1,2 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# Sensor-model plugins, each built exactly as an outside vendor would build one (see README.md).

@@ -1,0 +1,37 @@
+# SPDX-License-Identifier: BSD-3-Clause
+include(GoogleTest)
+
+set(PARMG_FIXTURES_DIR "${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+
+# Unit tests, one file per library module.
+add_executable(parmg_unit_tests
+  unit/radar_filter_test.cpp
+  unit/radar_pcd_test.cpp
+)
+parmg_target_defaults(parmg_unit_tests)
+target_link_libraries(parmg_unit_tests PRIVATE parmg::io GTest::gtest_main fmt::fmt pcl_common pcl_io)
+target_include_directories(parmg_unit_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(parmg_unit_tests PRIVATE PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}")
+gtest_discover_tests(parmg_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Integration tests: the parmg command line, run as a user would.
+if(PARMG_BUILD_APPS)
+  add_executable(parmg_cli_tests integration/cli_inspect_test.cpp integration/cli_support.cpp)
+  parmg_target_defaults(parmg_cli_tests)
+  target_link_libraries(parmg_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
+  target_compile_definitions(parmg_cli_tests PRIVATE
+    PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
+    PARMG_EXE="$<TARGET_FILE:parmg>")
+  add_dependencies(parmg_cli_tests parmg)
+  gtest_discover_tests(parmg_cli_tests PROPERTIES LABELS integration DISCOVERY_TIMEOUT 60)
+
+  # Cross-check against the official nuScenes devkit (PyPI, in the venv tools/setup.sh --test makes).
+  add_test(NAME devkit_crosscheck
+           COMMAND "${PROJECT_SOURCE_DIR}/tools/run-python-test" "${CMAKE_CURRENT_SOURCE_DIR}/python/test_devkit_crosscheck.py"
+                   "$<TARGET_FILE:parmg>" "${PARMG_FIXTURES_DIR}")
+  set_tests_properties(devkit_crosscheck PROPERTIES LABELS crosscheck)
+endif()
+
+# Formatting is part of the test run: a diff from clang-format fails it.
+add_test(NAME clang_format COMMAND "${PROJECT_SOURCE_DIR}/tools/check-format")
+set_tests_properties(clang_format PROPERTIES LABELS format)

@@ -1,0 +1,21 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <string>
+
+namespace parmg::test {
+
+/// What a command printed and how it ended.
+struct CommandResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+/// Runs `parmg <args>` through the shell (args are passed as written) and captures its output.
+CommandResult RunParmg(const std::string& args);
+
+/// Quotes one argument for the shell.
+std::string ShellQuote(const std::string& arg);
+
+}  // namespace parmg::test

@@ -1,0 +1,374 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "parmg/io/radar_pcd.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+
+#include "parmg/core/error.hpp"
+#include "parmg/core/radar_filter.hpp"
+
+namespace parmg {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kFixtures = fs::path(PARMG_FIXTURES_DIR) / "nuscenes_radar";
+const fs::path kBackLeft =
+    kFixtures / "RADAR_BACK_LEFT/n015-2018-07-25-16-15-50+0800__RADAR_BACK_LEFT__1532506682462345.pcd";
+const fs::path kBackRight =
+    kFixtures / "RADAR_BACK_RIGHT/n008-2018-08-01-15-34-25-0400__RADAR_BACK_RIGHT__1533152711219287.pcd";
+const fs::path kFront = kFixtures / "RADAR_FRONT/n008-2018-05-21-11-06-59-0400__RADAR_FRONT__1526915243042374.pcd";
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A scratch folder per test, removed afterwards.
+class RadarPcdFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / fmt::format("parmg_pcd_{}_{}", info->name(), ::getpid());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path Write(const std::string& name, const std::string& bytes) const {
+    const fs::path path = dir_ / name;
+    std::ofstream(path, std::ios::binary) << bytes;
+    return path;
+  }
+
+  // The front sweep split at the end of its DATA line.
+  static std::pair<std::string, std::string> FrontHeaderAndBody() {
+    const std::string all = Slurp(kFront);
+    const std::size_t end = all.find("DATA binary\n") + std::string("DATA binary\n").size();
+    return {all.substr(0, end), all.substr(end)};
+  }
+
+  static std::string Replace(std::string s, const std::string& from, const std::string& to) {
+    const std::size_t at = s.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) s.replace(at, from.size(), to);
+    return s;
+  }
+
+  // Expects ReadRadarPcd to throw an InputError naming the file and containing 'phrase'.
+  static void ExpectError(const fs::path& path, const std::string& phrase) {
+    try {
+      const RadarPcd pcd = ReadRadarPcd(path);
+      ADD_FAILURE() << path << ": read " << pcd.detections.size() << " points, expected an error with '" << phrase
+                    << "'";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(path.string() + ": ", 0), 0U) << what;
+      EXPECT_NE(what.find(phrase), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << "one line: " << what;
+    }
+  }
+
+  fs::path dir_;
+};
+
+TEST(RadarPcdReal, HeaderFacts) {
+  for (const fs::path& path : {kBackLeft, kBackRight, kFront}) {
+    const RadarPcd pcd = ReadRadarPcd(path);
+    EXPECT_EQ(pcd.header.version, "0.7");
+    EXPECT_EQ(pcd.header.data, "binary");
+    EXPECT_EQ(pcd.header.width, 125U);
+    EXPECT_EQ(pcd.header.height, 1U);
+    EXPECT_EQ(pcd.header.points, 125U);
+    EXPECT_EQ(pcd.header.header_bytes, 370U);
+    EXPECT_EQ(pcd.header.point_step_bytes, 43U);
+    ASSERT_EQ(pcd.header.fields.size(), 18U);
+    for (std::size_t i = 0; i < 18; ++i) EXPECT_EQ(pcd.header.fields[i].name, NuScenesRadarFieldNames()[i]);
+    EXPECT_EQ(pcd.header.fields[4].name, "id");
+    EXPECT_EQ(pcd.header.fields[4].size_bytes, 2);
+    EXPECT_EQ(pcd.header.fields[4].type, 'I');
+    EXPECT_EQ(pcd.header.fields[5].type, 'F');
+    EXPECT_EQ(pcd.detections.size(), 125U);
+    EXPECT_FALSE(pcd.empty_by_nan_marker);
+  }
+}
+
+TEST(RadarPcdReal, ZeroPaddingAfterTheData) {
+  for (const fs::path& path : {kBackLeft, kBackRight, kFront}) {
+    const RadarPcd pcd = ReadRadarPcd(path);
+    EXPECT_EQ(pcd.file_bytes, 4096U + 43U * 125U);             // 9471
+    EXPECT_EQ(pcd.trailing_bytes, 9471U - 370U - 43U * 125U);  // 3726
+    EXPECT_TRUE(pcd.trailing_bytes_all_zero);
+    // Independently of the reader: every byte after the point block is zero.
+    const std::string bytes = Slurp(path);
+    ASSERT_EQ(bytes.size(), 9471U);
+    EXPECT_EQ(bytes.find_first_not_of('\0', 370 + 43 * 125), std::string::npos);
+  }
+}
+
+TEST(RadarPcdReal, ChosenPointsHaveTheirExactValues) {
+  // Values read independently with numpy (structured dtype over the 43-byte records).
+  const RadarPcd front = ReadRadarPcd(kFront);
+  const RadarDetection& f0 = front.detections[0];
+  EXPECT_EQ(f0.x_m, 2.2F);
+  EXPECT_EQ(f0.y_m, -2.5F);
+  EXPECT_EQ(f0.z_m, 0.0F);
+  EXPECT_EQ(f0.dyn_prop, 3);
+  EXPECT_EQ(f0.id, 0);
+  EXPECT_EQ(f0.rcs_dbsm, -4.5F);
+  EXPECT_EQ(f0.vx_mps, 0.0F);
+  EXPECT_EQ(f0.vx_comp_mps, 0.0016725226305425167F);
+  EXPECT_EQ(f0.vy_comp_mps, -0.0019005938665941358F);
+  EXPECT_EQ(f0.is_quality_valid, 1);
+  EXPECT_EQ(f0.ambig_state, 3);
+  EXPECT_EQ(f0.x_rms, 19);
+  EXPECT_EQ(f0.y_rms, 19);
+  EXPECT_EQ(f0.invalid_state, 10);
+  EXPECT_EQ(f0.pdh0, 3);
+  EXPECT_EQ(f0.vx_rms, 18);
+  EXPECT_EQ(f0.vy_rms, 3);
+  const RadarDetection& f124 = front.detections[124];
+  EXPECT_EQ(f124.x_m, 220.2F);
+  EXPECT_EQ(f124.y_m, 31.5F);
+  EXPECT_EQ(f124.id, 124);
+  EXPECT_EQ(f124.rcs_dbsm, 10.5F);
+  EXPECT_EQ(f124.invalid_state, 16);
+  EXPECT_EQ(f124.y_rms, 25);
+
+  const RadarPcd left = ReadRadarPcd(kBackLeft);
+  const RadarDetection& l62 = left.detections[62];
+  EXPECT_EQ(l62.x_m, 43.8F);
+  EXPECT_EQ(l62.y_m, 3.5F);
+  EXPECT_EQ(l62.dyn_prop, 1);
+  EXPECT_EQ(l62.id, 62);
+  EXPECT_EQ(l62.rcs_dbsm, 5.5F);
+  EXPECT_EQ(l62.vx_mps, 7.25F);
+  EXPECT_EQ(l62.vy_mps, -0.75F);
+  EXPECT_EQ(l62.vx_comp_mps, 0.02857011929154396F);
+  EXPECT_EQ(l62.vy_comp_mps, 0.002283000387251377F);
+
+  const RadarPcd right = ReadRadarPcd(kBackRight);
+  const RadarDetection& r124 = right.detections[124];
+  EXPECT_EQ(r124.x_m, 212.0F);
+  EXPECT_EQ(r124.y_m, -29.5F);
+  EXPECT_EQ(r124.rcs_dbsm, 24.0F);
+  EXPECT_EQ(r124.vx_mps, 8.75F);
+  EXPECT_EQ(r124.vy_mps, -6.75F);
+  EXPECT_EQ(r124.y_rms, 26);
+  // ids run 0..124 in file order in all three sweeps.
+  for (const RadarPcd* pcd : {&front, &left, &right}) {
+    for (std::size_t i = 0; i < pcd->detections.size(); ++i) EXPECT_EQ(pcd->detections[i].id, static_cast<int>(i));
+  }
+}
+
+TEST(RadarPcdReal, KeptCountsUnderTheDefaultFilters) {
+  const RadarFilter filter{RadarFilterConfig{}};
+  const std::array<std::pair<fs::path, std::array<std::size_t, 2>>, 3> expected = {{
+      {kBackLeft, {70, 42}},
+      {kBackRight, {69, 25}},
+      {kFront, {56, 18}},
+  }};
+  for (const auto& [path, counts] : expected) {
+    const RadarPcd pcd = ReadRadarPcd(path);
+    std::size_t quality = 0;
+    for (const RadarDetection& d : pcd.detections) quality += filter.ClassifyQuality(d) == RadarRejectReason::kKept;
+    EXPECT_EQ(quality, counts[0]) << path;
+    std::vector<RadarDetection> kept;
+    EXPECT_EQ(filter.Apply(pcd.detections, kept).kept, counts[1]) << path;
+  }
+  RadarFilterConfig off;
+  off.quality_filters_enabled = false;
+  off.max_range_m = 1e6;
+  std::vector<RadarDetection> kept;
+  EXPECT_EQ(RadarFilter(off).Apply(ReadRadarPcd(kFront).detections, kept).kept, 125U);
+}
+
+TEST(RadarPcdNames, ParsesNuScenesFileNames) {
+  const auto name = ParseNuScenesFileName(kBackLeft.filename().string());
+  ASSERT_TRUE(name.has_value());
+  EXPECT_EQ(name->log, "n015-2018-07-25-16-15-50+0800");
+  EXPECT_EQ(name->channel, "RADAR_BACK_LEFT");
+  EXPECT_EQ(name->stamp_us, 1532506682462345);
+  const auto lidar = ParseNuScenesFileName("n008-2018-08-01-15-16-36-0400__LIDAR_TOP__1533151603547590.pcd.bin");
+  ASSERT_TRUE(lidar.has_value());
+  EXPECT_EQ(lidar->channel, "LIDAR_TOP");
+  EXPECT_FALSE(ParseNuScenesFileName("scan.pcd").has_value());
+  EXPECT_FALSE(ParseNuScenesFileName("a__B__12x.pcd").has_value());
+  EXPECT_FALSE(ParseNuScenesFileName("a____12.pcd").has_value());
+}
+
+TEST_F(RadarPcdFiles, AsciiAndBinaryCompressedReadTheSameValues) {
+  // Both variants written by PCL's own writer from the real binary file.
+  pcl::PCDReader reader;
+  pcl::PCLPointCloud2 cloud;
+  ASSERT_EQ(reader.read(kFront.string(), cloud), 0);
+  const fs::path ascii = dir_ / "front_ascii.pcd";
+  const fs::path compressed = dir_ / "front_compressed.pcd";
+  pcl::PCDWriter writer;
+  ASSERT_EQ(writer.writeASCII(ascii.string(), cloud, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), 9), 0);
+  ASSERT_EQ(writer.writeBinaryCompressed(compressed.string(), cloud), 0);
+
+  const RadarPcd binary = ReadRadarPcd(kFront);
+  for (const fs::path& path : {ascii, compressed}) {
+    const RadarPcd other = ReadRadarPcd(path);
+    EXPECT_EQ(other.header.data, path == ascii ? "ascii" : "binary_compressed");
+    ASSERT_EQ(other.detections.size(), 125U) << path;
+    for (std::size_t i = 0; i < 125; ++i) {
+      const RadarDetection& a = binary.detections[i];
+      const RadarDetection& b = other.detections[i];
+      EXPECT_EQ(a.x_m, b.x_m);
+      EXPECT_EQ(a.y_m, b.y_m);
+      EXPECT_EQ(a.rcs_dbsm, b.rcs_dbsm);
+      EXPECT_EQ(a.vx_comp_mps, b.vx_comp_mps);
+      EXPECT_EQ(a.vy_comp_mps, b.vy_comp_mps);
+      EXPECT_EQ(a.id, b.id);
+      EXPECT_EQ(a.dyn_prop, b.dyn_prop);
+      EXPECT_EQ(a.invalid_state, b.invalid_state);
+      EXPECT_EQ(a.ambig_state, b.ambig_state);
+      EXPECT_EQ(a.vy_rms, b.vy_rms);
+    }
+  }
+}
+
+TEST_F(RadarPcdFiles, NanFirstPointIsAnEmptyCloud) {
+  auto [header, body] = FrontHeaderAndBody();
+  const float nan = std::nanf("");
+  std::memcpy(body.data(), &nan, sizeof nan);
+  const RadarPcd pcd = ReadRadarPcd(Write("nan.pcd", header + body));
+  EXPECT_TRUE(pcd.empty_by_nan_marker);
+  EXPECT_TRUE(pcd.detections.empty());
+  EXPECT_EQ(pcd.header.points, 125U);
+}
+
+TEST_F(RadarPcdFiles, ZeroPointsIsAnEmptyCloud) {
+  auto [header, body] = FrontHeaderAndBody();
+  header = Replace(Replace(header, "WIDTH 125", "WIDTH 0"), "POINTS 125", "POINTS 0");
+  const RadarPcd pcd = ReadRadarPcd(Write("zero.pcd", header));
+  EXPECT_TRUE(pcd.detections.empty());
+  EXPECT_FALSE(pcd.empty_by_nan_marker);
+}
+
+TEST_F(RadarPcdFiles, MissingFileAndDirectory) {
+  ExpectError(dir_ / "nope.pcd", "no such file");
+  fs::create_directories(dir_ / "folder.pcd");
+  ExpectError(dir_ / "folder.pcd", "is a directory");
+}
+
+TEST_F(RadarPcdFiles, EmptyGarbageAndTruncatedHeader) {
+  ExpectError(Write("empty.pcd", ""), "is empty");
+  ExpectError(Write("garbage.pcd", std::string("\x89PNG\r\n\x1a\n", 8) + std::string(64, '\0')), "not text");
+  const std::string all = Slurp(kFront);
+  ExpectError(Write("cut150.pcd", all.substr(0, 150)), "header ends before its DATA line");
+  ExpectError(Write("cut360.pcd", all.substr(0, 360)), "header ends before its DATA line");
+  ExpectError(Write("words.pcd", "hello world\n"), "unknown key 'hello'");
+  ExpectError(Write("long.pcd", std::string(70000, 'a')), "no DATA line in the first 65536 bytes");
+}
+
+TEST_F(RadarPcdFiles, TruncatedBody) {
+  const auto [header, body] = FrontHeaderAndBody();
+  ExpectError(Write("body1000.pcd", header + body.substr(0, 1000)), "needs 5375 data bytes");
+  ExpectError(Write("nobody.pcd", header), "truncated file");
+}
+
+TEST_F(RadarPcdFiles, HeaderListsThatDisagree) {
+  const auto [header, body] = FrontHeaderAndBody();
+  ExpectError(Write("size.pcd", Replace(header, "SIZE 4 4 4 1 2", "SIZE 4 4 1 2") + body),
+              "SIZE has 17 entries but FIELDS has 18");
+  ExpectError(Write("type.pcd", Replace(header, "TYPE F F F I I", "TYPE F F I I") + body),
+              "TYPE has 17 entries but FIELDS has 18");
+  ExpectError(Write("count.pcd", Replace(header, "COUNT 1 1 1 1 1", "COUNT 1 1 1 1") + body),
+              "COUNT has 17 entries but FIELDS has 18");
+  ExpectError(Write("badtype.pcd", Replace(header, "TYPE F F F I I", "TYPE F F F X I") + body),
+              "TYPE of field 'dyn_prop' is 'X'");
+  ExpectError(Write("badsize.pcd", Replace(header, "SIZE 4 4 4 1 2", "SIZE 4 4 4 1 3") + body),
+              "field 'id' has TYPE I with SIZE 3");
+  ExpectError(Write("nosize.pcd", Replace(header, "SIZE 4 4 4 1 2 4 4 4 4 4 1 1 1 1 1 1 1 1\n", "") + body),
+              "no SIZE line");
+  ExpectError(Write("wh.pcd", Replace(header, "POINTS 125", "POINTS 124") + body),
+              "WIDTH 125 x HEIGHT 1 = 125 disagrees with POINTS 124");
+  ExpectError(Write("data.pcd", Replace(header, "DATA binary", "DATA binary_lzf") + body), "DATA is 'binary_lzf'");
+  ExpectError(Write("num.pcd", Replace(header, "WIDTH 125", "WIDTH 12x") + body), "WIDTH: '12x' is not a valid number");
+}
+
+TEST_F(RadarPcdFiles, RequiredFieldsAndCounts) {
+  const auto [header, body] = FrontHeaderAndBody();
+  ExpectError(Write("nopdh0.pcd", Replace(header, " pdh0 ", " pdhX ") + body), "lacks the required radar field 'pdh0'");
+  ExpectError(Write("lacks.pcd", Replace(header, " vx_rms ", " vy_rms ") + body),
+              "lacks the required radar field 'vx_rms'");
+  ExpectError(Write("twice.pcd", Replace(header, "FIELDS x y z ", "FIELDS x y x ") + body),
+              "lists the radar field 'x' twice");
+  // COUNT 2 on the last field keeps the sizes consistent only if the data grows: the field check comes first.
+  ExpectError(Write("count2.pcd", Replace(header, "COUNT 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1",
+                                          "COUNT 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 2") +
+                                      body),
+              "radar field 'vy_rms' has COUNT 2, expected 1");
+}
+
+TEST_F(RadarPcdFiles, PointsLargerOrSmallerThanTheData) {
+  const auto [header, body] = FrontHeaderAndBody();
+  const std::string more = Replace(Replace(header, "WIDTH 125", "WIDTH 200"), "POINTS 125", "POINTS 200");
+  // With the nuScenes zero padding the 200 records fit in the file: the layout check catches it.
+  ExpectError(Write("more_padded.pcd", more + body), "POINTS 200 disagrees with the data");
+  // Without padding the data block is simply too short.
+  ExpectError(Write("more_unpadded.pcd", more + body.substr(0, 43 * 125)), "POINTS 200 needs 8600 data bytes");
+  const std::string fewer = Replace(Replace(header, "WIDTH 125", "WIDTH 100"), "POINTS 125", "POINTS 100");
+  ExpectError(Write("fewer_padded.pcd", fewer + body), "POINTS 100 disagrees with the data");
+  ExpectError(Write("fewer_unpadded.pcd", fewer + body.substr(0, 43 * 125)), "not zero padding");
+  ExpectError(
+      Write("huge.pcd",
+            Replace(Replace(header, "WIDTH 125", "WIDTH 99999999999"), "POINTS 125", "POINTS 99999999999") + body),
+      "POINTS 99999999999 is larger than the whole file");
+}
+
+TEST_F(RadarPcdFiles, UnpaddedBinaryIsFine) {
+  const auto [header, body] = FrontHeaderAndBody();
+  const RadarPcd pcd = ReadRadarPcd(Write("unpadded.pcd", header + body.substr(0, 43 * 125)));
+  EXPECT_EQ(pcd.detections.size(), 125U);
+  EXPECT_EQ(pcd.trailing_bytes, 0U);
+  EXPECT_EQ(pcd.detections[124].x_m, 220.2F);
+}
+
+TEST_F(RadarPcdFiles, CorruptAsciiAndCompressedBlocks) {
+  pcl::PCDReader reader;
+  pcl::PCLPointCloud2 cloud;
+  ASSERT_EQ(reader.read(kFront.string(), cloud), 0);
+  pcl::PCDWriter writer;
+  const fs::path ascii = dir_ / "a.pcd";
+  const fs::path compressed = dir_ / "c.pcd";
+  ASSERT_EQ(writer.writeASCII(ascii.string(), cloud, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), 9), 0);
+  ASSERT_EQ(writer.writeBinaryCompressed(compressed.string(), cloud), 0);
+
+  const std::string a = Slurp(ascii);
+  const std::size_t half = a.find('\n', a.find("DATA ascii\n") + 2000);
+  ExpectError(Write("a_short.pcd", a.substr(0, half + 1)), "but POINTS says 125 (truncated file?)");
+  std::string bad_token = a;
+  bad_token.insert(a.find('\n', a.find("DATA ascii\n")) + 1, "abc");
+  ExpectError(Write("a_token.pcd", bad_token), "ascii point 0 holds 'abc2.20000005'");
+  std::string short_line = a;
+  const std::size_t line2 = a.find('\n', a.find("DATA ascii\n")) + 1;
+  short_line.erase(a.rfind(' ', a.find('\n', line2)), a.find('\n', line2) - a.rfind(' ', a.find('\n', line2)));
+  ExpectError(Write("a_values.pcd", short_line), "ascii point 0 has 17 values, expected 18");
+
+  const std::string c = Slurp(compressed);
+  const std::size_t data = c.find("DATA binary_compressed\n") + std::string("DATA binary_compressed\n").size();
+  ExpectError(Write("c_short.pcd", c.substr(0, data + 100)), "only 92 follow (truncated file)");
+  ExpectError(Write("c_sizes.pcd", c.substr(0, data + 4)), "ends before its two block sizes");
+  std::string bad_sizes = c;
+  const std::uint32_t huge = 0x7fffffff;
+  std::memcpy(bad_sizes.data() + data + 4, &huge, sizeof huge);  // uncompressed size
+  ExpectError(Write("c_huge.pcd", bad_sizes), "unpacks to 2147483647 bytes but POINTS 125 x 43 bytes needs 5375");
+  std::string bad_lzf = c;
+  for (std::size_t i = data + 8; i < data + 40; ++i) bad_lzf[i] = static_cast<char>(0xff);  // corrupt LZF stream
+  ExpectError(Write("c_lzf.pcd", bad_lzf), "could not be decoded");
+}
+
+}  // namespace
+}  // namespace parmg
