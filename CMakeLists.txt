@@ -27,6 +27,7 @@ find_package(MPI REQUIRED COMPONENTS C)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt 9 REQUIRED)
+find_package(yaml-cpp 0.7 REQUIRED)
 
 add_subdirectory(libparmg)
 if(PARMG_BUILD_PLUGINS)

@@ -9,3 +9,23 @@ function(parmg_target_defaults target)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
 endfunction()
+
+# Builds a loadable sensor-model plugin libparmg_<name>.so into <build>/lib/parmg/plugins, where
+# the parmg executable looks for models by name. Usage:
+#   parmg_add_sensor_model(<name> SOURCES <file>...)
+function(parmg_add_sensor_model name)
+  cmake_parse_arguments(ARG "" "" "SOURCES" ${ARGN})
+  if(NOT ARG_SOURCES)
+    message(FATAL_ERROR "parmg_add_sensor_model(${name}): SOURCES is required")
+  endif()
+  set(target parmg_plugin_${name})
+  add_library(${target} MODULE ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE parmg::model_api)
+  set_target_properties(${target} PROPERTIES
+    PREFIX "lib" OUTPUT_NAME "parmg_${name}"
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+    LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib/parmg/plugins")
+  if(COMMAND parmg_target_defaults)
+    parmg_target_defaults(${target})
+  endif()
+endfunction()

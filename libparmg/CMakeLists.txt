@@ -1,21 +1,45 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# Modules and the dependency rule (docs/architecture.md): core <- io. Heavy libraries (PCL and
-# friends) are private to io, so nothing that includes a public header pays for them.
+# Modules and the dependency rule (docs/architecture.md): core <- model <- mapping <- io.
+# Heavy libraries (PCL and friends) are private to io, so nothing that includes a public header
+# pays for them. Plugins see only parmg::model_api (headers of core types and the model ABI).
+
+add_library(parmg_model_api INTERFACE)
+add_library(parmg::model_api ALIAS parmg_model_api)
+target_include_directories(parmg_model_api INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(parmg_model_api INTERFACE Eigen3::Eigen)
+target_compile_features(parmg_model_api INTERFACE cxx_std_17)
 
 add_library(parmg_core
+  src/core/ego_view.cpp
+  src/core/polar_rasterizer.cpp
   src/core/radar_filter.cpp
+  src/core/scrolling_layers.cpp
 )
 add_library(parmg::core ALIAS parmg_core)
 parmg_target_defaults(parmg_core)
-target_include_directories(parmg_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_link_libraries(parmg_core PUBLIC Eigen3::Eigen)
+target_link_libraries(parmg_core PUBLIC parmg_model_api)
+
+add_library(parmg_model
+  src/model/plugin_loader.cpp
+)
+add_library(parmg::model ALIAS parmg_model)
+parmg_target_defaults(parmg_model)
+target_link_libraries(parmg_model PUBLIC parmg_core PRIVATE ${CMAKE_DL_LIBS})
+
+add_library(parmg_mapping
+  src/mapping/mapper.cpp
+)
+add_library(parmg::mapping ALIAS parmg_mapping)
+parmg_target_defaults(parmg_mapping)
+target_link_libraries(parmg_mapping PUBLIC parmg_core parmg_model)
 
 add_library(parmg_io
+  src/io/config_file.cpp
   src/io/radar_pcd.cpp
 )
 add_library(parmg::io ALIAS parmg_io)
 parmg_target_defaults(parmg_io)
-target_link_libraries(parmg_io PUBLIC parmg_core PRIVATE fmt::fmt pcl_common pcl_io)
+target_link_libraries(parmg_io PUBLIC parmg_mapping PRIVATE fmt::fmt yaml-cpp pcl_common pcl_io)
 target_include_directories(parmg_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

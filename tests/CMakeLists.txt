@@ -5,13 +5,18 @@ set(PARMG_FIXTURES_DIR "${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 
 # Unit tests, one file per library module.
 add_executable(parmg_unit_tests
+  unit/mapper_test.cpp
   unit/radar_filter_test.cpp
+  unit/radar_ism_test.cpp
   unit/radar_pcd_test.cpp
 )
 parmg_target_defaults(parmg_unit_tests)
+# Hand-computed expectations mix int and float freely; -Wconversion guards the library, not these.
+target_compile_options(parmg_unit_tests PRIVATE -Wno-conversion)
 target_link_libraries(parmg_unit_tests PRIVATE parmg::io GTest::gtest_main fmt::fmt pcl_common pcl_io)
 target_include_directories(parmg_unit_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(parmg_unit_tests PRIVATE PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}")
+add_dependencies(parmg_unit_tests parmg_plugin_radar_ism)
 gtest_discover_tests(parmg_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # Integration tests: the parmg command line, run as a user would.

@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "parmg/core/scrolling_layers.hpp"
+
+namespace parmg {
+
+/// An ego-view probability grid: square, centred on the reference view, vehicle forward = up.
+/// Cell (row, col) is at ego-frame x = (c - row)·res ahead and y = (c - col)·res to the left of the
+/// reference view, c = (size - 1) / 2: row 0 is the farthest ahead, column 0 the farthest left.
+struct EgoGrid {
+  std::int64_t size_cells = 0;
+  double resolution_m = 0.0;
+  std::int64_t stamp_us = 0;
+  double reference_x_m = 0.0;  ///< Reference view in the world frame.
+  double reference_y_m = 0.0;
+  double yaw_rad = 0.0;            ///< Vehicle heading in the world frame.
+  std::vector<float> probability;  ///< size², row-major; 0.5 where nothing is known.
+
+  [[nodiscard]] float at(std::int64_t row, std::int64_t col) const {
+    return probability[static_cast<std::size_t>(row * size_cells + col)];
+  }
+};
+
+/// Log-odds -> probability through a table with linear interpolation (error < 1e-5 on [-7, 7]);
+/// 0 maps to exactly 0.5.
+class ProbabilityTable {
+ public:
+  explicit ProbabilityTable(float limit);
+  [[nodiscard]] float operator()(float log_odds) const {
+    const float x = (log_odds + limit_) * scale_;
+    const float clamped = x < 0.0F ? 0.0F : (x > last_ ? last_ : x);
+    const auto i = static_cast<std::size_t>(clamped);
+    const float f = clamped - static_cast<float>(i);
+    return table_[i] + f * (table_[i + 1] - table_[i]);
+  }
+
+ private:
+  float limit_;
+  float scale_;
+  float last_;
+  std::vector<float> table_;
+};
+
+/// Samples max(static, dynamic) of 'layers' at every ego-view cell centre (nearest world cell)
+/// and writes probabilities; cells outside the window are 0.5. Resizes 'out' only if its size
+/// changed. This is the one re-sampling of the accumulated state, done only when a view is asked for.
+void RenderEgoView(const ScrollingLayers& layers, const ProbabilityTable& table, double reference_x_m,
+                   double reference_y_m, double yaw_rad, std::int64_t size_cells, EgoGrid& out);
+
+}  // namespace parmg

@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace parmg {
+
+/// Floor division that is right for negative numbers too.
+inline std::int64_t FloorDiv(std::int64_t a, std::int64_t b) {
+  const std::int64_t q = a / b;
+  return (a % b != 0 && ((a < 0) != (b < 0))) ? q - 1 : q;
+}
+/// a mod b in [0, b).
+inline std::int64_t PositiveMod(std::int64_t a, std::int64_t b) {
+  const std::int64_t m = a % b;
+  return m < 0 ? m + b : m;
+}
+
+/// The static and dynamic log-odds layers of a square window of world-aligned cells that scrolls
+/// by whole cells (a ring buffer in both axes): world cell (gx, gy) covers
+/// [gx·res, (gx+1)·res) × [gy·res, (gy+1)·res) and always lives in slot (gy mod W)·W + (gx mod W),
+/// so moving the window never copies or re-samples what was accumulated; only cells that
+/// scroll in are reset to unknown (0).
+class ScrollingLayers {
+ public:
+  /// 'side_cells' >= 1, 'resolution_m' > 0 (checked by the caller's config validation).
+  ScrollingLayers(double resolution_m, std::int64_t side_cells);
+
+  [[nodiscard]] double resolution_m() const { return resolution_m_; }
+  [[nodiscard]] std::int64_t side_cells() const { return side_; }
+  /// World cell index of the window's first column / row.
+  [[nodiscard]] std::int64_t origin_x() const { return origin_x_; }
+  [[nodiscard]] std::int64_t origin_y() const { return origin_y_; }
+
+  /// Moves the window so that world cell (cx, cy) is its centre cell (index side/2).
+  /// Returns the number of cells reset; a jump of a whole window or more resets everything.
+  std::size_t CenterOnCell(std::int64_t cx, std::int64_t cy);
+
+  /// Whether world cell (gx, gy) is inside the window.
+  [[nodiscard]] bool Contains(std::int64_t gx, std::int64_t gy) const {
+    return gx >= origin_x_ && gx < origin_x_ + side_ && gy >= origin_y_ && gy < origin_y_ + side_;
+  }
+  /// Slot of a world cell inside the window.
+  [[nodiscard]] std::size_t Slot(std::int64_t gx, std::int64_t gy) const {
+    return static_cast<std::size_t>(PositiveMod(gy, side_) * side_ + PositiveMod(gx, side_));
+  }
+
+  [[nodiscard]] float* static_layer() { return static_.data(); }
+  [[nodiscard]] const float* static_layer() const { return static_.data(); }
+  [[nodiscard]] float* dynamic_layer() { return dynamic_.data(); }
+  [[nodiscard]] const float* dynamic_layer() const { return dynamic_.data(); }
+
+  /// Marks a dynamic slot as holding a non-zero value (so DecayDynamic visits it). Idempotent.
+  void ActivateDynamic(std::size_t slot);
+  /// Multiplies every non-zero dynamic value by 'factor' in (0, 1]; values whose magnitude falls
+  /// below 'forget_below' become exactly 0 (unknown) and are no longer visited.
+  void DecayDynamic(float factor, float forget_below);
+  /// Number of dynamic slots being tracked.
+  [[nodiscard]] std::size_t active_dynamic_cells() const { return active_.size(); }
+
+  /// Resets everything to unknown.
+  void Clear();
+
+  /// Bytes a window of 'side_cells' needs (layers and bookkeeping), for memory limits.
+  static std::size_t BytesFor(std::int64_t side_cells);
+
+ private:
+  void ClearColumns(std::int64_t gx_begin, std::int64_t gx_end);
+  void ClearRows(std::int64_t gy_begin, std::int64_t gy_end);
+  void DropClearedDynamic();
+
+  double resolution_m_;
+  std::int64_t side_;
+  std::int64_t origin_x_ = 0;
+  std::int64_t origin_y_ = 0;
+  std::vector<float> static_;
+  std::vector<float> dynamic_;
+  std::vector<std::uint32_t> active_;      // slots with a non-zero dynamic value
+  std::vector<std::uint8_t> active_flag_;  // 1 if the slot is in active_
+};
+
+}  // namespace parmg

@@ -1,0 +1,115 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "parmg/core/ego_view.hpp"
+#include "parmg/core/polar_rasterizer.hpp"
+#include "parmg/core/radar_filter.hpp"
+#include "parmg/core/scrolling_layers.hpp"
+#include "parmg/model/sensor_model.hpp"
+
+namespace parmg {
+
+/// How detections are split into static and dynamic (RADAR_ISM.md section 2).
+enum class DynamicSplit { kVelocity, kDynProp };
+
+/// Everything the mapping pipeline needs, with the defaults of RADAR_ISM.md.
+struct MapperConfig {
+  double resolution_m = 0.25;   ///< Cell edge.
+  double edge_m = 100.0;        ///< Ego-view edge; round(edge / resolution) + 1 cells per side.
+  float log_odds_limit = 7.0F;  ///< Clamp of every cell, [-limit, limit] (p in [9e-4, 0.9991]).
+  double dynamic_tau_s = 0.1;   ///< Forgetting time constant of the dynamic layer.
+  /// Dynamic values whose magnitude falls below this become exactly unknown (0).
+  float dynamic_forget_below = 1e-3F;
+  DynamicSplit split = DynamicSplit::kVelocity;
+  double v_dynamic_mps = 1.0;                     ///< Faster (ego-compensated) is dynamic.
+  std::vector<int> moving_dyn_props = {0, 2, 6};  ///< dyn_prop classes that move (kDynProp split).
+  RadarFilterConfig filter;
+  /// The reference view in the ego frame (nuScenes: rear axle; default: top centre of the
+  /// Renault Zoe, about 1.3 m ahead of the rear axle and 1.56 m up).
+  Eigen::Vector3d reference_view_in_ego{1.3, 0.0, 1.56};
+  /// Extra cells of world window beyond what the rotated ego view needs, on each side.
+  std::int64_t window_margin_cells = 2;
+  double memory_limit_mb = 512.0;  ///< Refuse a grid whose layers would need more.
+};
+
+/// One radar of the vehicle: its name (as in RadarScan::sensor), mounting and model.
+struct SensorSetup {
+  std::string name;
+  Eigen::Isometry3d ego_from_sensor = Eigen::Isometry3d::Identity();
+  std::shared_ptr<const SensorModel> model;
+};
+
+/// What one Integrate did.
+struct ScanStats {
+  std::size_t detections_in = 0;
+  std::size_t detections_kept = 0;
+  std::size_t dynamic_detections = 0;
+  std::size_t free_cells = 0;
+  std::size_t occupied_cells = 0;
+  std::size_t cells_scrolled = 0;
+  RadarFilterStats filter;
+};
+
+/// Validates 'config' and throws InputError naming the key for a bad value: resolution, edge,
+/// tau or memory limit that is zero, negative or not finite, or a grid over the memory limit.
+void ValidateMapperConfig(const MapperConfig& config);
+
+/// The mapping pipeline: filter, split, evaluate the sensor model, rasterise into the scrolling
+/// world-aligned layers; ego views on demand. Any number of radars, each scan integrated at its
+/// own timestamp and ego pose.
+class Mapper {
+ public:
+  Mapper(const MapperConfig& config, std::vector<SensorSetup> sensors);
+
+  /// Integrates one radar cycle taken at 'scan.stamp_us' with the vehicle at 'world_from_ego'.
+  /// Throws InputError for an unknown sensor, a timestamp older than the last integrated scan,
+  /// a non-finite pose, or evidence from the model that is not finite or mis-sized.
+  ScanStats Integrate(const RadarScan& scan, const Eigen::Isometry3d& world_from_ego);
+
+  /// The ego view at the last integrated pose (or at 'world_from_ego' with the overload).
+  void RenderEgoView(EgoGrid& out) const;
+  void RenderEgoView(const Eigen::Isometry3d& world_from_ego, EgoGrid& out) const;
+
+  [[nodiscard]] std::int64_t ego_size_cells() const { return ego_size_; }
+  [[nodiscard]] const ScrollingLayers& layers() const { return layers_; }
+  [[nodiscard]] const MapperConfig& config() const { return config_; }
+  [[nodiscard]] std::int64_t last_stamp_us() const { return last_stamp_us_; }
+
+ private:
+  struct Sensor {
+    SensorSetup setup;
+    PolarRasterizer rasterizer;
+  };
+
+  void Split(const std::vector<RadarDetection>& detections);
+  void CheckEvidence(const Sensor& sensor) const;
+
+  MapperConfig config_;
+  RadarFilter filter_;
+  std::int64_t ego_size_;
+  ScrollingLayers layers_;
+  ProbabilityTable probability_;
+  std::vector<Sensor> sensors_;
+  std::map<std::string, std::size_t> sensor_index_;
+  std::array<bool, 256> moving_dyn_prop_{};
+  std::int64_t last_stamp_us_ = INT64_MIN;
+  bool has_pose_ = false;
+  Eigen::Isometry3d last_world_from_ego_ = Eigen::Isometry3d::Identity();
+  // Scratch, reused across scans.
+  RadarScan filtered_;
+  std::vector<std::uint8_t> dynamic_;
+  PolarEvidence evidence_;
+};
+
+/// Heading of an isometry's x axis in the map plane.
+double YawOf(const Eigen::Isometry3d& pose);
+
+}  // namespace parmg

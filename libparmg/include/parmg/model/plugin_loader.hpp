@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "parmg/model/sensor_model.hpp"
+
+namespace parmg {
+
+/// A plugin library loaded into the process. Plugins are never unloaded.
+struct LoadedPlugin {
+  std::filesystem::path path;
+  const SensorModelPluginV1* entry = nullptr;
+};
+
+/// Where plugins are looked for by name: $PARMG_PLUGIN_PATH (':'-separated), then the folder
+/// `../lib/parmg/plugins` next to the running executable (build tree and install tree alike).
+std::vector<std::filesystem::path> PluginSearchPath();
+
+/// Loads (once per path) the plugin library at 'path'. Throws InputError naming the file for a
+/// missing file, a library that does not load, a missing entry symbol or an ABI mismatch.
+const LoadedPlugin& LoadPlugin(const std::filesystem::path& path);
+
+/// Finds the library of model 'name' (file `libparmg_<name>.so`) on the search path and loads it.
+const LoadedPlugin& LoadPluginByName(const std::string& name);
+
+/// Every plugin library found on the search path (loaded), for `parmg plugins`.
+std::vector<const LoadedPlugin*> DiscoverPlugins();
+
+/// Creates a model from a loaded plugin; a throwing constructor becomes an InputError naming
+/// the plugin file and model.
+std::unique_ptr<SensorModel> CreateModel(const LoadedPlugin& plugin, const ModelParams& params);
+
+}  // namespace parmg

@@ -1,0 +1,107 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "parmg/core/scrolling_layers.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace parmg {
+
+ScrollingLayers::ScrollingLayers(double resolution_m, std::int64_t side_cells)
+    : resolution_m_(resolution_m),
+      side_(side_cells),
+      origin_x_(-side_cells / 2),
+      origin_y_(-side_cells / 2),
+      static_(static_cast<std::size_t>(side_cells * side_cells), 0.0F),
+      dynamic_(static_cast<std::size_t>(side_cells * side_cells), 0.0F),
+      active_flag_(static_cast<std::size_t>(side_cells * side_cells), 0) {}
+
+std::size_t ScrollingLayers::BytesFor(std::int64_t side_cells) {
+  const auto cells = static_cast<std::size_t>(side_cells * side_cells);
+  return cells * (2 * sizeof(float) + sizeof(std::uint8_t));
+}
+
+void ScrollingLayers::Clear() {
+  std::fill(static_.begin(), static_.end(), 0.0F);
+  std::fill(dynamic_.begin(), dynamic_.end(), 0.0F);
+  for (const std::uint32_t slot : active_) active_flag_[slot] = 0;
+  active_.clear();
+}
+
+std::size_t ScrollingLayers::CenterOnCell(std::int64_t cx, std::int64_t cy) {
+  const std::int64_t nx = cx - side_ / 2;
+  const std::int64_t ny = cy - side_ / 2;
+  const std::int64_t dx = nx - origin_x_;
+  const std::int64_t dy = ny - origin_y_;
+  if (dx == 0 && dy == 0) return 0;
+  std::size_t reset = 0;
+  if (std::abs(dx) >= side_ || std::abs(dy) >= side_) {
+    Clear();
+    reset = static_cast<std::size_t>(side_ * side_);
+  } else {
+    // Columns that enter: [old_end, new_end) moving +x, [new_begin, old_begin) moving -x.
+    if (dx > 0) ClearColumns(origin_x_ + side_, nx + side_);
+    if (dx < 0) ClearColumns(nx, origin_x_);
+    if (dy > 0) ClearRows(origin_y_ + side_, ny + side_);
+    if (dy < 0) ClearRows(ny, origin_y_);
+    reset = static_cast<std::size_t>((std::abs(dx) + std::abs(dy)) * side_ - std::abs(dx) * std::abs(dy));
+    DropClearedDynamic();
+  }
+  origin_x_ = nx;
+  origin_y_ = ny;
+  return reset;
+}
+
+void ScrollingLayers::ClearColumns(std::int64_t gx_begin, std::int64_t gx_end) {
+  for (std::int64_t gx = gx_begin; gx < gx_end; ++gx) {
+    const auto col = static_cast<std::size_t>(PositiveMod(gx, side_));
+    for (std::int64_t row = 0; row < side_; ++row) {
+      const std::size_t slot = static_cast<std::size_t>(row * side_) + col;
+      static_[slot] = 0.0F;
+      dynamic_[slot] = 0.0F;
+    }
+  }
+}
+
+void ScrollingLayers::ClearRows(std::int64_t gy_begin, std::int64_t gy_end) {
+  for (std::int64_t gy = gy_begin; gy < gy_end; ++gy) {
+    const auto row = static_cast<std::size_t>(PositiveMod(gy, side_));
+    const auto begin = static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(side_));
+    std::fill(static_.begin() + begin, static_.begin() + begin + side_, 0.0F);
+    std::fill(dynamic_.begin() + begin, dynamic_.begin() + begin + side_, 0.0F);
+  }
+}
+
+void ScrollingLayers::DropClearedDynamic() {
+  std::size_t keep = 0;
+  for (const std::uint32_t slot : active_) {
+    if (dynamic_[slot] != 0.0F) {
+      active_[keep++] = slot;
+    } else {
+      active_flag_[slot] = 0;
+    }
+  }
+  active_.resize(keep);
+}
+
+void ScrollingLayers::ActivateDynamic(std::size_t slot) {
+  if (active_flag_[slot] != 0) return;
+  active_flag_[slot] = 1;
+  active_.push_back(static_cast<std::uint32_t>(slot));
+}
+
+void ScrollingLayers::DecayDynamic(float factor, float forget_below) {
+  std::size_t keep = 0;
+  for (const std::uint32_t slot : active_) {
+    float& value = dynamic_[slot];
+    value *= factor;
+    if (std::abs(value) < forget_below) {
+      value = 0.0F;
+      active_flag_[slot] = 0;
+    } else {
+      active_[keep++] = slot;
+    }
+  }
+  active_.resize(keep);
+}
+
+}  // namespace parmg

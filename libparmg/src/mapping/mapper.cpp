@@ -1,0 +1,217 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "parmg/mapping/mapper.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "parmg/core/error.hpp"
+
+namespace parmg {
+namespace {
+
+std::int64_t EgoSize(const MapperConfig& c) {
+  return static_cast<std::int64_t>(std::llround(c.edge_m / c.resolution_m)) + 1;
+}
+
+// The window must hold the ego view at any heading: its diagonal, plus a margin.
+std::int64_t WindowSide(const MapperConfig& c) {
+  const auto ego = static_cast<double>(EgoSize(c));
+  return static_cast<std::int64_t>(std::ceil(ego * std::sqrt(2.0))) + 2 * c.window_margin_cells;
+}
+
+std::size_t MapperBytes(const MapperConfig& c) {
+  const std::int64_t side = WindowSide(c);
+  const std::int64_t ego = EgoSize(c);
+  return ScrollingLayers::BytesFor(side) + static_cast<std::size_t>(side * side) * sizeof(std::uint32_t) +
+         static_cast<std::size_t>(ego * ego) * sizeof(float);
+}
+
+[[noreturn]] void Bad(const std::string& key, const std::string& what) {
+  throw InputError(key + ": " + what);
+}
+
+bool Positive(double v) {
+  return std::isfinite(v) && v > 0.0;
+}
+
+}  // namespace
+
+double YawOf(const Eigen::Isometry3d& pose) {
+  const Eigen::Matrix3d r = pose.rotation();
+  return std::atan2(r(1, 0), r(0, 0));
+}
+
+void ValidateMapperConfig(const MapperConfig& c) {
+  if (!Positive(c.resolution_m))
+    Bad("grid.resolution_m", "must be a positive number, got " + std::to_string(c.resolution_m));
+  if (!Positive(c.edge_m)) Bad("grid.edge_m", "must be a positive number, got " + std::to_string(c.edge_m));
+  if (c.edge_m / c.resolution_m > 1e6) Bad("grid.edge_m", "more than a million cells per side");
+  if (!Positive(c.dynamic_tau_s))
+    Bad("layers.dynamic_tau_s", "must be a positive number, got " + std::to_string(c.dynamic_tau_s));
+  if (!Positive(c.log_odds_limit)) Bad("layers.log_odds_limit", "must be a positive number");
+  if (!(c.dynamic_forget_below >= 0.0F)) Bad("layers.dynamic_forget_below", "must be >= 0");
+  if (!(std::isfinite(c.v_dynamic_mps) && c.v_dynamic_mps >= 0.0)) Bad("split.v_dynamic_mps", "must be >= 0");
+  if (c.window_margin_cells < 0) Bad("grid.window_margin_cells", "must be >= 0");
+  if (!Positive(c.memory_limit_mb)) Bad("grid.memory_limit_mb", "must be a positive number");
+  if (!c.reference_view_in_ego.allFinite()) Bad("vehicle.reference_view", "must be finite");
+  for (const int v : c.moving_dyn_props) {
+    if (v < -128 || v > 127) Bad("split.moving_dyn_props", "value " + std::to_string(v) + " outside [-128, 127]");
+  }
+  const double mb = static_cast<double>(MapperBytes(c)) / (1024.0 * 1024.0);
+  if (mb > c.memory_limit_mb) {
+    Bad("grid.memory_limit_mb", "a " + std::to_string(EgoSize(c)) + "-cell grid at " + std::to_string(c.resolution_m) +
+                                    " m needs " + std::to_string(static_cast<long long>(std::ceil(mb))) +
+                                    " MB, over the limit of " + std::to_string(c.memory_limit_mb) + " MB");
+  }
+}
+
+Mapper::Mapper(const MapperConfig& config, std::vector<SensorSetup> sensors)
+    : config_((ValidateMapperConfig(config), config)),
+      filter_([&] {
+        try {
+          return RadarFilter(config.filter);
+        } catch (const std::invalid_argument& e) {
+          throw InputError(e.what());
+        }
+      }()),
+      ego_size_(EgoSize(config)),
+      layers_(config.resolution_m, WindowSide(config)),
+      probability_(config.log_odds_limit) {
+  if (sensors.empty()) throw InputError("sensors: the vehicle has no radar");
+  for (SensorSetup& setup : sensors) {
+    if (!setup.model) throw InputError("sensors." + setup.name + ": no sensor model");
+    if (sensor_index_.count(setup.name) > 0) throw InputError("sensors." + setup.name + ": listed twice");
+    if (!setup.ego_from_sensor.matrix().allFinite())
+      throw InputError("sensors." + setup.name + ": mounting is not finite");
+    sensor_index_[setup.name] = sensors_.size();
+    const PolarGrid grid = setup.model->Grid();
+    try {
+      sensors_.push_back(Sensor{std::move(setup), PolarRasterizer(grid)});
+    } catch (const std::invalid_argument& e) {
+      throw InputError("sensors." + setup.name + ": " + e.what());
+    }
+  }
+  for (const int v : config.moving_dyn_props)
+    moving_dyn_prop_[static_cast<unsigned char>(static_cast<std::int8_t>(v))] = true;
+}
+
+void Mapper::Split(const std::vector<RadarDetection>& detections) {
+  dynamic_.resize(detections.size());
+  const double v2 = config_.v_dynamic_mps * config_.v_dynamic_mps;
+  for (std::size_t i = 0; i < detections.size(); ++i) {
+    const RadarDetection& d = detections[i];
+    bool moving = false;
+    if (config_.split == DynamicSplit::kVelocity) {
+      moving =
+          static_cast<double>(d.vx_comp_mps) * d.vx_comp_mps + static_cast<double>(d.vy_comp_mps) * d.vy_comp_mps > v2;
+    } else {
+      moving = moving_dyn_prop_[static_cast<unsigned char>(d.dyn_prop)];
+    }
+    dynamic_[i] = moving ? 1 : 0;
+  }
+}
+
+void Mapper::CheckEvidence(const Sensor& sensor) const {
+  const PolarEvidence& e = evidence_;
+  const PolarGrid& g = e.grid;
+  const std::string who = "sensor " + sensor.setup.name + ": model evidence ";
+  if (e.los_reach_m.size() != g.azimuth_bins || e.free_reach_m.size() != g.azimuth_bins ||
+      e.free_los_log_odds.size() != g.range_bins || e.free_nlos_log_odds.size() != g.range_bins) {
+    throw InputError(who + "arrays do not match its grid");
+  }
+  const float max_range = g.max_range_m();
+  for (std::size_t k = 0; k < g.azimuth_bins; ++k) {
+    const float los = e.los_reach_m[k], fr = e.free_reach_m[k];
+    if (!(std::isfinite(los) && std::isfinite(fr) && los >= 0.0F && fr >= los && fr <= max_range)) {
+      throw InputError(who + "has reach (" + std::to_string(los) + ", " + std::to_string(fr) + ") m at azimuth bin " +
+                       std::to_string(k) + "; needs 0 <= line of sight <= free <= " + std::to_string(max_range));
+    }
+  }
+  for (std::size_t k = 0; k < g.range_bins; ++k) {
+    if (!std::isfinite(e.free_los_log_odds[k]) || !std::isfinite(e.free_nlos_log_odds[k])) {
+      throw InputError(who + "has a non-finite free log-odds at range bin " + std::to_string(k));
+    }
+  }
+  for (const OccupiedPatch& p : e.patches) {
+    const std::size_t n = static_cast<std::size_t>(p.range_bins) * p.azimuth_bins;
+    if (p.values_offset + n > e.patch_values.size() || !(p.range_step_m > 0.0F) || !(p.azimuth_step_rad > 0.0F) ||
+        !std::isfinite(p.range0_m) || !std::isfinite(p.azimuth0_rad) || !std::isfinite(p.peak_range_m) ||
+        !std::isfinite(p.peak_azimuth_rad)) {
+      throw InputError(who + "has a malformed occupied patch");
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(e.patch_values[p.values_offset + i]))
+        throw InputError(who + "has a non-finite occupied value");
+    }
+  }
+}
+
+ScanStats Mapper::Integrate(const RadarScan& scan, const Eigen::Isometry3d& world_from_ego) {
+  const auto found = sensor_index_.find(scan.sensor);
+  if (found == sensor_index_.end()) throw InputError("scan of unknown sensor '" + scan.sensor + "'");
+  Sensor& sensor = sensors_[found->second];
+  if (scan.stamp_us < last_stamp_us_) {
+    throw InputError("sensor " + scan.sensor + ": scan at " + std::to_string(scan.stamp_us) +
+                     " us is older than the last integrated scan at " + std::to_string(last_stamp_us_) + " us");
+  }
+  if (!world_from_ego.matrix().allFinite()) throw InputError("sensor " + scan.sensor + ": ego pose is not finite");
+
+  ScanStats stats;
+  stats.detections_in = scan.detections.size();
+
+  // 1. Quality filters and range gate.
+  stats.filter = filter_.Apply(scan.detections, filtered_.detections);
+  stats.detections_kept = filtered_.detections.size();
+  filtered_.sensor = scan.sensor;
+  filtered_.stamp_us = scan.stamp_us;
+  filtered_.world_from_sensor = world_from_ego * sensor.setup.ego_from_sensor;
+
+  // 2. Static or dynamic, per detection.
+  Split(filtered_.detections);
+  for (const std::uint8_t d : dynamic_) stats.dynamic_detections += d;
+
+  // 3. The sensor model's polar evidence.
+  evidence_.Reset(sensor.setup.model->Grid());
+  try {
+    sensor.setup.model->Evaluate(filtered_, dynamic_, evidence_);
+  } catch (const std::exception& e) {
+    throw InputError("sensor " + scan.sensor + ": model failed: " + e.what());
+  }
+  CheckEvidence(sensor);
+
+  // 4. Scroll the world-aligned window to the reference view (whole cells, nothing re-sampled).
+  const Eigen::Vector3d reference = world_from_ego * config_.reference_view_in_ego;
+  stats.cells_scrolled =
+      layers_.CenterOnCell(static_cast<std::int64_t>(std::floor(reference.x() / config_.resolution_m)),
+                           static_cast<std::int64_t>(std::floor(reference.y() / config_.resolution_m)));
+
+  // 5. Forget dynamic evidence: L_d <- exp(-Δt/τ) L_d, Δt since the last decay.
+  if (last_stamp_us_ != INT64_MIN && scan.stamp_us > last_stamp_us_) {
+    const double dt_s = static_cast<double>(scan.stamp_us - last_stamp_us_) * 1e-6;
+    layers_.DecayDynamic(static_cast<float>(std::exp(-dt_s / config_.dynamic_tau_s)), config_.dynamic_forget_below);
+  }
+
+  // 6. Rasterise into the layers at this scan's own sensor pose.
+  const Eigen::Vector3d t = filtered_.world_from_sensor.translation();
+  const SensorPose2D pose{t.x(), t.y(), YawOf(filtered_.world_from_sensor)};
+  const RasterStats raster = sensor.rasterizer.Apply(evidence_, pose, layers_, config_.log_odds_limit);
+  stats.free_cells = raster.free_cells;
+  stats.occupied_cells = raster.occupied_cells;
+
+  last_stamp_us_ = scan.stamp_us;
+  last_world_from_ego_ = world_from_ego;
+  has_pose_ = true;
+  return stats;
+}
+
+void Mapper::RenderEgoView(EgoGrid& out) const {
+  RenderEgoView(last_world_from_ego_, out);
+}
+
+void Mapper::RenderEgoView(const Eigen::Isometry3d& world_from_ego, EgoGrid& out) const {
+  const Eigen::Vector3d reference = world_from_ego * config_.reference_view_in_ego;
+  parmg::RenderEgoView(layers_, probability_, reference.x(), reference.y(), YawOf(world_from_ego), ego_size_, out);
+  out.stamp_us = last_stamp_us_;
+}
+
+}  // namespace parmg

@@ -1,0 +1,332 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The reference radar inverse sensor model (RADAR_ISM.md section 3, docs/radar-ism.md): a
+// Gaussian occupied area in the sensor's polar coordinates, weighted by RCS and cut at k·σ, and a
+// penetration-aware empty area of beams and cones whose free probability fades with range.
+// Built as a plugin against the public headers only, exactly as a vendor's model would be.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <vector>
+
+#include "parmg/model/sensor_model.hpp"
+
+namespace parmg::plugins {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+double LogitOf(double p) {
+  return std::log(p / (1.0 - p));
+}
+double Sigmoid(double x) {
+  return 1.0 / (1.0 + std::exp(-x));
+}
+
+// Piecewise-linear y(x) through (xs, ys), constant beyond the ends; xs ascending.
+double Interpolate(const std::vector<double>& xs, const std::vector<double>& ys, double x) {
+  if (x <= xs.front()) return ys.front();
+  if (x >= xs.back()) return ys.back();
+  const auto it = std::upper_bound(xs.begin(), xs.end(), x);
+  const std::size_t i = static_cast<std::size_t>(it - xs.begin());
+  const double f = (x - xs[i - 1]) / (xs[i] - xs[i - 1]);
+  return ys[i - 1] + f * (ys[i] - ys[i - 1]);
+}
+
+}  // namespace
+
+/// Parameters of the model; defaults are the ARS 408-21 figures (config/nuscenes.yaml cites them).
+struct RadarIsmParams {
+  double sigma_range_near_m = 0.10;
+  double sigma_range_far_m = 0.40;
+  std::vector<double> sigma_azimuth_near_at_deg = {0.0, 45.0, 60.0};
+  std::vector<double> sigma_azimuth_near_deg = {0.3, 1.0, 5.0};
+  double sigma_azimuth_far_deg = 0.1;
+  double near_half_fov_deg = 60.0;
+  std::vector<double> near_range_at_deg = {0.0, 45.0, 60.0};
+  std::vector<double> near_range_m = {70.0, 70.0, 20.0};
+  double far_half_fov_deg = 9.0;
+  double far_range_m = 250.0;
+  double max_range_m = 100.0;
+  double k_sigma = 2.5;
+  double p_hit = 0.7;
+  double rcs_0_dbsm = 0.0;
+  double rcs_scale_db = 5.0;
+  double p_free_near = 0.35;
+  double free_range_scale_m = 25.0;
+  double max_cone_gap_deg = 30.0;
+  double penetration = 1.0;
+  double p_min = 9e-4;
+  double p_max = 0.9991;
+  double azimuth_step_deg = 0.1;
+  double range_step_m = 0.05;
+  double patch_bins_per_sigma = 4.0;
+};
+
+class RadarIsmModel final : public SensorModel {
+ public:
+  explicit RadarIsmModel(const ModelParams& params) : p_(Read(params)) {
+    const double half = std::max(p_.near_half_fov_deg, p_.far_half_fov_deg) * kDegToRad;
+    const double step = p_.azimuth_step_deg * kDegToRad;
+    const auto bins = static_cast<std::uint32_t>(std::ceil(2.0 * half / step));
+    grid_.azimuth_bins = bins;
+    grid_.azimuth_step_rad = static_cast<float>(step);
+    grid_.azimuth_min_rad = static_cast<float>(-0.5 * bins * step);
+    grid_.range_step_m = static_cast<float>(p_.range_step_m);
+    grid_.range_bins = static_cast<std::uint32_t>(std::ceil(p_.max_range_m / p_.range_step_m));
+    // Field of view per azimuth bin, and the free evidence per range bin: fixed for the model.
+    coverage_m_.resize(bins);
+    for (std::uint32_t k = 0; k < bins; ++k) coverage_m_[k] = static_cast<float>(Coverage(std::abs(BinCentre(k))));
+    free_los_.resize(grid_.range_bins);
+    free_nlos_.resize(grid_.range_bins);
+    for (std::uint32_t k = 0; k < grid_.range_bins; ++k) {
+      const double r = (k + 0.5) * p_.range_step_m;
+      const double p_free = 0.5 - (0.5 - p_.p_free_near) * std::exp(-r / p_.free_range_scale_m);
+      free_los_[k] = static_cast<float>(LogitOf(std::clamp(p_free, p_.p_min, p_.p_max)));
+      free_nlos_[k] = static_cast<float>(p_.penetration * free_los_[k]);
+    }
+    // An odd count puts a bin centre on the detection, so its cell gets exactly the peak value.
+    patch_bins_ = 2 * static_cast<std::uint32_t>(std::ceil(p_.k_sigma * p_.patch_bins_per_sigma)) + 1;
+  }
+
+  [[nodiscard]] PolarGrid Grid() const override { return grid_; }
+
+  void Evaluate(const RadarScan& scan, const std::vector<std::uint8_t>& dynamic, PolarEvidence& out) const override {
+    std::copy(free_los_.begin(), free_los_.end(), out.free_los_log_odds.begin());
+    std::copy(free_nlos_.begin(), free_nlos_.end(), out.free_nlos_log_odds.begin());
+    const std::uint32_t bins = grid_.azimuth_bins;
+    // Per-scan scratch; thread_local keeps Evaluate const, reentrant and allocation-free once warm.
+    thread_local std::vector<Target> targets;
+    thread_local std::vector<float> block;
+    thread_local std::vector<float> cone_los;
+    thread_local std::vector<double> profile_r, profile_a;
+    targets.clear();
+    block.assign(bins, std::numeric_limits<float>::infinity());
+    cone_los.assign(bins, 0.0F);
+
+    for (std::size_t i = 0; i < scan.detections.size(); ++i) {
+      const RadarDetection& d = scan.detections[i];
+      const double r = std::hypot(static_cast<double>(d.x_m), static_cast<double>(d.y_m));
+      const double a = std::atan2(static_cast<double>(d.y_m), static_cast<double>(d.x_m));
+      const double abs_deg = std::abs(a) / kDegToRad;
+      const bool near =
+          abs_deg <= p_.near_half_fov_deg && r <= Interpolate(p_.near_range_at_deg, p_.near_range_m, abs_deg);
+      const bool far = abs_deg <= p_.far_half_fov_deg && r <= p_.far_range_m;
+      if (!(near || far) || r > p_.max_range_m || r <= 0.0) continue;  // evidence only inside the field of view
+      Target t;
+      t.range_m = r;
+      t.azimuth_rad = a;
+      t.sigma_range_m = near ? p_.sigma_range_near_m : p_.sigma_range_far_m;
+      t.sigma_azimuth_rad = (near ? Interpolate(p_.sigma_azimuth_near_at_deg, p_.sigma_azimuth_near_deg, abs_deg)
+                                  : p_.sigma_azimuth_far_deg) *
+                            kDegToRad;
+      t.rcs_weight = 0.5 + Sigmoid((static_cast<double>(d.rcs_dbsm) - p_.rcs_0_dbsm) / p_.rcs_scale_db);
+      t.dynamic = i < dynamic.size() && dynamic[i] != 0;
+      targets.push_back(t);
+    }
+
+    // Occupied area: a k·σ box of the separable Gaussian, p = 0.5 + (p_hit - 0.5)·w·g.
+    for (const Target& t : targets) AddPatch(t, out, profile_r, profile_a);
+
+    // Empty area, beams: up to r_i - kσ_r within kσ_θ of every target; the nearest one blocks sight.
+    for (const Target& t : targets) {
+      const auto reach = static_cast<float>(std::max(0.0, t.range_m - p_.k_sigma * t.sigma_range_m));
+      ForBins(t.azimuth_rad - p_.k_sigma * t.sigma_azimuth_rad, t.azimuth_rad + p_.k_sigma * t.sigma_azimuth_rad,
+              [&](std::uint32_t k) {
+                out.free_reach_m[k] = std::max(out.free_reach_m[k], reach);
+                block[k] = std::min(block[k], reach);
+              });
+    }
+    // Cones between azimuth neighbours with nothing between them, up to the farther target
+    // (penetration) and, in line of sight, up to the nearer one.
+    std::vector<std::size_t>& order = Order(targets);
+    for (std::size_t n = 1; n < order.size(); ++n) {
+      const Target& a = targets[order[n - 1]];
+      const Target& b = targets[order[n]];
+      if (b.azimuth_rad - a.azimuth_rad > p_.max_cone_gap_deg * kDegToRad) continue;
+      const Target& farther = a.range_m >= b.range_m ? a : b;
+      const Target& nearer = a.range_m >= b.range_m ? b : a;
+      const auto reach = static_cast<float>(std::max(0.0, farther.range_m - p_.k_sigma * farther.sigma_range_m));
+      const auto los = static_cast<float>(std::max(0.0, nearer.range_m - p_.k_sigma * nearer.sigma_range_m));
+      ForBins(a.azimuth_rad, b.azimuth_rad, [&](std::uint32_t k) {
+        out.free_reach_m[k] = std::max(out.free_reach_m[k], reach);
+        cone_los[k] = std::max(cone_los[k], los);
+      });
+    }
+    // Line of sight ends at the first target in a direction; everything stays in the field of view.
+    for (std::uint32_t k = 0; k < bins; ++k) {
+      const bool beam = std::isfinite(block[k]);
+      float los = std::max(beam ? block[k] : 0.0F, cone_los[k]);
+      if (beam) los = std::min(los, block[k]);
+      out.free_reach_m[k] = std::min(out.free_reach_m[k], coverage_m_[k]);
+      out.los_reach_m[k] = std::min(los, out.free_reach_m[k]);
+    }
+  }
+
+ private:
+  struct Target {
+    double range_m, azimuth_rad, sigma_range_m, sigma_azimuth_rad, rcs_weight;
+    bool dynamic;
+  };
+
+  static RadarIsmParams Read(const ModelParams& in) {
+    RadarIsmParams p;
+    p.sigma_range_near_m = in.Number("sigma_range_near_m", p.sigma_range_near_m);
+    p.sigma_range_far_m = in.Number("sigma_range_far_m", p.sigma_range_far_m);
+    p.sigma_azimuth_near_at_deg = in.Numbers("sigma_azimuth_near_at_deg", p.sigma_azimuth_near_at_deg);
+    p.sigma_azimuth_near_deg = in.Numbers("sigma_azimuth_near_deg", p.sigma_azimuth_near_deg);
+    p.sigma_azimuth_far_deg = in.Number("sigma_azimuth_far_deg", p.sigma_azimuth_far_deg);
+    p.near_half_fov_deg = in.Number("near_half_fov_deg", p.near_half_fov_deg);
+    p.near_range_at_deg = in.Numbers("near_range_at_deg", p.near_range_at_deg);
+    p.near_range_m = in.Numbers("near_range_m", p.near_range_m);
+    p.far_half_fov_deg = in.Number("far_half_fov_deg", p.far_half_fov_deg);
+    p.far_range_m = in.Number("far_range_m", p.far_range_m);
+    p.max_range_m = in.Number("max_range_m", p.max_range_m);
+    p.k_sigma = in.Number("k_sigma", p.k_sigma);
+    p.p_hit = in.Number("p_hit", p.p_hit);
+    p.rcs_0_dbsm = in.Number("rcs_0_dbsm", p.rcs_0_dbsm);
+    p.rcs_scale_db = in.Number("rcs_scale_db", p.rcs_scale_db);
+    p.p_free_near = in.Number("p_free_near", p.p_free_near);
+    p.free_range_scale_m = in.Number("free_range_scale_m", p.free_range_scale_m);
+    p.max_cone_gap_deg = in.Number("max_cone_gap_deg", p.max_cone_gap_deg);
+    p.penetration = in.Number("penetration", p.penetration);
+    const std::string empty_area = in.String("empty_area", "penetrating");
+    if (empty_area == "line_of_sight") {
+      p.penetration = 0.0;  // the LiDAR-style empty area: beams end at the first target
+    } else if (empty_area != "penetrating") {
+      in.Throw("empty_area", "must be 'penetrating' or 'line_of_sight', got '" + empty_area + "'");
+    }
+    p.p_min = in.Number("p_min", p.p_min);
+    p.p_max = in.Number("p_max", p.p_max);
+    p.azimuth_step_deg = in.Number("azimuth_step_deg", p.azimuth_step_deg);
+    p.range_step_m = in.Number("range_step_m", p.range_step_m);
+    p.patch_bins_per_sigma = in.Number("patch_bins_per_sigma", p.patch_bins_per_sigma);
+    in.CheckAllUsed();
+
+    auto positive = [&](const char* key, double v) {
+      if (!(std::isfinite(v) && v > 0.0)) in.Throw(key, "must be a positive number, got " + std::to_string(v));
+    };
+    positive("sigma_range_near_m", p.sigma_range_near_m);
+    positive("sigma_range_far_m", p.sigma_range_far_m);
+    positive("sigma_azimuth_far_deg", p.sigma_azimuth_far_deg);
+    for (const double v : p.sigma_azimuth_near_deg) positive("sigma_azimuth_near_deg", v);
+    positive("near_half_fov_deg", p.near_half_fov_deg);
+    positive("far_half_fov_deg", p.far_half_fov_deg);
+    positive("far_range_m", p.far_range_m);
+    positive("max_range_m", p.max_range_m);
+    positive("k_sigma", p.k_sigma);
+    positive("rcs_scale_db", p.rcs_scale_db);
+    positive("free_range_scale_m", p.free_range_scale_m);
+    positive("azimuth_step_deg", p.azimuth_step_deg);
+    positive("range_step_m", p.range_step_m);
+    positive("patch_bins_per_sigma", p.patch_bins_per_sigma);
+    positive("max_cone_gap_deg", p.max_cone_gap_deg);
+    if (std::max(p.near_half_fov_deg, p.far_half_fov_deg) >= 89.0) in.Throw("near_half_fov_deg", "must be below 89");
+    if (!(p.p_hit > 0.5 && p.p_hit < 1.0)) in.Throw("p_hit", "must lie in (0.5, 1)");
+    if (!(p.p_free_near > 0.0 && p.p_free_near < 0.5)) in.Throw("p_free_near", "must lie in (0, 0.5)");
+    if (!(p.penetration >= 0.0 && p.penetration <= 1.0)) in.Throw("penetration", "must lie in [0, 1]");
+    if (!(p.p_min > 0.0 && p.p_min < 0.5 && p.p_max > 0.5 && p.p_max < 1.0))
+      in.Throw("p_min", "p_min, p_max must bracket 0.5 within (0, 1)");
+    if (!std::isfinite(p.rcs_0_dbsm)) in.Throw("rcs_0_dbsm", "must be finite");
+    auto table = [&](const char* xs_key, const std::vector<double>& xs, const char* ys_key,
+                     const std::vector<double>& ys) {
+      if (xs.empty() || xs.size() != ys.size()) in.Throw(ys_key, std::string("needs one value per entry of ") + xs_key);
+      if (!std::is_sorted(xs.begin(), xs.end()) || std::adjacent_find(xs.begin(), xs.end()) != xs.end()) {
+        in.Throw(xs_key, "must be strictly increasing");
+      }
+      for (const double y : ys) {
+        if (!std::isfinite(y) || y <= 0.0) in.Throw(ys_key, "values must be positive");
+      }
+    };
+    table("sigma_azimuth_near_at_deg", p.sigma_azimuth_near_at_deg, "sigma_azimuth_near_deg", p.sigma_azimuth_near_deg);
+    table("near_range_at_deg", p.near_range_at_deg, "near_range_m", p.near_range_m);
+    return p;
+  }
+
+  [[nodiscard]] double BinCentre(std::uint32_t k) const {
+    return grid_.azimuth_min_rad + (k + 0.5) * static_cast<double>(grid_.azimuth_step_rad);
+  }
+
+  // Range the sensor covers at |azimuth|: the larger of the near and far scans, within max_range.
+  [[nodiscard]] double Coverage(double abs_azimuth_rad) const {
+    const double deg = abs_azimuth_rad / kDegToRad;
+    double r = 0.0;
+    if (deg <= p_.near_half_fov_deg) r = Interpolate(p_.near_range_at_deg, p_.near_range_m, deg);
+    if (deg <= p_.far_half_fov_deg) r = std::max(r, p_.far_range_m);
+    return std::min(r, p_.max_range_m);
+  }
+
+  // Calls f(k) for every azimuth bin whose centre lies in [a0, a1].
+  template <typename F>
+  void ForBins(double a0, double a1, F&& f) const {
+    const double step = grid_.azimuth_step_rad;
+    const double first = std::ceil((a0 - grid_.azimuth_min_rad) / step - 0.5);
+    const double last = std::floor((a1 - grid_.azimuth_min_rad) / step - 0.5);
+    const double lo = std::max(first, 0.0);
+    const double hi = std::min(last, static_cast<double>(grid_.azimuth_bins) - 1.0);
+    for (double k = lo; k <= hi; k += 1.0) f(static_cast<std::uint32_t>(k));
+  }
+
+  static std::vector<std::size_t>& Order(const std::vector<Target>& targets) {
+    thread_local std::vector<std::size_t> order;
+    order.resize(targets.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) {
+      return targets[i].azimuth_rad < targets[j].azimuth_rad ||
+             (targets[i].azimuth_rad == targets[j].azimuth_rad && i < j);
+    });
+    return order;
+  }
+
+  void AddPatch(const Target& t, PolarEvidence& out, std::vector<double>& gr, std::vector<double>& ga) const {
+    const std::uint32_t n = patch_bins_;
+    const double range_step = 2.0 * p_.k_sigma * t.sigma_range_m / n;
+    const double azimuth_step = 2.0 * p_.k_sigma * t.sigma_azimuth_rad / n;
+    gr.resize(n);
+    ga.resize(n);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const double dr = (i + 0.5) * range_step - p_.k_sigma * t.sigma_range_m;
+      const double da = (i + 0.5) * azimuth_step - p_.k_sigma * t.sigma_azimuth_rad;
+      gr[i] = std::exp(-dr * dr / (2.0 * t.sigma_range_m * t.sigma_range_m));
+      ga[i] = std::exp(-da * da / (2.0 * t.sigma_azimuth_rad * t.sigma_azimuth_rad));
+    }
+    OccupiedPatch patch;
+    patch.range0_m = static_cast<float>(t.range_m - p_.k_sigma * t.sigma_range_m);
+    patch.azimuth0_rad = static_cast<float>(t.azimuth_rad - p_.k_sigma * t.sigma_azimuth_rad);
+    patch.range_step_m = static_cast<float>(range_step);
+    patch.azimuth_step_rad = static_cast<float>(azimuth_step);
+    patch.range_bins = n;
+    patch.azimuth_bins = n;
+    patch.peak_range_m = static_cast<float>(t.range_m);
+    patch.peak_azimuth_rad = static_cast<float>(t.azimuth_rad);
+    patch.dynamic = t.dynamic;
+    patch.values_offset = out.patch_values.size();
+    // Truncated at Mahalanobis distance k (95.6 % of the mass at k = 2.5; docs/radar-ism.md):
+    // g < exp(-k²/2) is no evidence at all.
+    const double excess = (p_.p_hit - 0.5) * t.rcs_weight;
+    const double g_min = std::exp(-p_.k_sigma * p_.k_sigma / 2.0) * (1.0 - 1e-9);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      for (std::uint32_t j = 0; j < n; ++j) {
+        const double g = gr[i] * ga[j];
+        const double p = std::clamp(0.5 + excess * g, p_.p_min, p_.p_max);
+        out.patch_values.push_back(g < g_min ? 0.0F : static_cast<float>(LogitOf(p)));
+      }
+    }
+    out.patches.push_back(patch);
+  }
+
+  RadarIsmParams p_;
+  PolarGrid grid_;
+  std::vector<float> coverage_m_;
+  std::vector<float> free_los_;
+  std::vector<float> free_nlos_;
+  std::uint32_t patch_bins_ = 0;
+};
+
+}  // namespace parmg::plugins
+
+PARMG_DEFINE_SENSOR_MODEL_PLUGIN("radar_ism",
+                                 "Reference radar ISM: Gaussian occupied area with RCS weight, penetration-aware "
+                                 "beams and cones (ARS 408-21 defaults)",
+                                 parmg::plugins::RadarIsmModel)

@@ -1,0 +1,179 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The reference radar ISM through the plugin ABI and the core's rasteriser, on hand-computable
+// cases: one target, and the thesis's figure 4.3 scene.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "engine_support.hpp"
+#include "parmg/core/error.hpp"
+
+namespace parmg::test {
+namespace {
+
+constexpr double kSigmaR = 0.5;
+constexpr double kSigmaADeg = 1.0;
+constexpr double kRange = 20.0;
+
+// One sensor "R" at the ego origin looking along +x; the ego at the world origin.
+Mapper OneSensorMapper(std::shared_ptr<const SensorModel> model, double resolution_m = 0.05, double edge_m = 50.0) {
+  return Mapper(TestConfig(resolution_m, edge_m), {SensorSetup{"R", Eigen::Isometry3d::Identity(), std::move(model)}});
+}
+
+float PeakLogOdds(double rcs_weight) {
+  return static_cast<float>(Logit(0.5 + 0.2 * rcs_weight));
+}
+
+// Expected occupied log-odds at a radial offset of 'sigmas' (bins are 5σ/21 wide: allow ±0.15σ).
+std::pair<float, float> RadialBounds(double sigmas) {
+  const double lo = std::abs(sigmas) + 0.15, hi = std::max(0.0, std::abs(sigmas) - 0.15);
+  return {static_cast<float>(Logit(0.5 + 0.2 * std::exp(-lo * lo / 2))),
+          static_cast<float>(Logit(0.5 + 0.2 * std::exp(-hi * hi / 2)))};
+}
+
+TEST(RadarIsm, OneTargetPeakFootprintAndTruncation) {
+  Mapper mapper = OneSensorMapper(SimpleIsm(kSigmaR, kSigmaADeg));
+  mapper.Integrate(Scan("R", 0, {Polar(kRange, 0.0)}), Eigen::Isometry3d::Identity());
+
+  // The detection's own cell holds the peak: p = 0.5 + (p_hit - 0.5)·w, w = 1 at rcs = rcs_0.
+  EXPECT_NEAR(LogOddsAt(mapper, kRange, 0.0), PeakLogOdds(1.0), 1e-5);
+  float peak = -1e9F;
+  for (double x = kRange - 2.0; x < kRange + 2.0; x += 0.05) {
+    for (double y = -1.5; y < 1.5; y += 0.05) peak = std::max(peak, LogOddsAt(mapper, x, y));
+  }
+  EXPECT_NEAR(peak, PeakLogOdds(1.0), 1e-5);
+
+  // Along the range axis the Gaussian falls off as exp(-d²/2σ²); sample cell centres.
+  for (const double sigmas : {1.0, 2.0, -1.0, -2.0}) {
+    const double x = kRange + sigmas * kSigmaR;
+    const double centre = (std::floor(x / 0.05) + 0.5) * 0.05;
+    const auto [lo, hi] = RadialBounds((centre - kRange) / kSigmaR);
+    const float value = LogOddsAt(mapper, x, 0.0);
+    EXPECT_GE(value, lo - 1e-4F) << sigmas;
+    EXPECT_LE(value, hi + 1e-4F) << sigmas;
+  }
+  // Truncation at 2.5σ: just inside is occupied, just outside behind is unknown, in front is free.
+  EXPECT_GT(LogOddsAt(mapper, kRange + 2.35 * kSigmaR, 0.0), 0.0F);
+  EXPECT_EQ(LogOddsAt(mapper, kRange + 2.65 * kSigmaR, 0.0), 0.0F);
+  EXPECT_GT(LogOddsAt(mapper, kRange - 2.35 * kSigmaR, 0.0), 0.0F);
+  EXPECT_LT(LogOddsAt(mapper, kRange - 2.7 * kSigmaR, 0.0), 0.0F);
+  // Across: the azimuth cut at 2.5° (20 m · tan 2.5° = 0.873 m); outside it nothing at all.
+  EXPECT_GT(LogOddsAt(mapper, kRange, 0.80), 0.0F);
+  EXPECT_EQ(LogOddsAt(mapper, kRange, 0.95), 0.0F);
+  EXPECT_EQ(LogOddsAt(mapper, kRange, -0.95), 0.0F);
+  // Behind the target and outside the beam: unknown.
+  EXPECT_EQ(LogOddsAt(mapper, kRange + 5.0, 0.0), 0.0F);
+  EXPECT_EQ(LogOddsAt(mapper, 10.0, 3.0), 0.0F);
+}
+
+TEST(RadarIsm, RcsWeightAtBothEnds) {
+  for (const auto& [rcs, weight] : {std::pair<float, double>{-200.0F, 0.5}, {200.0F, 1.5}, {0.0F, 1.0}}) {
+    Mapper mapper = OneSensorMapper(SimpleIsm(kSigmaR, kSigmaADeg));
+    mapper.Integrate(Scan("R", 0, {Polar(kRange, 0.0, rcs)}), Eigen::Isometry3d::Identity());
+    EXPECT_NEAR(LogOddsAt(mapper, kRange, 0.0), PeakLogOdds(weight), 1e-5) << rcs;
+  }
+  // rcs_0 + rcs_scale: w = 0.5 + sigmoid(1).
+  Mapper mapper = OneSensorMapper(SimpleIsm(kSigmaR, kSigmaADeg));
+  mapper.Integrate(Scan("R", 0, {Polar(kRange, 0.0, 5.0F)}), Eigen::Isometry3d::Identity());
+  EXPECT_NEAR(LogOddsAt(mapper, kRange, 0.0), PeakLogOdds(0.5 + 1.0 / (1.0 + std::exp(-1.0))), 1e-5);
+}
+
+TEST(RadarIsm, FreeBeamInFrontFollowsTheRangeLaw) {
+  Mapper mapper = OneSensorMapper(SimpleIsm(kSigmaR, kSigmaADeg));
+  mapper.Integrate(Scan("R", 0, {Polar(kRange, 0.0)}), Eigen::Isometry3d::Identity());
+  // p_free(r) = 0.5 - 0.15 exp(-r / 25); the free table has 5 cm bins.
+  for (const double x : {2.0, 10.0, 18.0}) {
+    const double r = (std::floor(x / 0.05) + 0.5) * 0.05;
+    const double expected = Logit(0.5 - 0.15 * std::exp(-r / 25.0));
+    EXPECT_NEAR(LogOddsAt(mapper, x, 0.0), expected, 0.003) << x;
+  }
+}
+
+// Thesis figure 4.3: targets at (r, θ) = (4, π/3), (9, π/3.4), (9, π/6).
+
+TEST(RadarIsmFigure43, PenetrationFreesBehindTheNearTargetAndKeepsItOccupied) {
+  const std::vector<RadarDetection> scene = {Polar(4, M_PI / 3), Polar(9, M_PI / 3.4), Polar(9, M_PI / 6)};
+  // The sensor sits off the cell grid so that no target lies on a cell edge (4·cos(π/3) = 2).
+  const Eigen::Isometry3d ego = Pose2D(0.013, 0.021, 0.0);
+  auto at = [](const Mapper& m, double r, double a) {
+    return LogOddsAt(m, 0.013 + r * std::cos(a), 0.021 + r * std::sin(a));
+  };
+  Mapper radar = OneSensorMapper(SimpleIsm(0.1, 0.5, 1.0));
+  Mapper lidar_like = OneSensorMapper(SimpleIsm(0.1, 0.5, 0.0));
+  radar.Integrate(Scan("R", 0, scene), ego);
+  lidar_like.Integrate(Scan("R", 0, scene), ego);
+
+  // The cone between the two r = 9 targets is free, in line of sight, in both models.
+  const double mid_far = (M_PI / 6 + M_PI / 3.4) / 2;
+  for (const double r : {3.0, 6.0, 8.5}) {
+    EXPECT_LT(at(radar, r, mid_far), 0.0F) << r;
+    EXPECT_FLOAT_EQ(at(radar, r, mid_far), at(lidar_like, r, mid_far)) << r;
+  }
+  // Behind the near target, up to r ≈ 9: free with penetration, unknown without.
+  const double behind = M_PI / 3 - 0.01;  // inside its beam and inside the cone to (9, π/3.4)
+  const double between = (M_PI / 3.4 + M_PI / 3) / 2;
+  for (const double r : {5.0, 6.5, 8.5}) {
+    EXPECT_LT(at(radar, r, behind), 0.0F) << r;
+    EXPECT_EQ(at(lidar_like, r, behind), 0.0F) << r;
+    EXPECT_LT(at(radar, r, between), 0.0F) << r;
+    EXPECT_EQ(at(lidar_like, r, between), 0.0F) << r;
+  }
+  // Both models free the line of sight in front of the near target alike.
+  EXPECT_LT(at(radar, 2.0, behind), 0.0F);
+  EXPECT_FLOAT_EQ(at(radar, 2.0, behind), at(lidar_like, 2.0, behind));
+  // The near target keeps its occupancy although the far cone's free area runs through it.
+  EXPECT_NEAR(at(radar, 4.0, M_PI / 3), PeakLogOdds(1.0), 1e-5);
+  EXPECT_NEAR(at(lidar_like, 4.0, M_PI / 3), PeakLogOdds(1.0), 1e-5);
+  EXPECT_NEAR(at(radar, 9.0, M_PI / 6), PeakLogOdds(1.0), 1e-5);
+  EXPECT_NEAR(at(radar, 9.0, M_PI / 3.4), PeakLogOdds(1.0), 1e-5);
+  // Past the farthest targets nothing is known.
+  EXPECT_EQ(at(radar, 10.0, mid_far), 0.0F);
+  EXPECT_EQ(at(radar, 6.0, M_PI / 3 + 0.1), 0.0F);  // outside every beam and cone
+}
+
+TEST(RadarIsm, ConesNeedNeighboursWithinTheMaximumGap) {
+  // 40° apart: wider than the 30° default, so the space between them stays unknown.
+  Mapper mapper = OneSensorMapper(SimpleIsm(0.1, 0.5));
+  mapper.Integrate(Scan("R", 0, {Polar(9, -20 * M_PI / 180), Polar(9, 20 * M_PI / 180)}),
+                   Eigen::Isometry3d::Identity());
+  EXPECT_EQ(LogOddsAt(mapper, 6.0, 0.0), 0.0F);
+  EXPECT_LT(LogOddsAt(mapper, 6.0 * std::cos(20 * M_PI / 180), 6.0 * std::sin(20 * M_PI / 180)), 0.0F);
+}
+
+TEST(RadarIsm, EvidenceOnlyInsideTheFieldOfView) {
+  // ARS 408 defaults: ±60° near, and 20 m at ±60°; a detection at 70° gives no evidence at all.
+  Mapper mapper = OneSensorMapper(RadarIsm(), 0.1, 60.0);
+  const ScanStats stats = mapper.Integrate(Scan("R", 0, {Polar(10, 70 * M_PI / 180)}), Eigen::Isometry3d::Identity());
+  EXPECT_EQ(stats.free_cells, 0U);
+  EXPECT_EQ(stats.occupied_cells, 0U);
+  const ScanStats inside = mapper.Integrate(Scan("R", 1, {Polar(10, 10 * M_PI / 180)}), Eigen::Isometry3d::Identity());
+  EXPECT_GT(inside.free_cells, 0U);
+  EXPECT_GT(inside.occupied_cells, 0U);
+}
+
+TEST(RadarIsm, BadParamsNameTheKey) {
+  for (const auto& [key, value] : std::vector<std::pair<const char*, double>>{{"sigma_range_near_m", 0.0},
+                                                                              {"sigma_range_far_m", -1.0},
+                                                                              {"sigma_azimuth_far_deg", 0.0},
+                                                                              {"p_hit", 0.4},
+                                                                              {"penetration", 1.5},
+                                                                              {"k_sigma", -2.0}}) {
+    try {
+      RadarIsm({{key, {value}}});
+      ADD_FAILURE() << key << " = " << value << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("params.") + key), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("libparmg_radar_ism.so"), std::string::npos) << e.what();
+    }
+  }
+  try {
+    RadarIsm({{"sigma_rnage_near_m", {0.1}}});
+    ADD_FAILURE() << "a misspelt key was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sigma_rnage_near_m: is not a parameter"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(RadarIsm({}, {{"empty_area", "sideways"}}), InputError);
+}
+
+}  // namespace
+}  // namespace parmg::test
