@@ -2,12 +2,20 @@
 add_executable(parmg
   main.cpp
   inspect_command.cpp
+  bench_command.cpp
+  bench/peers.cpp
+  bench/synthetic_load.cpp
   demo_command.cpp
   report.cpp
 )
 parmg_target_defaults(parmg)
-target_link_libraries(parmg PRIVATE parmg::io CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(parmg PRIVATE parmg::io CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+                                    octomap mrpt::maps mrpt::obs mrpt::poses)
+target_include_directories(parmg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The bench loads the reference model as the application does.
+add_dependencies(parmg parmg_plugin_radar_ism)
 # Until the simulator lands, the demo maps the real sweeps shipped with the tests.
 target_compile_definitions(parmg PRIVATE
   PARMG_VERSION="${PROJECT_VERSION}"
+  PARMG_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
   PARMG_DEMO_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/fixtures/nuscenes_radar")

@@ -13,5 +13,6 @@ using Action = std::function<int()>;
 /// Each Register* adds one subcommand to 'app' and returns what to run if it is chosen.
 Action RegisterInspect(CLI::App& app);
 Action RegisterDemo(CLI::App& app);
+Action RegisterBench(CLI::App& app);
 
 }  // namespace parmg::cli

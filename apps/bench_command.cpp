@@ -1,0 +1,241 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// parmg bench: the engine on a realistic synthetic load, against OctoMap and MRPT on the same data.
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "bench/peers.hpp"
+#include "bench/synthetic_load.hpp"
+#include "commands.hpp"
+#include "parmg/core/error.hpp"
+#include "parmg/io/config_file.hpp"
+
+namespace parmg::cli {
+namespace {
+
+using Json = nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+struct Summary {
+  double median = 0.0, p90 = 0.0, max = 0.0;
+};
+
+// Nearest-rank percentiles of 'values' (in the unit given by 'scale').
+Summary Summarize(std::vector<double> values, double scale) {
+  Summary s;
+  if (values.empty()) return s;
+  std::sort(values.begin(), values.end());
+  auto rank = [&](double q) {
+    const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(values.size()))) - 1;
+    return values[std::min(i, values.size() - 1)] * scale;
+  };
+  s.median = rank(0.5);
+  s.p90 = rank(0.9);
+  s.max = values.back() * scale;
+  return s;
+}
+
+Json SummaryJson(const Summary& s) { return {{"median", s.median}, {"p90", s.p90}, {"max", s.max}}; }
+
+double PeakRssMb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+std::string CpuName() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  }
+  return "unknown";
+}
+
+struct ParmgRun {
+  std::vector<double> integrate_s, render_s, touched;
+  double peak_rss_mb = 0.0;
+  std::int64_t window = 0;
+  double occupied_fraction = 0.0, free_fraction = 0.0;
+};
+
+ParmgRun RunParmg(const ConfigFile& config, const std::vector<bench::LoadFrame>& load, double resolution_m,
+                  double edge_m) {
+  MapperConfig mc = config.mapper;
+  mc.resolution_m = resolution_m;
+  mc.edge_m = edge_m;
+  const auto model = MakeSensorModel(config.model);
+  Mapper mapper(mc, SensorsFromMounts(config.sensors, model));
+  EgoGrid view;
+  ParmgRun run;
+  run.window = mapper.layers().side_cells();
+  for (const bench::LoadFrame& frame : load) {
+    std::size_t touched = 0;
+    const auto t0 = Clock::now();
+    for (const bench::LoadScan& s : frame.scans) {
+      const ScanStats stats = mapper.Integrate(s.scan, s.world_from_ego);
+      touched += stats.free_cells + stats.occupied_cells;
+    }
+    const auto t1 = Clock::now();
+    mapper.RenderEgoView(view);
+    const auto t2 = Clock::now();
+    run.integrate_s.push_back(std::chrono::duration<double>(t1 - t0).count());
+    run.render_s.push_back(std::chrono::duration<double>(t2 - t1).count());
+    run.touched.push_back(static_cast<double>(touched));
+  }
+  std::size_t occupied = 0, empty = 0;
+  for (const float p : view.probability) {
+    occupied += p > 0.55F;
+    empty += p < 0.45F;
+  }
+  run.occupied_fraction = static_cast<double>(occupied) / static_cast<double>(view.probability.size());
+  run.free_fraction = static_cast<double>(empty) / static_cast<double>(view.probability.size());
+  run.peak_rss_mb = PeakRssMb();
+  return run;
+}
+
+}  // namespace
+
+Action RegisterBench(CLI::App& app) {
+  struct Options {
+    bool json = false;
+    double resolution_m = 0.0;
+    double edge_m = 100.0;
+    int frames = 100;
+    bool no_peers = false;
+    std::string config = PARMG_CONFIG_DIR "/nuscenes.yaml";
+    std::uint32_t seed = 1;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "bench", "Time the engine on a synthetic five-radar load (integration and ego view), with OctoMap and MRPT "
+               "on the same detections; one core");
+  sub->add_flag("--json", opt->json, "Print the results as JSON (schema in docs/bench-json.md)");
+  sub->add_option("--resolution", opt->resolution_m,
+                  "Cell edge in metres; default: the sweep 101, 201, 401, 601, 801, 1601 cells per side");
+  sub->add_option("--edge", opt->edge_m, "Ego-view edge in metres")->capture_default_str();
+  sub->add_option("--frames", opt->frames, "Fused frames (five scans each) per size")->capture_default_str();
+  sub->add_option("--config", opt->config, "Config with the sensor model and radar mounts")->capture_default_str();
+  sub->add_option("--seed", opt->seed, "Seed of the synthetic load")->capture_default_str();
+  sub->add_flag("--no-peers", opt->no_peers, "Skip OctoMap and MRPT");
+
+  return [opt]() {
+    if (opt->frames < 1) throw InputError("--frames: must be at least 1, got " + std::to_string(opt->frames));
+    if (!(opt->edge_m > 0.0) || !std::isfinite(opt->edge_m)) throw InputError("--edge: must be a positive number");
+    if (opt->resolution_m < 0.0 || !std::isfinite(opt->resolution_m)) {
+      throw InputError("--resolution: must be a positive number");
+    }
+    const ConfigFile config = LoadConfigFile(opt->config);
+    if (config.sensors.empty()) throw InputError(opt->config + ": sensors: the bench needs radar mounts");
+    bench::LoadSpec spec;
+    spec.frames = opt->frames;
+    spec.seed = opt->seed;
+    spec.max_range_m = config.mapper.filter.max_range_m;
+    const std::vector<bench::LoadFrame> load = bench::MakeLoad(config.sensors, spec);
+
+    std::vector<double> resolutions;
+    if (opt->resolution_m > 0.0) {
+      resolutions.push_back(opt->resolution_m);
+    } else {
+      for (const int cells : {101, 201, 401, 601, 801, 1601}) resolutions.push_back(opt->edge_m / (cells - 1));
+    }
+    const double baseline_rss = PeakRssMb();
+    Json results = Json::array();
+    std::vector<ParmgRun> runs;
+    for (const double res : resolutions) {
+      std::cerr << fmt::format("bench: parmg at {:.4g} m ...\n", res);
+      runs.push_back(RunParmg(config, load, res, opt->edge_m));
+    }
+    for (std::size_t k = 0; k < resolutions.size(); ++k) {
+      const double res = resolutions[k];
+      const ParmgRun& run = runs[k];
+      const auto cells = static_cast<std::int64_t>(std::llround(opt->edge_m / res)) + 1;
+      const Summary integrate = Summarize(run.integrate_s, 1e3);
+      Json r;
+      r["cells_per_side"] = cells;
+      r["resolution_m"] = res;
+      r["window_cells_per_side"] = run.window;
+      r["integrate_ms"] = SummaryJson(integrate);
+      r["ego_view_ms"] = SummaryJson(Summarize(run.render_s, 1e3));
+      const Summary touched = Summarize(run.touched, 1.0);
+      r["cells_touched_per_frame"] = {{"median", touched.median}, {"max", touched.max}};
+      r["ns_per_cell_touched"] = touched.median > 0 ? integrate.median * 1e6 / touched.median : 0.0;
+      r["peak_rss_mb"] = run.peak_rss_mb;
+      r["final_view"] = {{"occupied_fraction", run.occupied_fraction}, {"empty_fraction", run.free_fraction}};
+      if (opt->no_peers) {
+        r["octomap_ms"] = nullptr;
+        r["mrpt_ms"] = nullptr;
+        r["octomap_over_parmg"] = nullptr;
+        r["mrpt_over_parmg"] = nullptr;
+      } else {
+        std::cerr << fmt::format("bench: octomap and mrpt at {:.4g} m ...\n", res);
+        const bench::PeerTimes octo = bench::RunOctoMap(load, res, spec.max_range_m);
+        const bench::PeerTimes mrpt = bench::RunMrpt(load, res, spec.max_range_m);
+        const Summary o = Summarize(octo.frame_s, 1e3), m = Summarize(mrpt.frame_s, 1e3);
+        r["octomap_ms"] = SummaryJson(o);
+        r["mrpt_ms"] = SummaryJson(m);
+        r["octomap_over_parmg"] = o.median / integrate.median;
+        r["mrpt_over_parmg"] = m.median / integrate.median;
+      }
+      results.push_back(r);
+    }
+
+    Json doc;
+    doc["schema"] = "parmg.bench/1";
+    doc["cpu"] = CpuName();
+    doc["threads"] = 1;
+    doc["load"] = {{"frames", spec.frames},
+                   {"radars", config.sensors.size()},
+                   {"detections_per_frame", spec.detections_per_frame},
+                   {"max_range_m", spec.max_range_m},
+                   {"speed_mps", spec.speed_mps},
+                   {"yaw_rate_radps", spec.yaw_rate_radps},
+                   {"seed", spec.seed},
+                   {"config", opt->config}};
+    doc["edge_m"] = opt->edge_m;
+    doc["baseline_rss_mb"] = baseline_rss;
+    doc["results"] = results;
+    doc["thesis_seconds_per_801_map"] = 166.54;
+
+    if (opt->json) {
+      std::cout << doc.dump(2) << "\n";
+      return 0;
+    }
+    fmt::print("PARMG bench: {} fused frames of {} radars, {} detections per frame out to {:g} m, one core ({})\n",
+               spec.frames, config.sensors.size(), spec.detections_per_frame, spec.max_range_m, doc["cpu"].get<std::string>());
+    fmt::print("times in ms per fused frame: median / p90 / max; RSS is the process peak after the PARMG run\n\n");
+    fmt::print("{:>6} {:>8} | {:>22} | {:>22} | {:>9} {:>7} | {:>9} {:>6} | {:>9} {:>6}\n", "cells", "res [m]",
+               "integrate", "ego view", "touched", "RSS MB", "OctoMap", "x", "MRPT", "x");
+    for (const Json& r : results) {
+      auto triple = [](const Json& j) {
+        return fmt::format("{:.3f} / {:.3f} / {:.3f}", j["median"].get<double>(), j["p90"].get<double>(),
+                           j["max"].get<double>());
+      };
+      const bool peers = !r["octomap_ms"].is_null();
+      fmt::print("{:>6} {:>8.4f} | {:>22} | {:>22} | {:>9.0f} {:>7.1f} | {:>9} {:>6} | {:>9} {:>6}\n",
+                 r["cells_per_side"].get<std::int64_t>(), r["resolution_m"].get<double>(), triple(r["integrate_ms"]),
+                 triple(r["ego_view_ms"]), r["cells_touched_per_frame"]["median"].get<double>(),
+                 r["peak_rss_mb"].get<double>(),
+                 peers ? fmt::format("{:.3f}", r["octomap_ms"]["median"].get<double>()) : "-",
+                 peers ? fmt::format("{:.1f}", r["octomap_over_parmg"].get<double>()) : "-",
+                 peers ? fmt::format("{:.3f}", r["mrpt_ms"]["median"].get<double>()) : "-",
+                 peers ? fmt::format("{:.1f}", r["mrpt_over_parmg"].get<double>()) : "-");
+    }
+    fmt::print("\nx: the peer's median integration time over PARMG's. Baseline RSS before mapping: {:.1f} MB.\n"
+               "For scale, the thesis reports 166.5 s per 801 x 801 map on one process (table 5.1).\n",
+               baseline_rss);
+    return 0;
+  };
+}
+
+}  // namespace parmg::cli
