@@ -10,10 +10,17 @@
 namespace parmg {
 namespace {
 
-// Resolution of the tan(θ) -> azimuth bin table: 2^15 entries over the field of view keeps the
-// table error far below an azimuth bin (0.003° per entry at ±60°) in 128 KiB.
-constexpr std::size_t kTanLutSize = 1U << 15U;
 constexpr double kMaxHalfFovRad = 89.0 * M_PI / 180.0;
+
+// floor/ceil without a libm call (x86-64's baseline SSE2 has no rounding instruction).
+inline std::int64_t FastFloor(double x) {
+  const auto t = static_cast<std::int64_t>(x);
+  return t - (static_cast<double>(t) > x ? 1 : 0);
+}
+inline std::int64_t FastCeil(double x) {
+  const auto t = static_cast<std::int64_t>(x);
+  return t + (static_cast<double>(t) < x ? 1 : 0);
+}
 
 }  // namespace
 
@@ -26,15 +33,12 @@ PolarRasterizer::PolarRasterizer(const PolarGrid& grid) : grid_(grid) {
   if (a0 < -kMaxHalfFovRad || a1 > kMaxHalfFovRad) {
     throw std::invalid_argument("sensor model grid: azimuth range must lie within (-89°, 89°)");
   }
-  tan_min_ = std::tan(a0);
-  tan_max_ = std::tan(a1);
-  tan_lut_scale_ = static_cast<double>(kTanLutSize) / (tan_max_ - tan_min_);
-  tan_to_bin_.resize(kTanLutSize);
-  for (std::size_t k = 0; k < kTanLutSize; ++k) {
-    const double t = tan_min_ + (static_cast<double>(k) + 0.5) / tan_lut_scale_;
-    const double bin = std::floor((std::atan(t) - a0) / grid.azimuth_step_rad);
-    tan_to_bin_[k] = static_cast<std::uint32_t>(std::clamp(bin, 0.0, static_cast<double>(grid.azimuth_bins - 1)));
+  edge_rad_.resize(grid.azimuth_bins + 1);
+  for (std::uint32_t k = 0; k <= grid.azimuth_bins; ++k) {
+    edge_rad_[k] = a0 + static_cast<double>(k) * static_cast<double>(grid.azimuth_step_rad);
   }
+  // Squared-range step: 1 m x the range bin keeps the table finer than a range bin beyond 0.5 m.
+  range2_step_m2_ = static_cast<double>(grid.range_step_m) * 1.0;
 }
 
 RasterStats PolarRasterizer::Apply(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers,
@@ -76,18 +80,30 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
     const double peak_r = patch.peak_range_m, peak_a = patch.peak_azimuth_rad;
     const double r_end = r0 + static_cast<double>(patch.range_step_m) * patch.range_bins;
     const double a_end = a0 + static_cast<double>(patch.azimuth_step_rad) * patch.azimuth_bins;
-    // The detection in the map plane and a square that holds the whole patch around it.
-    const double pu = patch.peak_range_m * std::cos(patch.peak_azimuth_rad);
-    const double pv = patch.peak_range_m * std::sin(patch.peak_azimuth_rad);
+    // The detection in the map plane, and the axis-aligned box of the patch's annular sector:
+    // its corners, plus the outer arc's extreme points where the arc crosses a world axis.
+    const double pu = peak_r * std::cos(peak_a);
+    const double pv = peak_r * std::sin(peak_a);
     const double peak_x = pose.x_m + c * pu - s * pv;
     const double peak_y = pose.y_m + s * pu + c * pv;
-    const double half_m = std::max(peak_r - r0, r_end - peak_r) + r_end * std::max(peak_a - a0, a_end - peak_a);
+    double x_lo = peak_x, x_hi = peak_x, y_lo = peak_y, y_hi = peak_y;
+    auto extend = [&](double r, double a) {
+      const double x = pose.x_m + r * std::cos(a + pose.yaw_rad);
+      const double y = pose.y_m + r * std::sin(a + pose.yaw_rad);
+      x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x), y_lo = std::min(y_lo, y), y_hi = std::max(y_hi, y);
+    };
+    const double r_in = std::max(0.0, r0);
+    extend(r_in, a0), extend(r_in, a_end), extend(r_end, a0), extend(r_end, a_end);
+    for (int quadrant = -4; quadrant <= 4; ++quadrant) {
+      const double a = quadrant * (M_PI / 2.0) - pose.yaw_rad;  // sensor azimuth of a world axis
+      if (a > a0 && a < a_end) extend(r_end, a);
+    }
     const auto peak_gx = static_cast<std::int64_t>(std::floor(peak_x / res));
     const auto peak_gy = static_cast<std::int64_t>(std::floor(peak_y / res));
-    const auto gx0 = static_cast<std::int64_t>(std::floor((peak_x - half_m) / res));
-    const auto gx1 = static_cast<std::int64_t>(std::floor((peak_x + half_m) / res));
-    const auto gy0 = static_cast<std::int64_t>(std::floor((peak_y - half_m) / res));
-    const auto gy1 = static_cast<std::int64_t>(std::floor((peak_y + half_m) / res));
+    const auto gx0 = static_cast<std::int64_t>(std::floor(x_lo / res));
+    const auto gx1 = static_cast<std::int64_t>(std::floor(x_hi / res));
+    const auto gy0 = static_cast<std::int64_t>(std::floor(y_lo / res));
+    const auto gy1 = static_cast<std::int64_t>(std::floor(y_hi / res));
     const float* values = evidence.patch_values.data() + patch.values_offset;
     for (std::int64_t gy = gy0; gy <= gy1; ++gy) {
       for (std::int64_t gx = gx0; gx <= gx1; ++gx) {
@@ -129,95 +145,163 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
   }
 }
 
-std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers,
-                                       float limit) {
+void PolarRasterizer::BuildRuns(const PolarEvidence& evidence) {
+  runs_.clear();
   const std::uint32_t bins = grid_.azimuth_bins;
-  los2_.resize(bins);
-  free2_.resize(bins);
-  float reach_max = 0.0F;
-  for (std::uint32_t k = 0; k < bins; ++k) {
-    los2_[k] = evidence.los_reach_m[k] * evidence.los_reach_m[k];
-    free2_[k] = evidence.free_reach_m[k] * evidence.free_reach_m[k];
-    reach_max = std::max(reach_max, evidence.free_reach_m[k]);
+  std::uint32_t k = 0;
+  while (k < bins) {
+    const float los = evidence.los_reach_m[k];
+    const float fr = evidence.free_reach_m[k];
+    std::uint32_t end = k + 1;
+    while (end < bins && evidence.los_reach_m[end] == los && evidence.free_reach_m[end] == fr) ++end;
+    if (fr > 0.0F) runs_.push_back(Run{k, end, los, fr, 0, 0});
+    k = end;
   }
-  if (reach_max <= 0.0F) return 0;
+}
+
+void PolarRasterizer::RefreshRangeTables(const PolarEvidence& evidence) {
+  if (cached_los_ == evidence.free_los_log_odds && cached_nlos_ == evidence.free_nlos_log_odds) return;
+  cached_los_ = evidence.free_los_log_odds;
+  cached_nlos_ = evidence.free_nlos_log_odds;
+  const double max_range = grid_.max_range_m();
+  const auto n = static_cast<std::size_t>(std::ceil(max_range * max_range / range2_step_m2_)) + 1;
+  by_range2_los_.resize(n);
+  by_range2_nlos_.resize(n);
+  const auto last = static_cast<std::size_t>(grid_.range_bins - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = std::sqrt((static_cast<double>(i) + 0.5) * range2_step_m2_);
+    const auto rb = std::min(static_cast<std::size_t>(r / grid_.range_step_m), last);
+    by_range2_los_[i] = cached_los_[rb];
+    by_range2_nlos_[i] = cached_nlos_[rb];
+  }
+  // A LiDAR-style model gives nothing past line of sight: skip those cells rather than add 0.
+  inv_range2_step_ = static_cast<float>(1.0 / range2_step_m2_);
+  nlos_is_zero_ = std::all_of(cached_nlos_.begin(), cached_nlos_.end(), [](float v) { return v == 0.0F; });
+}
+
+std::size_t PolarRasterizer::FillInterval(float* row, std::int64_t side, std::int64_t col0, std::int64_t count,
+                                          double qx0, double qy2, const float* table, float limit) const {
+  if (count <= 0) return 0;
+  const float inv_step = inv_range2_step_;
+  const auto last = static_cast<std::int32_t>(by_range2_los_.size() - 1);
+  const std::int64_t first_run = std::min(count, side - col0);
+  double qx = qx0;
+  const double step = row_resolution_m_;
+  std::size_t filled = 0;
+  for (const auto& [begin, n] : {std::pair<std::int64_t, std::int64_t>{col0, first_run},
+                                 std::pair<std::int64_t, std::int64_t>{0, count - first_run}}) {
+    float* __restrict cell = row + begin;
+    for (std::int64_t i = 0; i < n; ++i, qx += step) {
+      const auto r2 = static_cast<float>(qx * qx + qy2);
+      const std::int32_t idx = std::min(static_cast<std::int32_t>(r2 * inv_step), last);
+      cell[i] = ClampLogOdds(cell[i] + table[idx], limit);
+    }
+    filled += static_cast<std::size_t>(n);
+  }
+  return filled;
+}
+
+std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const SensorPose2D& pose,
+                                       ScrollingLayers& layers, float limit) {
+  BuildRuns(evidence);
+  if (runs_.empty()) return 0;
+  RefreshRangeTables(evidence);
 
   const double res = layers.resolution_m();
+  row_resolution_m_ = res;
   const std::int64_t side = layers.side_cells();
-  const double c = std::cos(pose.yaw_rad);
-  const double s = std::sin(pose.yaw_rad);
-  const double px = pose.x_m / res;  // sensor in cell units
-  const double py = pose.y_m / res;
-  const double reach_cells = reach_max / res;
-  // Wedge half-planes in cell units: A·dx + B·dy >= 0 for v >= u·tan_min and v <= u·tan_max.
-  const double a0 = -s - tan_min_ * c, b0 = c - tan_min_ * s;
-  const double a1 = tan_max_ * c + s, b1 = tan_max_ * s - c;
-  const float range_inv = 1.0F / grid_.range_step_m;
-  const auto range_last = static_cast<std::int32_t>(grid_.range_bins - 1);
-  const float* flos = evidence.free_los_log_odds.data();
-  const float* fnlos = evidence.free_nlos_log_odds.data();
+  const std::int64_t wx0 = layers.origin_x(), wy0 = layers.origin_y();
   float* layer = layers.static_layer();
-  const auto tmin = static_cast<float>(tan_min_);
-  const auto tmax = static_cast<float>(tan_max_);
-  const auto lut_scale = static_cast<float>(tan_lut_scale_);
-  const auto lut_last = static_cast<std::int32_t>(kTanLutSize - 1);
-  const std::uint32_t* lut = tan_to_bin_.data();
+  const double sx = pose.x_m, sy = pose.y_m;
+  // World direction of every bin edge: computed once, shared by the two wedges it separates.
+  edge_dx_.resize(edge_rad_.size());
+  edge_dy_.resize(edge_rad_.size());
+  edge_cot_.resize(edge_rad_.size());
+  for (std::size_t k = 0; k < edge_rad_.size(); ++k) {
+    edge_dx_[k] = std::cos(edge_rad_[k] + pose.yaw_rad);
+    edge_dy_[k] = std::sin(edge_rad_[k] + pose.yaw_rad);
+    edge_cot_[k] = edge_dy_[k] != 0.0 ? edge_dx_[k] / edge_dy_[k] : 0.0;  // edge crosses row qy at qx = cot·qy
+  }
+  // Cell gx has its centre at qx = (gx + 0.5)·res - sx: these map qx bounds to cell indices.
+  const double inv_res = 1.0 / res;
+  const double sx_cells = sx * inv_res - 0.5;
+  auto first_at_or_after = [&](double qx) { return FastCeil(qx * inv_res + sx_cells); };
+  auto first_after = [&](double qx) { return FastFloor(qx * inv_res + sx_cells) + 1; };
+  const std::int64_t col_base = PositiveMod(wx0, side);
+  const std::int64_t row_base = PositiveMod(wy0, side);
 
-  const std::int64_t gy_begin =
-      std::max(layers.origin_y(), static_cast<std::int64_t>(std::floor(py - reach_cells)) - 1);
-  const std::int64_t gy_end =
-      std::min(layers.origin_y() + side, static_cast<std::int64_t>(std::ceil(py + reach_cells)) + 1);
-  std::size_t touched = 0;
-  for (std::int64_t gy = gy_begin; gy < gy_end; ++gy) {
-    const double dy = static_cast<double>(gy) + 0.5 - py;
-    const double disc = reach_cells * reach_cells - dy * dy;
-    if (disc < 0.0) continue;
-    const double half = std::sqrt(disc);
-    double lo = px - half - 0.5;
-    double hi = px + half - 0.5;
-    // Intersect with the wedge; each half-plane bounds dx = gx + 0.5 - px on one side.
-    for (const auto& [a, b] : {std::pair<double, double>{a0, b0}, std::pair<double, double>{a1, b1}}) {
-      const double rhs = -b * dy;  // a·dx >= rhs
-      if (a > 1e-12) {
-        lo = std::max(lo, px - 0.5 + rhs / a);
-      } else if (a < -1e-12) {
-        hi = std::min(hi, px - 0.5 + rhs / a);
-      } else if (rhs > 0.0) {
-        hi = lo - 1.0;
-      }
+  // Rows of every wedge: its apex, the ends of its edges and the arc's extremes.
+  std::int64_t rows_begin = INT64_MAX, rows_end = INT64_MIN;
+  for (Run& run : runs_) {
+    const double r_free = run.free_m;
+    double y_lo = sy, y_hi = sy;
+    auto extend = [&](double y) { y_lo = std::min(y_lo, y), y_hi = std::max(y_hi, y); };
+    extend(sy + r_free * edge_dy_[run.first_edge]);
+    extend(sy + r_free * edge_dy_[run.last_edge]);
+    const double b0 = edge_rad_[run.first_edge] + pose.yaw_rad, b1 = edge_rad_[run.last_edge] + pose.yaw_rad;
+    for (int q = -4; q <= 4; q += 2) {  // world angles ±π/2 (+2πk): the arc's top and bottom
+      const double a = (q + 1) * (M_PI / 2.0);
+      if (a > b0 && a < b1) extend(sy + r_free * std::sin(a));
     }
-    std::int64_t gx0 = static_cast<std::int64_t>(std::floor(lo));  // one cell of slack each side,
-    std::int64_t gx1 = static_cast<std::int64_t>(std::ceil(hi));   // the per-cell test decides
-    gx0 = std::max(gx0, layers.origin_x());
-    gx1 = std::min(gx1, layers.origin_x() + side - 1);
-    if (gx0 > gx1) continue;
+    run.gy_begin = std::max(wy0, FastFloor(y_lo * inv_res));
+    run.gy_end = std::min(wy0 + side, FastFloor(y_hi * inv_res) + 1);
+    rows_begin = std::min(rows_begin, run.gy_begin);
+    rows_end = std::max(rows_end, run.gy_end);
+  }
 
-    const std::size_t row = static_cast<std::size_t>(PositiveMod(gy, side) * side);
-    std::int64_t col = PositiveMod(gx0, side);
-    const double dx0 = static_cast<double>(gx0) + 0.5 - px;
-    auto u = static_cast<float>((c * dx0 + s * dy) * res);
-    auto v = static_cast<float>((-s * dx0 + c * dy) * res);
-    const auto du = static_cast<float>(c * res);
-    const auto dv = static_cast<float>(-s * res);
-    for (std::int64_t gx = gx0; gx <= gx1; ++gx) {
-      if (u > 0.0F) {
-        const float t = v / u;
-        if (t >= tmin && t < tmax) {
-          const std::int32_t k = std::min(static_cast<std::int32_t>((t - tmin) * lut_scale), lut_last);
-          const std::uint32_t bin = lut[k];
-          const float r2 = u * u + v * v;
-          if (r2 <= free2_[bin]) {
-            const std::int32_t rb = std::min(static_cast<std::int32_t>(std::sqrt(r2) * range_inv), range_last);
-            const float e = r2 <= los2_[bin] ? flos[rb] : fnlos[rb];
-            float& cell = layer[row + static_cast<std::size_t>(col)];
-            cell = ClampLogOdds(cell + e, limit);
-            ++touched;
-          }
-        }
+  // Row by row, the wedges in azimuth order: each row's cells are filled left to right or right
+  // to left in one sweep, so the layer streams through the cache once per scan.
+  std::size_t touched = 0;
+  for (std::int64_t gy = rows_begin; gy < rows_end; ++gy) {
+    for (const Run& run : runs_) {
+      if (gy < run.gy_begin || gy >= run.gy_end) continue;
+      const double r_free = run.free_m, r_los = run.los_m;
+      const double d0x = edge_dx_[run.first_edge], d0y = edge_dy_[run.first_edge], cot0 = edge_cot_[run.first_edge];
+      const double d1x = edge_dx_[run.last_edge], d1y = edge_dy_[run.last_edge], cot1 = edge_cot_[run.last_edge];
+      const double qy = (static_cast<double>(gy) + 0.5) * res - sy;
+      const double qy2 = qy * qy;
+      if (qy2 > r_free * r_free) continue;
+      // Cells with centre in: cross(d0, q) >= 0 (start edge, inclusive), cross(q, d1) > 0 (end
+      // edge, exclusive), |q| <= r_free. Each edge bound is the same expression for both wedges.
+      const double half = std::sqrt(r_free * r_free - qy2);
+      std::int64_t lo = first_at_or_after(-half);
+      std::int64_t hi = first_after(half);  // exclusive
+      if (d0y > 0.0) {
+        hi = std::min(hi, first_after(cot0 * qy));
+      } else if (d0y < 0.0) {
+        lo = std::max(lo, first_at_or_after(cot0 * qy));
+      } else if (d0x * qy < 0.0) {
+        continue;
       }
-      u += du;
-      v += dv;
-      if (++col == side) col = 0;
+      if (d1y > 0.0) {
+        lo = std::max(lo, first_after(cot1 * qy));
+      } else if (d1y < 0.0) {
+        hi = std::min(hi, first_at_or_after(cot1 * qy));
+      } else if (-qy * d1x <= 0.0) {
+        continue;
+      }
+      lo = std::max(lo, wx0);
+      hi = std::min(hi, wx0 + side);
+      if (lo >= hi) continue;
+      const std::int64_t ring_row = row_base + (gy - wy0);
+      float* row = layer + static_cast<std::size_t>((ring_row >= side ? ring_row - side : ring_row) * side);
+      auto qx_of = [&](std::int64_t gx) { return (static_cast<double>(gx) + 0.5) * res - sx; };
+      auto col_of = [&](std::int64_t gx) {  // ring column of a window cell, no division
+        const std::int64_t c = col_base + (gx - wx0);
+        return c >= side ? c - side : c;
+      };
+      // Line of sight where |q| <= r_los: the middle of [lo, hi); the rest is past a nearer target.
+      std::int64_t los_lo = hi, los_hi = hi;
+      if (r_los * r_los >= qy2) {
+        const double half_los = std::sqrt(r_los * r_los - qy2);
+        los_lo = std::clamp(first_at_or_after(-half_los), lo, hi);
+        los_hi = std::clamp(first_after(half_los), los_lo, hi);
+      }
+      touched += FillInterval(row, side, col_of(los_lo), los_hi - los_lo, qx_of(los_lo), qy2, by_range2_los_.data(), limit);
+      if (!nlos_is_zero_) {
+        touched += FillInterval(row, side, col_of(lo), los_lo - lo, qx_of(lo), qy2, by_range2_nlos_.data(), limit);
+        touched += FillInterval(row, side, col_of(los_hi), hi - los_hi, qx_of(los_hi), qy2, by_range2_nlos_.data(), limit);
+      }
     }
   }
   return touched;

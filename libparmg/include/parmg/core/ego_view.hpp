@@ -33,7 +33,7 @@ class ProbabilityTable {
   [[nodiscard]] float operator()(float log_odds) const {
     const float x = (log_odds + limit_) * scale_;
     const float clamped = x < 0.0F ? 0.0F : (x > last_ ? last_ : x);
-    const auto i = static_cast<std::size_t>(clamped);
+    const auto i = static_cast<std::int32_t>(clamped);  // int32: a cheap conversion, never negative here
     const float f = clamped - static_cast<float>(i);
     return table_[i] + f * (table_[i + 1] - table_[i]);
   }

@@ -23,10 +23,13 @@ struct RasterStats {
   std::size_t occupied_cells = 0;  ///< Cells that received occupied evidence (static or dynamic).
 };
 
-/// Rasterises one sensor's polar evidence into the world-aligned layers: each affected cell is
-/// visited once per scan, its centre mapped to the sensor's (range, azimuth) and looked up in the
-/// evidence. Per-sensor tables (an azimuth lookup by tan θ) are built once from the model's grid;
-/// scratch buffers are kept, so a warmed-up rasteriser does not allocate.
+/// Rasterises one sensor's polar evidence into the world-aligned layers, each affected cell once
+/// per scan. The free area is a union of wedges (runs of azimuth bins with equal reaches); each
+/// wedge is filled row by row over the cell interval it covers, so per cell the work is a table
+/// lookup by squared range and an add. A cell belongs to the bin whose edges bracket the
+/// azimuth of its centre; adjacent wedges share their edge, so no cell is counted twice.
+/// Occupied patches are small and sampled per cell. Scratch buffers are kept: a warmed-up
+/// rasteriser does not allocate.
 class PolarRasterizer {
  public:
   /// 'grid' is the sensor model's raster; its azimuth range must lie within (-90°, 90°).
@@ -50,14 +53,35 @@ class PolarRasterizer {
   void CollectOccupied(const PolarEvidence& evidence, const SensorPose2D& pose, const ScrollingLayers& layers);
   std::size_t ApplyFree(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers, float limit);
 
+  // A run of azimuth bins with the same reaches: a wedge of the free area.
+  struct Run {
+    std::uint32_t first_edge;  // the wedge is [edge(first_edge), edge(last_edge))
+    std::uint32_t last_edge;
+    float los_m;
+    float free_m;
+    std::int64_t gy_begin = 0;  // rows the wedge can reach, [begin, end)
+    std::int64_t gy_end = 0;
+  };
+  void BuildRuns(const PolarEvidence& evidence);
+  void RefreshRangeTables(const PolarEvidence& evidence);
+  std::size_t FillInterval(float* row, std::int64_t side, std::int64_t col0, std::int64_t count, double qx0,
+                           double qy2, const float* table, float limit) const;
+
   PolarGrid grid_;
-  double tan_min_ = 0.0;
-  double tan_max_ = 0.0;
-  double tan_lut_scale_ = 0.0;
-  std::vector<std::uint32_t> tan_to_bin_;  // azimuth bin of atan(t) for t in [tan_min, tan_max)
+  std::vector<double> edge_rad_;  // azimuth of every bin edge, sensor frame
+  // Free evidence by squared range (a table per scan would cost more than it saves; the tables
+  // are rebuilt only when a model's free-evidence tables change).
+  double range2_step_m2_ = 0.0;
+  std::vector<float> by_range2_los_;
+  std::vector<float> by_range2_nlos_;
+  std::vector<float> cached_los_, cached_nlos_;
   // Scratch, reused across scans.
-  std::vector<float> los2_;
-  std::vector<float> free2_;
+  std::vector<Run> runs_;
+  std::vector<double> edge_dx_, edge_dy_;  // world direction of every bin edge for this scan
+  double row_resolution_m_ = 0.0;
+  bool nlos_is_zero_ = false;
+  float inv_range2_step_ = 0.0F;
+  std::vector<double> edge_cot_;
   std::vector<std::uint32_t> slot_index_;  // sparse set over layer slots -> index into touched_
   std::vector<Touched> touched_;
 };
