@@ -88,6 +88,11 @@ class RadarIsmModel final : public SensorModel {
     }
     // An odd count puts a bin centre on the detection, so its cell gets exactly the peak value.
     patch_bins_ = 2 * static_cast<std::uint32_t>(std::ceil(p_.k_sigma * p_.patch_bins_per_sigma)) + 1;
+    profile_.resize(patch_bins_);
+    for (std::uint32_t i = 0; i < patch_bins_; ++i) {
+      const double d = (i + 0.5) * 2.0 * p_.k_sigma / patch_bins_ - p_.k_sigma;  // in σ
+      profile_[i] = std::exp(-d * d / 2.0);
+    }
   }
 
   [[nodiscard]] PolarGrid Grid() const override { return grid_; }
@@ -100,7 +105,6 @@ class RadarIsmModel final : public SensorModel {
     thread_local std::vector<Target> targets;
     thread_local std::vector<float> block;
     thread_local std::vector<float> cone_los;
-    thread_local std::vector<double> profile_r, profile_a;
     targets.clear();
     block.assign(bins, std::numeric_limits<float>::infinity());
     cone_los.assign(bins, 0.0F);
@@ -127,7 +131,7 @@ class RadarIsmModel final : public SensorModel {
     }
 
     // Occupied area: a k·σ box of the separable Gaussian, p = 0.5 + (p_hit - 0.5)·w·g.
-    for (const Target& t : targets) AddPatch(t, out, profile_r, profile_a);
+    for (const Target& t : targets) AddPatch(t, out);
 
     // Empty area, beams: up to r_i - kσ_r within kσ_θ of every target; the nearest one blocks sight.
     for (const Target& t : targets) {
@@ -279,38 +283,37 @@ class RadarIsmModel final : public SensorModel {
     return order;
   }
 
-  void AddPatch(const Target& t, PolarEvidence& out, std::vector<double>& gr, std::vector<double>& ga) const {
+  void AddPatch(const Target& t, PolarEvidence& out) const {
     const std::uint32_t n = patch_bins_;
-    const double range_step = 2.0 * p_.k_sigma * t.sigma_range_m / n;
-    const double azimuth_step = 2.0 * p_.k_sigma * t.sigma_azimuth_rad / n;
-    gr.resize(n);
-    ga.resize(n);
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const double dr = (i + 0.5) * range_step - p_.k_sigma * t.sigma_range_m;
-      const double da = (i + 0.5) * azimuth_step - p_.k_sigma * t.sigma_azimuth_rad;
-      gr[i] = std::exp(-dr * dr / (2.0 * t.sigma_range_m * t.sigma_range_m));
-      ga[i] = std::exp(-da * da / (2.0 * t.sigma_azimuth_rad * t.sigma_azimuth_rad));
-    }
     OccupiedPatch patch;
     patch.range0_m = static_cast<float>(t.range_m - p_.k_sigma * t.sigma_range_m);
     patch.azimuth0_rad = static_cast<float>(t.azimuth_rad - p_.k_sigma * t.sigma_azimuth_rad);
-    patch.range_step_m = static_cast<float>(range_step);
-    patch.azimuth_step_rad = static_cast<float>(azimuth_step);
+    patch.range_step_m = static_cast<float>(2.0 * p_.k_sigma * t.sigma_range_m / n);
+    patch.azimuth_step_rad = static_cast<float>(2.0 * p_.k_sigma * t.sigma_azimuth_rad / n);
     patch.range_bins = n;
     patch.azimuth_bins = n;
     patch.peak_range_m = static_cast<float>(t.range_m);
     patch.peak_azimuth_rad = static_cast<float>(t.azimuth_rad);
     patch.dynamic = t.dynamic;
     patch.values_offset = out.patch_values.size();
-    // Truncated at Mahalanobis distance k (95.6 % of the mass at k = 2.5; docs/radar-ism.md):
-    // g < exp(-k²/2) is no evidence at all.
+    // Bins are σ-sized, so g = profile[i]·profile[j] for every target; the patch is symmetric in
+    // both axes, so a quarter of it is computed and mirrored. Truncated at Mahalanobis distance k
+    // (95.6 % of the mass at k = 2.5; docs/radar-ism.md): g < exp(-k²/2) is no evidence at all.
     const double excess = (p_.p_hit - 0.5) * t.rcs_weight;
     const double g_min = std::exp(-p_.k_sigma * p_.k_sigma / 2.0) * (1.0 - 1e-9);
-    for (std::uint32_t i = 0; i < n; ++i) {
-      for (std::uint32_t j = 0; j < n; ++j) {
-        const double g = gr[i] * ga[j];
-        const double p = std::clamp(0.5 + excess * g, p_.p_min, p_.p_max);
-        out.patch_values.push_back(g < g_min ? 0.0F : static_cast<float>(LogitOf(p)));
+    out.patch_values.resize(patch.values_offset + static_cast<std::size_t>(n) * n);
+    float* v = out.patch_values.data() + patch.values_offset;
+    const std::uint32_t half = (n + 1) / 2;
+    for (std::uint32_t i = 0; i < half; ++i) {
+      for (std::uint32_t j = 0; j < half; ++j) {
+        const double g = profile_[i] * profile_[j];
+        const float value =
+            g < g_min ? 0.0F : static_cast<float>(LogitOf(std::clamp(0.5 + excess * g, p_.p_min, p_.p_max)));
+        const std::uint32_t mi = n - 1 - i, mj = n - 1 - j;
+        v[i * n + j] = value;
+        v[i * n + mj] = value;
+        v[mi * n + j] = value;
+        v[mi * n + mj] = value;
       }
     }
     out.patches.push_back(patch);
@@ -322,6 +325,7 @@ class RadarIsmModel final : public SensorModel {
   std::vector<float> free_los_;
   std::vector<float> free_nlos_;
   std::uint32_t patch_bins_ = 0;
+  std::vector<double> profile_;  // exp(-d²/2) at the bin centres, d in σ
 };
 
 }  // namespace parmg::plugins

@@ -48,30 +48,60 @@ void RenderEgoView(const ScrollingLayers& layers, const ProbabilityTable& table,
   const auto step_x = static_cast<std::int64_t>(std::llround(s * kOne));
   const auto step_y = static_cast<std::int64_t>(std::llround(-c * kOne));
   float* dst = out.probability.data();
+  // Fixed-point position of output cell (row, 0); the same expression serves the overlay below.
+  auto row_start = [&](std::int64_t row, std::int64_t& fx, std::int64_t& fy) {
+    const double fwd = centre - static_cast<double>(row);  // ego-frame forward of (row, 0)
+    const double left = centre;                            // and its left
+    fx = static_cast<std::int64_t>(std::llround((rx + c * fwd - s * left) * kOne));
+    fy = static_cast<std::int64_t>(std::llround((ry + s * fwd + c * left) * kOne));
+  };
+  auto slot_of = [&](std::uint64_t gx, std::uint64_t gy) {
+    std::uint32_t cx = col_base + static_cast<std::uint32_t>(gx);
+    cx = cx >= uside ? cx - uside : cx;
+    std::uint32_t cy = row_base + static_cast<std::uint32_t>(gy);
+    cy = cy >= uside ? cy - uside : cy;
+    return static_cast<std::size_t>(cy) * uside + cx;
+  };
+  // 1. The static layer, the bulk of the work: one read per output cell.
   for (std::int64_t row = 0; row < size_cells; ++row) {
-    // Ego-frame offsets of (row, 0): forward (centre - row), left centre.
-    const double fwd = centre - static_cast<double>(row);
-    const double left = centre;
-    auto fx = static_cast<std::int64_t>(std::llround((rx + c * fwd - s * left) * kOne));
-    auto fy = static_cast<std::int64_t>(std::llround((ry + s * fwd + c * left) * kOne));
+    std::int64_t fx = 0, fy = 0;
+    row_start(row, fx, fy);
     for (std::int64_t col = 0; col < size_cells; ++col, fx += step_x, fy += step_y) {
       // Arithmetic shift is floor for negatives too; out-of-window cells fail the unsigned test.
       const auto gx = static_cast<std::uint64_t>(fx >> 32);
       const auto gy = static_cast<std::uint64_t>(fy >> 32);
       float p = 0.5F;
       if (gx < uside && gy < uside) {
-        std::uint32_t cx = col_base + static_cast<std::uint32_t>(gx);
-        cx = cx >= uside ? cx - uside : cx;
-        std::uint32_t cy = row_base + static_cast<std::uint32_t>(gy);
-        cy = cy >= uside ? cy - uside : cy;
-        const std::size_t slot = static_cast<std::size_t>(cy) * uside + cx;
-        // A dynamic mark shows over the static map; an unmarked dynamic cell (0) hides nothing.
-        const float stat = st[slot];
-        const float d = dy_layer[slot];
-        const float l = d > stat && d > 0.0F ? d : stat;
-        p = l == 0.0F ? 0.5F : table(l);
+        p = table(st[slot_of(gx, gy)]);
       }
       *dst++ = p;
+    }
+  }
+  // 2. Dynamic marks over it: few cells, each mapped back to the output cells that sample it.
+  //    A dynamic mark shows where it exceeds the static value; unmarked cells (0) hide nothing.
+  for (const std::uint32_t slot : layers.active_dynamic_slots()) {
+    const float d = dy_layer[slot];
+    if (!(d > 0.0F) || !(d > st[slot])) continue;
+    auto gx = static_cast<std::int64_t>(slot % uside) - static_cast<std::int64_t>(col_base);
+    auto gy = static_cast<std::int64_t>(slot / uside) - static_cast<std::int64_t>(row_base);
+    gx += gx < 0 ? side : 0;
+    gy += gy < 0 ? side : 0;
+    const double dxw = static_cast<double>(gx) + 0.5 - rx, dyw = static_cast<double>(gy) + 0.5 - ry;
+    const double row_c = centre - (c * dxw + s * dyw);  // output cell of the world cell's centre
+    const double col_c = centre - (-s * dxw + c * dyw);
+    const auto r0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(row_c - 0.75)));
+    const auto r1 = std::min<std::int64_t>(size_cells - 1, static_cast<std::int64_t>(std::ceil(row_c + 0.75)));
+    const auto c0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(col_c - 0.75)));
+    const auto c1 = std::min<std::int64_t>(size_cells - 1, static_cast<std::int64_t>(std::ceil(col_c + 0.75)));
+    for (std::int64_t row = r0; row <= r1; ++row) {
+      std::int64_t fx0 = 0, fy0 = 0;
+      row_start(row, fx0, fy0);
+      for (std::int64_t col = c0; col <= c1; ++col) {
+        const std::int64_t fx = fx0 + col * step_x, fy = fy0 + col * step_y;
+        if ((fx >> 32) == gx && (fy >> 32) == gy) {
+          out.probability[static_cast<std::size_t>(row * size_cells + col)] = table(d);
+        }
+      }
     }
   }
 }

@@ -75,6 +75,8 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
   const double res = layers.resolution_m();
   const double c = std::cos(pose.yaw_rad);
   const double s = std::sin(pose.yaw_rad);
+  const auto cf = static_cast<float>(c);
+  const auto sf = static_cast<float>(s);
   for (const OccupiedPatch& patch : evidence.patches) {
     const double r0 = patch.range0_m, a0 = patch.azimuth0_rad;
     const double peak_r = patch.peak_range_m, peak_a = patch.peak_azimuth_rad;
@@ -105,25 +107,29 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
     const auto gy0 = static_cast<std::int64_t>(std::floor(y_lo / res));
     const auto gy1 = static_cast<std::int64_t>(std::floor(y_hi / res));
     const float* values = evidence.patch_values.data() + patch.values_offset;
+    const float inv_range_step = 1.0F / patch.range_step_m;
+    const float inv_azimuth_step = 1.0F / patch.azimuth_step_rad;
+    const auto range_bins = static_cast<float>(patch.range_bins);
+    const auto azimuth_bins = static_cast<float>(patch.azimuth_bins);
     for (std::int64_t gy = gy0; gy <= gy1; ++gy) {
       for (std::int64_t gx = gx0; gx <= gx1; ++gx) {
         if (!layers.Contains(gx, gy)) continue;
-        double r = 0.0;
-        double a = 0.0;
+        float r = 0.0F;
+        float a = 0.0F;
         if (gx == peak_gx && gy == peak_gy) {
           r = patch.peak_range_m;  // the detection's own cell is sampled at the detection
           a = patch.peak_azimuth_rad;
         } else {
-          const double dx = (static_cast<double>(gx) + 0.5) * res - pose.x_m;
-          const double dy = (static_cast<double>(gy) + 0.5) * res - pose.y_m;
-          const double u = c * dx + s * dy;
-          const double v = -s * dx + c * dy;
-          r = std::hypot(u, v);
+          const auto dx = static_cast<float>((static_cast<double>(gx) + 0.5) * res - pose.x_m);
+          const auto dy = static_cast<float>((static_cast<double>(gy) + 0.5) * res - pose.y_m);
+          const float u = cf * dx + sf * dy;
+          const float v = -sf * dx + cf * dy;
+          r = std::sqrt(u * u + v * v);
           a = std::atan2(v, u);
         }
-        const double fi = std::floor((r - patch.range0_m) / patch.range_step_m);
-        const double fj = std::floor((a - patch.azimuth0_rad) / patch.azimuth_step_rad);
-        if (fi < 0.0 || fj < 0.0 || fi >= patch.range_bins || fj >= patch.azimuth_bins) continue;
+        const float fi = (r - patch.range0_m) * inv_range_step;
+        const float fj = (a - patch.azimuth0_rad) * inv_azimuth_step;
+        if (!(fi >= 0.0F && fj >= 0.0F && fi < range_bins && fj < azimuth_bins)) continue;
         const float value = values[static_cast<std::size_t>(fi) * patch.azimuth_bins + static_cast<std::size_t>(fj)];
         if (value == 0.0F) continue;
         const std::size_t slot = layers.Slot(gx, gy);
@@ -201,8 +207,8 @@ std::size_t PolarRasterizer::FillInterval(float* row, std::int64_t side, std::in
   return filled;
 }
 
-std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const SensorPose2D& pose,
-                                       ScrollingLayers& layers, float limit) {
+std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers,
+                                       float limit) {
   BuildRuns(evidence);
   if (runs_.empty()) return 0;
   RefreshRangeTables(evidence);
@@ -297,10 +303,12 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
         los_lo = std::clamp(first_at_or_after(-half_los), lo, hi);
         los_hi = std::clamp(first_after(half_los), los_lo, hi);
       }
-      touched += FillInterval(row, side, col_of(los_lo), los_hi - los_lo, qx_of(los_lo), qy2, by_range2_los_.data(), limit);
+      touched +=
+          FillInterval(row, side, col_of(los_lo), los_hi - los_lo, qx_of(los_lo), qy2, by_range2_los_.data(), limit);
       if (!nlos_is_zero_) {
         touched += FillInterval(row, side, col_of(lo), los_lo - lo, qx_of(lo), qy2, by_range2_nlos_.data(), limit);
-        touched += FillInterval(row, side, col_of(los_hi), hi - los_hi, qx_of(los_hi), qy2, by_range2_nlos_.data(), limit);
+        touched +=
+            FillInterval(row, side, col_of(los_hi), hi - los_hi, qx_of(los_hi), qy2, by_range2_nlos_.data(), limit);
       }
     }
   }

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -26,13 +27,13 @@ struct EgoGrid {
 };
 
 /// Log-odds -> probability through a table with linear interpolation (error < 1e-5 on [-7, 7]);
-/// 0 maps to exactly 0.5.
+/// 0 maps to exactly 0.5 (a table node sits on it).
 class ProbabilityTable {
  public:
   explicit ProbabilityTable(float limit);
   [[nodiscard]] float operator()(float log_odds) const {
-    const float x = (log_odds + limit_) * scale_;
-    const float clamped = x < 0.0F ? 0.0F : (x > last_ ? last_ : x);
+    // Branch-free (min/max): map values are mixed, and a mispredicted branch costs more than this.
+    const float clamped = std::min(std::max((log_odds + limit_) * scale_, 0.0F), last_);
     const auto i = static_cast<std::int32_t>(clamped);  // int32: a cheap conversion, never negative here
     const float f = clamped - static_cast<float>(i);
     return table_[i] + f * (table_[i + 1] - table_[i]);

@@ -59,6 +59,8 @@ class ScrollingLayers {
   void DecayDynamic(float factor, float forget_below);
   /// Number of dynamic slots being tracked.
   [[nodiscard]] std::size_t active_dynamic_cells() const { return active_.size(); }
+  /// The slots whose dynamic value is not 0, in no particular order.
+  [[nodiscard]] const std::vector<std::uint32_t>& active_dynamic_slots() const { return active_; }
 
   /// Resets everything to unknown.
   void Clear();
