@@ -19,3 +19,12 @@ target_compile_definitions(parmg PRIVATE
   PARMG_VERSION="${PROJECT_VERSION}"
   PARMG_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
   PARMG_DEMO_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/fixtures/nuscenes_radar")
+
+# The engine half of `parmg bench` in a lean process: --as-needed drops the heavy libraries the
+# io target could drag in, so the RSS it reports is the engine's.
+add_executable(parmg_bench_engine bench/engine_main.cpp bench/synthetic_load.cpp)
+parmg_target_defaults(parmg_bench_engine)
+target_link_libraries(parmg_bench_engine PRIVATE parmg::io nlohmann_json::nlohmann_json)
+target_include_directories(parmg_bench_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bench)
+target_link_options(parmg_bench_engine PRIVATE -Wl,--as-needed)
+add_dependencies(parmg parmg_bench_engine)

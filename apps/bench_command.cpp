@@ -1,10 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // parmg bench: the engine on a realistic synthetic load, against OctoMap and MRPT on the same data.
-#include <sys/resource.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -45,12 +49,8 @@ Summary Summarize(std::vector<double> values, double scale) {
   return s;
 }
 
-Json SummaryJson(const Summary& s) { return {{"median", s.median}, {"p90", s.p90}, {"max", s.max}}; }
-
-double PeakRssMb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+Json SummaryJson(const Summary& s) {
+  return {{"median", s.median}, {"p90", s.p90}, {"max", s.max}};
 }
 
 std::string CpuName() {
@@ -62,46 +62,45 @@ std::string CpuName() {
   return "unknown";
 }
 
-struct ParmgRun {
-  std::vector<double> integrate_s, render_s, touched;
-  double peak_rss_mb = 0.0;
-  std::int64_t window = 0;
-  double occupied_fraction = 0.0, free_fraction = 0.0;
-};
-
-ParmgRun RunParmg(const ConfigFile& config, const std::vector<bench::LoadFrame>& load, double resolution_m,
-                  double edge_m) {
-  MapperConfig mc = config.mapper;
-  mc.resolution_m = resolution_m;
-  mc.edge_m = edge_m;
-  const auto model = MakeSensorModel(config.model);
-  Mapper mapper(mc, SensorsFromMounts(config.sensors, model));
-  EgoGrid view;
-  ParmgRun run;
-  run.window = mapper.layers().side_cells();
-  for (const bench::LoadFrame& frame : load) {
-    std::size_t touched = 0;
-    const auto t0 = Clock::now();
-    for (const bench::LoadScan& s : frame.scans) {
-      const ScanStats stats = mapper.Integrate(s.scan, s.world_from_ego);
-      touched += stats.free_cells + stats.occupied_cells;
-    }
-    const auto t1 = Clock::now();
-    mapper.RenderEgoView(view);
-    const auto t2 = Clock::now();
-    run.integrate_s.push_back(std::chrono::duration<double>(t1 - t0).count());
-    run.render_s.push_back(std::chrono::duration<double>(t2 - t1).count());
-    run.touched.push_back(static_cast<double>(touched));
+// Runs parmg_bench_engine (next to this executable) and parses what it prints.
+Json RunEngineProcess(const std::string& config, double edge_m, int frames, std::uint32_t seed,
+                      const std::vector<double>& resolutions) {
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::filesystem::path engine = self.parent_path() / "parmg_bench_engine";
+  if (ec || !std::filesystem::exists(engine)) throw InputError(engine.string() + ": the engine benchmark is missing");
+  std::vector<std::string> args = {engine.string(), config, fmt::format("{:.17g}", edge_m), std::to_string(frames),
+                                   std::to_string(seed)};
+  for (const double r : resolutions) args.push_back(fmt::format("{:.17g}", r));
+  int pipe_fds[2];
+  if (::pipe(pipe_fds) != 0) throw std::runtime_error("pipe failed");
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], STDOUT_FILENO);
+  posix_spawn_file_actions_addclose(&actions, pipe_fds[0]);
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, engine.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(pipe_fds[1]);
+  if (rc != 0) {
+    ::close(pipe_fds[0]);
+    throw InputError(engine.string() + ": cannot start: " + std::strerror(rc));
   }
-  std::size_t occupied = 0, empty = 0;
-  for (const float p : view.probability) {
-    occupied += p > 0.55F;
-    empty += p < 0.45F;
+  std::string text;
+  char buffer[65536];
+  ssize_t n = 0;
+  while ((n = ::read(pipe_fds[0], buffer, sizeof buffer)) > 0) text.append(buffer, static_cast<std::size_t>(n));
+  ::close(pipe_fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw InputError(engine.string() + ": failed (exit " +
+                     std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + "); its error is above");
   }
-  run.occupied_fraction = static_cast<double>(occupied) / static_cast<double>(view.probability.size());
-  run.free_fraction = static_cast<double>(empty) / static_cast<double>(view.probability.size());
-  run.peak_rss_mb = PeakRssMb();
-  return run;
+  return Json::parse(text);
 }
 
 }  // namespace
@@ -118,8 +117,9 @@ Action RegisterBench(CLI::App& app) {
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
-      "bench", "Time the engine on a synthetic five-radar load (integration and ego view), with OctoMap and MRPT "
-               "on the same detections; one core");
+      "bench",
+      "Time the engine on a synthetic five-radar load (integration and ego view), with OctoMap and MRPT "
+      "on the same detections; one core");
   sub->add_flag("--json", opt->json, "Print the results as JSON (schema in docs/bench-json.md)");
   sub->add_option("--resolution", opt->resolution_m,
                   "Cell edge in metres; default: the sweep 101, 201, 401, 601, 801, 1601 cells per side");
@@ -149,29 +149,27 @@ Action RegisterBench(CLI::App& app) {
     } else {
       for (const int cells : {101, 201, 401, 601, 801, 1601}) resolutions.push_back(opt->edge_m / (cells - 1));
     }
-    const double baseline_rss = PeakRssMb();
+    std::cerr << fmt::format("bench: parmg ({} size(s), {} frames) in a process of its own ...\n", resolutions.size(),
+                             spec.frames);
+    const Json engine = RunEngineProcess(opt->config, opt->edge_m, spec.frames, spec.seed, resolutions);
+    const double baseline_rss = engine["baseline_rss_mb"].get<double>();
     Json results = Json::array();
-    std::vector<ParmgRun> runs;
-    for (const double res : resolutions) {
-      std::cerr << fmt::format("bench: parmg at {:.4g} m ...\n", res);
-      runs.push_back(RunParmg(config, load, res, opt->edge_m));
-    }
     for (std::size_t k = 0; k < resolutions.size(); ++k) {
       const double res = resolutions[k];
-      const ParmgRun& run = runs[k];
+      const Json& run = engine["runs"][k];
       const auto cells = static_cast<std::int64_t>(std::llround(opt->edge_m / res)) + 1;
-      const Summary integrate = Summarize(run.integrate_s, 1e3);
+      const Summary integrate = Summarize(run["integrate_s"].get<std::vector<double>>(), 1e3);
       Json r;
       r["cells_per_side"] = cells;
       r["resolution_m"] = res;
-      r["window_cells_per_side"] = run.window;
+      r["window_cells_per_side"] = run["window_cells_per_side"];
       r["integrate_ms"] = SummaryJson(integrate);
-      r["ego_view_ms"] = SummaryJson(Summarize(run.render_s, 1e3));
-      const Summary touched = Summarize(run.touched, 1.0);
+      r["ego_view_ms"] = SummaryJson(Summarize(run["ego_view_s"].get<std::vector<double>>(), 1e3));
+      const Summary touched = Summarize(run["cells_touched"].get<std::vector<double>>(), 1.0);
       r["cells_touched_per_frame"] = {{"median", touched.median}, {"max", touched.max}};
       r["ns_per_cell_touched"] = touched.median > 0 ? integrate.median * 1e6 / touched.median : 0.0;
-      r["peak_rss_mb"] = run.peak_rss_mb;
-      r["final_view"] = {{"occupied_fraction", run.occupied_fraction}, {"empty_fraction", run.free_fraction}};
+      r["peak_rss_mb"] = run["peak_rss_mb"];
+      r["final_view"] = {{"occupied_fraction", run["occupied_fraction"]}, {"empty_fraction", run["empty_fraction"]}};
       if (opt->no_peers) {
         r["octomap_ms"] = nullptr;
         r["mrpt_ms"] = nullptr;
@@ -212,8 +210,9 @@ Action RegisterBench(CLI::App& app) {
       return 0;
     }
     fmt::print("PARMG bench: {} fused frames of {} radars, {} detections per frame out to {:g} m, one core ({})\n",
-               spec.frames, config.sensors.size(), spec.detections_per_frame, spec.max_range_m, doc["cpu"].get<std::string>());
-    fmt::print("times in ms per fused frame: median / p90 / max; RSS is the process peak after the PARMG run\n\n");
+               spec.frames, config.sensors.size(), spec.detections_per_frame, spec.max_range_m,
+               doc["cpu"].get<std::string>());
+    fmt::print("times in ms per fused frame: median / p90 / max; RSS: peak of the engine's own process\n\n");
     fmt::print("{:>6} {:>8} | {:>22} | {:>22} | {:>9} {:>7} | {:>9} {:>6} | {:>9} {:>6}\n", "cells", "res [m]",
                "integrate", "ego view", "touched", "RSS MB", "OctoMap", "x", "MRPT", "x");
     for (const Json& r : results) {
@@ -231,9 +230,10 @@ Action RegisterBench(CLI::App& app) {
                  peers ? fmt::format("{:.3f}", r["mrpt_ms"]["median"].get<double>()) : "-",
                  peers ? fmt::format("{:.1f}", r["mrpt_over_parmg"].get<double>()) : "-");
     }
-    fmt::print("\nx: the peer's median integration time over PARMG's. Baseline RSS before mapping: {:.1f} MB.\n"
-               "For scale, the thesis reports 166.5 s per 801 x 801 map on one process (table 5.1).\n",
-               baseline_rss);
+    fmt::print(
+        "\nx: the peer's median integration time over PARMG's. Engine process RSS before mapping: {:.1f} MB.\n"
+        "For scale, the thesis reports 166.5 s per 801 x 801 map on one process (table 5.1).\n",
+        baseline_rss);
     return 0;
   };
 }
