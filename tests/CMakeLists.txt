@@ -3,9 +3,18 @@ include(GoogleTest)
 
 set(PARMG_FIXTURES_DIR "${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 
+# Plugins that misbehave, for the loader's tests; kept off the default search path.
+set(PARMG_TEST_PLUGIN_DIR "${CMAKE_BINARY_DIR}/lib/parmg/test-plugins")
+foreach(name bad_abi no_entry throwing)
+  parmg_add_sensor_model(${name} SOURCES plugins/${name}_plugin.cpp OUTPUT_DIRECTORY "${PARMG_TEST_PLUGIN_DIR}")
+endforeach()
+
 # Unit tests, one file per library module.
 add_executable(parmg_unit_tests
+  unit/config_file_test.cpp
+  unit/ego_view_test.cpp
   unit/mapper_test.cpp
+  unit/plugin_loader_test.cpp
   unit/radar_filter_test.cpp
   unit/radar_ism_test.cpp
   unit/radar_pcd_test.cpp
@@ -15,13 +24,16 @@ parmg_target_defaults(parmg_unit_tests)
 target_compile_options(parmg_unit_tests PRIVATE -Wno-conversion)
 target_link_libraries(parmg_unit_tests PRIVATE parmg::io GTest::gtest_main fmt::fmt pcl_common pcl_io)
 target_include_directories(parmg_unit_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(parmg_unit_tests PRIVATE PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}")
-add_dependencies(parmg_unit_tests parmg_plugin_radar_ism)
+target_compile_definitions(parmg_unit_tests PRIVATE PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
+                                                    PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}")
+add_dependencies(parmg_unit_tests parmg_plugin_radar_ism parmg_plugin_bad_abi parmg_plugin_no_entry
+                 parmg_plugin_throwing)
 gtest_discover_tests(parmg_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # Integration tests: the parmg command line, run as a user would.
 if(PARMG_BUILD_APPS)
-  add_executable(parmg_cli_tests integration/cli_inspect_test.cpp integration/cli_support.cpp)
+  add_executable(parmg_cli_tests integration/cli_bench_test.cpp integration/cli_inspect_test.cpp
+                                 integration/cli_support.cpp)
   parmg_target_defaults(parmg_cli_tests)
   target_link_libraries(parmg_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
   target_compile_definitions(parmg_cli_tests PRIVATE

@@ -53,3 +53,29 @@ void RenderEgoView(const ScrollingLayers& layers, const ProbabilityTable& table,
                    double reference_y_m, double yaw_rad, std::int64_t size_cells, EgoGrid& out);
 
 }  // namespace parmg
+
+namespace parmg {
+
+/// A cell of the two-slice height-augmented map, in the ego frame of the view (x forward, y left,
+/// metres from the reference view; z above the ground).
+struct SlicePoint {
+  float x_m;
+  float y_m;
+  float z_m;
+  float probability;
+};
+
+/// Cell-state thresholds of RADAR_ISM.md section 7 (eq. 5.1): occupied p > occupied_above,
+/// empty p < empty_below, unknown otherwise.
+struct CellStateThresholds {
+  float occupied_above = 0.55F;
+  float empty_below = 0.45F;
+};
+
+/// Adaptive height augmentation (thesis 4.3.1): occupied cells at z = occupied_z_m (the reference
+/// view's height above ground), empty cells at z = 0 (the road); unknown cells are left out.
+/// Clears 'out' and fills it in row-major order of the view.
+void TwoSliceCells(const EgoGrid& view, float occupied_z_m, const CellStateThresholds& thresholds,
+                   std::vector<SlicePoint>& out);
+
+}  // namespace parmg

@@ -1,0 +1,90 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// config/*.yaml: the shipped preset loads and every key reaches its consumer; bad keys are named.
+#include "parmg/io/config_file.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "parmg/core/error.hpp"
+
+namespace parmg {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kPreset = fs::path(PARMG_FIXTURES_DIR) / "../../config/nuscenes.yaml";
+
+fs::path WriteConfig(const std::string& name, const std::string& text) {
+  const fs::path path = fs::temp_directory_path() / ("parmg_cfg_" + std::to_string(::getpid()) + "_" + name);
+  std::ofstream(path) << text;
+  return path;
+}
+
+void ExpectError(const std::string& text, const std::string& phrase) {
+  const fs::path path = WriteConfig("bad.yaml", text);
+  try {
+    LoadConfigFile(path);
+    ADD_FAILURE() << text;
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path.string() + ": ", 0), 0U) << e.what();
+    EXPECT_NE(std::string(e.what()).find(phrase), std::string::npos) << e.what();
+  }
+  fs::remove(path);
+}
+
+TEST(ConfigFile, TheNuScenesPresetLoadsAndTheModelUsesEveryParam) {
+  const ConfigFile c = LoadConfigFile(kPreset);
+  EXPECT_DOUBLE_EQ(c.mapper.resolution_m, 0.25);
+  EXPECT_DOUBLE_EQ(c.mapper.dynamic_tau_s, 0.1);
+  EXPECT_EQ(c.mapper.filter.ambig_states, std::vector<int>({3}));
+  EXPECT_DOUBLE_EQ(c.mapper.reference_view_in_ego.z(), 1.56);
+  EXPECT_EQ(c.model.name, "radar_ism");
+  EXPECT_EQ(c.model.params.Numbers("sigma_azimuth_near_deg", {}), std::vector<double>({0.3, 1.0, 5.0}));
+  ASSERT_EQ(c.sensors.size(), 5U);
+  EXPECT_EQ(c.sensors[1].name, "RADAR_FRONT_LEFT");
+  EXPECT_NEAR(c.sensors[1].ego_from_sensor.translation().y(), 0.80, 1e-12);
+  // The model reads every key of the params block (a leftover key would be an error).
+  const ConfigFile fresh = LoadConfigFile(kPreset);
+  EXPECT_NO_THROW(MakeSensorModel(fresh.model));
+}
+
+TEST(ConfigFile, UnknownKeysNameTheClosestValidKey) {
+  ExpectError("grid:\n  resolutoin_m: 0.5\n", "grid.resolutoin_m: unknown key (did you mean 'grid.resolution_m'?)");
+  ExpectError("filtre: {}\n", "filtre: unknown key (did you mean 'filter'?)");
+  ExpectError("grid:\n  resolution_m: fast\n", "grid.resolution_m: has the wrong type");
+  ExpectError("grid:\n  resolution_m: -1\n", "grid.resolution_m: must be a positive number");
+  ExpectError("split:\n  method: guess\n", "split.method: must be 'velocity' or 'dyn_prop'");
+  ExpectError("sensors:\n  - {name: A, translation: [1, 2]}\n", "sensors[0].translation: needs 3 numbers");
+  ExpectError("sensors:\n  - {translation: [1, 2, 3]}\n", "sensors[0].name: is required");
+  ExpectError("grid: [1, 2\n", "not valid YAML");
+  try {
+    LoadConfigFile("/nonexistent/parmg.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "/nonexistent/parmg.yaml: no such config file");
+  }
+}
+
+TEST(ConfigFile, UnknownModelParamsAreRefusedByTheModel) {
+  const fs::path path = WriteConfig("params.yaml", "sensor_model:\n  params:\n    sigma_range_nera_m: 0.1\n");
+  const ConfigFile c = LoadConfigFile(path);
+  try {
+    MakeSensorModel(c.model);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sensor_model.params.sigma_range_nera_m: is not a parameter of this model"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove(path);
+}
+
+TEST(ConfigFile, ClosestKey) {
+  EXPECT_EQ(ClosestKey("resolutoin_m", {"edge_m", "resolution_m", "memory_limit_mb"}), "resolution_m");
+  EXPECT_EQ(ClosestKey("x", {"a", "xy"}), "a");  // ties keep the first
+}
+
+}  // namespace
+}  // namespace parmg
