@@ -15,7 +15,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
 
 }  // namespace
 
@@ -33,9 +35,9 @@ PeerTimes RunOctoMap(const std::vector<LoadFrame>& load, double resolution_m, do
         cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
       }
       const Eigen::Vector3d o = world_from_sensor.translation();
-      tree.insertPointCloud(cloud, octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
-                                                    static_cast<float>(o.z())),
-                            max_range_m);
+      tree.insertPointCloud(
+          cloud, octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()), static_cast<float>(o.z())),
+          max_range_m);
     }
     out.frame_s.push_back(Seconds(start, Clock::now()));
   }

@@ -64,8 +64,8 @@ class PolarRasterizer {
   };
   void BuildRuns(const PolarEvidence& evidence);
   void RefreshRangeTables(const PolarEvidence& evidence);
-  std::size_t FillInterval(float* row, std::int64_t side, std::int64_t col0, std::int64_t count, double qx0,
-                           double qy2, const float* table, float limit) const;
+  std::size_t FillInterval(float* row, std::int64_t side, std::int64_t col0, std::int64_t count, double qx0, double qy2,
+                           const float* table, float limit) const;
 
   PolarGrid grid_;
   std::vector<double> edge_rad_;  // azimuth of every bin edge, sensor frame
