@@ -183,6 +183,9 @@ Action RegisterBench(CLI::App& app) {
         r["octomap_ms"] = SummaryJson(o);
         r["mrpt_ms"] = SummaryJson(m);
         r["octomap_over_parmg"] = o.median / integrate.median;
+        r["octomap_leaf_nodes"] = octo.cells;
+        r["mrpt_known_cells"] = mrpt.known_cells;
+        r["mrpt_scans_inserted"] = mrpt.inserted;
         r["mrpt_over_parmg"] = m.median / integrate.median;
       }
       results.push_back(r);

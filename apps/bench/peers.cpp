@@ -42,6 +42,8 @@ PeerTimes RunOctoMap(const std::vector<LoadFrame>& load, double resolution_m, do
     out.frame_s.push_back(Seconds(start, Clock::now()));
   }
   out.cells = tree.getNumLeafNodes();
+  out.known_cells = out.cells;
+  out.inserted = load.size() * (load.empty() ? 0 : load.front().scans.size());
   return out;
 }
 
@@ -95,11 +97,14 @@ PeerTimes RunMrpt(const std::vector<LoadFrame>& load, double resolution_m, doubl
       const Eigen::Isometry3d& e = s.world_from_ego;
       const mrpt::poses::CPose3D robot(e.translation().x(), e.translation().y(), 0.0,
                                        std::atan2(e.linear()(1, 0), e.linear()(0, 0)), 0.0, 0.0);
-      grid.insertObservation(obs, robot);
+      if (grid.insertObservation(obs, robot)) ++out.inserted;
     }
     out.frame_s.push_back(Seconds(start, Clock::now()));
   }
   out.cells = static_cast<std::size_t>(grid.getSizeX()) * grid.getSizeY();
+  for (unsigned y = 0; y < grid.getSizeY(); ++y) {
+    for (unsigned x = 0; x < grid.getSizeX(); ++x) out.known_cells += grid.getCell(x, y) != 0.5F;
+  }
   return out;
 }
 

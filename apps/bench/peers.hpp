@@ -10,7 +10,9 @@ namespace parmg::bench {
 /// Per-frame integration times (seconds) of a peer mapper on the same load.
 struct PeerTimes {
   std::vector<double> frame_s;
-  std::size_t cells = 0;  ///< Size of the peer's map at the end (leaf nodes or grid cells).
+  std::size_t cells = 0;        ///< Size of the peer's map at the end (leaf nodes or grid cells).
+  std::size_t known_cells = 0;  ///< Cells whose probability is not 0.5 at the end.
+  std::size_t inserted = 0;     ///< Scans the peer accepted.
 };
 
 /// OctoMap: one OcTree at 'resolution_m'; each scan's detections inserted with insertPointCloud

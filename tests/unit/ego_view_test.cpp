@@ -3,10 +3,12 @@
 #include "parmg/core/ego_view.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include <gtest/gtest.h>
 
 #include "parmg/core/log_odds.hpp"
+#include "parmg/core/logistic.hpp"
 
 namespace parmg {
 namespace {
@@ -19,24 +21,29 @@ void Put(ScrollingLayers& layers, double x, double y, float value) {
   layers.static_layer()[layers.Slot(gx, gy)] = value;
 }
 
-TEST(ProbabilityTable, MatchesTheLogisticAndIsExactAtZero) {
-  const ProbabilityTable table(7.0F);
-  EXPECT_EQ(table(0.0F), 0.5F);
-  for (float l = -7.0F; l <= 7.0F; l += 0.0137F) EXPECT_NEAR(table(l), Probability(l), 1e-5) << l;
-  EXPECT_NEAR(table(-9.0F), Probability(-7.0), 1e-6);  // beyond the clamp: the clamp's value
-  EXPECT_NEAR(table(9.0F), Probability(7.0), 1e-6);
+TEST(Logistic, MatchesTheLogisticFunctionAndIsExactAtZero) {
+  EXPECT_EQ(Logistic(0.0F), 0.5F);
+  double worst_map = 0.0, worst_wide = 0.0;  // relative error in the map's range and far beyond it
+  for (float l = -40.0F; l <= 40.0F; l += 0.00137F) {
+    const double exact = Probability(l);
+    const double error = std::abs(Logistic(l) - exact) / exact;
+    (std::abs(l) <= 10.0F ? worst_map : worst_wide) = std::max(std::abs(l) <= 10.0F ? worst_map : worst_wide, error);
+  }
+  EXPECT_LT(worst_map, 1e-6);
+  EXPECT_LT(worst_wide, 3e-6);
+  EXPECT_NEAR(Logistic(7.0F), Probability(7.0), 2e-7);
+  EXPECT_NEAR(Logistic(-7.0F), Probability(-7.0), 1e-9);
 }
 
 TEST(EgoView, UpIsForwardLeftIsLeftAndTheReferenceIsTheCentreCell) {
   ScrollingLayers layers(0.5, 64);
   layers.CenterOnCell(0, 0);
-  const ProbabilityTable table(7.0F);
   // Vehicle at (3.25, -2.25) heading +90° (world +y): forward is world +y, left is world -x.
   Put(layers, 3.25, -2.25, 2.0F);         // the reference view itself
   Put(layers, 3.25, -2.25 + 5.0, 3.0F);   // 5 m ahead
   Put(layers, 3.25 - 4.0, -2.25, -1.0F);  // 4 m to the left
   EgoGrid view;
-  RenderEgoView(layers, table, 3.25, -2.25, M_PI / 2, 21, view);
+  RenderEgoView(layers, 3.25, -2.25, M_PI / 2, 21, view);
   ASSERT_EQ(view.size_cells, 21);
   const std::int64_t c = 10;
   EXPECT_NEAR(view.at(c, c), Probability(2.0), 1e-5);
@@ -44,14 +51,13 @@ TEST(EgoView, UpIsForwardLeftIsLeftAndTheReferenceIsTheCentreCell) {
   EXPECT_NEAR(view.at(c, c - 8), Probability(-1.0), 1e-5);  // 4 m left = 8 columns left
   EXPECT_EQ(view.at(c + 5, c + 5), 0.5F);
   // Outside the window: unknown.
-  RenderEgoView(layers, table, 500.0, 0.0, 0.0, 21, view);
+  RenderEgoView(layers, 500.0, 0.0, 0.0, 21, view);
   for (const float p : view.probability) EXPECT_EQ(p, 0.5F);
 }
 
 TEST(EgoView, DynamicMarksShowOverTheStaticMapOnly) {
   ScrollingLayers layers(1.0, 32);
   layers.CenterOnCell(0, 0);
-  const ProbabilityTable table(7.0F);
   Put(layers, 2.5, 0.5, -3.0F);  // free in the static layer ...
   const std::size_t slot = layers.Slot(2, 0);
   layers.dynamic_layer()[slot] = 1.5F;  // ... with a moving car on it
@@ -60,10 +66,32 @@ TEST(EgoView, DynamicMarksShowOverTheStaticMapOnly) {
   layers.dynamic_layer()[layers.Slot(4, 0)] = 1.0F;
   layers.ActivateDynamic(layers.Slot(4, 0));
   EgoGrid view;
-  RenderEgoView(layers, table, 0.5, 0.5, 0.0, 11, view);
+  RenderEgoView(layers, 0.5, 0.5, 0.0, 11, view);
   EXPECT_NEAR(view.at(5 - 2, 5), Probability(1.5), 1e-5);
   EXPECT_NEAR(view.at(5 - 4, 5), Probability(5.0), 1e-5);
   EXPECT_EQ(view.at(5, 5), 0.5F);
+}
+
+TEST(EgoView, VectorAndScalarRowsGiveTheSameBits) {
+  ScrollingLayers layers(0.1, 400);
+  layers.CenterOnCell(1234, -567);
+  std::uint32_t state = 12345;
+  for (std::int64_t i = 0; i < 400 * 400; ++i) {
+    state = state * 1664525U + 1013904223U;
+    layers.static_layer()[i] = (state >> 8) % 3 == 0 ? 0.0F : static_cast<float>((state >> 8) % 14001) / 1000.0F - 7.0F;
+  }
+  for (const double yaw : {0.0, 0.3, M_PI / 4, 2.0, -2.9}) {
+    EgoGrid simd, scalar;
+    AllowSimdEgoView(true);
+    RenderEgoView(layers, 123.43, -56.71, yaw, 251, simd);
+    AllowSimdEgoView(false);
+    RenderEgoView(layers, 123.43, -56.71, yaw, 251, scalar);
+    AllowSimdEgoView(true);
+    ASSERT_EQ(simd.probability.size(), scalar.probability.size());
+    EXPECT_EQ(std::memcmp(simd.probability.data(), scalar.probability.data(), simd.probability.size() * sizeof(float)),
+              0)
+        << yaw;
+  }
 }
 
 TEST(TwoSlices, OccupiedUpFreeOnTheGroundUnknownLeftOut) {

@@ -3,25 +3,122 @@
 
 #include <cmath>
 
+#include <immintrin.h>
+
+#include <algorithm>
+#include <atomic>
+
 #include "parmg/core/log_odds.hpp"
+#include "parmg/core/logistic.hpp"
 
 namespace parmg {
 namespace {
-constexpr float kTableStepsPerLogOdd = 64.0F;
-}  // namespace
 
-ProbabilityTable::ProbabilityTable(float limit)
-    : limit_(limit), scale_(kTableStepsPerLogOdd), last_(2.0F * limit * kTableStepsPerLogOdd) {
-  const auto n = static_cast<std::size_t>(std::ceil(last_)) + 2;
-  table_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    table_[i] = static_cast<float>(Probability(static_cast<double>(i) / kTableStepsPerLogOdd - limit));
-  }
-  last_ = static_cast<float>(n - 2);
+// Positions are window-relative cell coordinates in 16.16 fixed point: an add per step and a
+// shift give the cell, exactly alike in the scalar and the vector code.
+constexpr double kOne = 65536.0;
+
+struct ViewGeometry {
+  std::int32_t side;
+  std::int32_t col_base;  // ring column of the window's first column
+  std::int32_t row_base;
+  std::int32_t step_x;  // one column right in the image: one cell to the vehicle's right
+  std::int32_t step_y;
+};
+
+inline bool Inside(std::int32_t gx, std::int32_t gy, std::int32_t side) {
+  return static_cast<std::uint32_t>(gx) < static_cast<std::uint32_t>(side) &&
+         static_cast<std::uint32_t>(gy) < static_cast<std::uint32_t>(side);
 }
 
-void RenderEgoView(const ScrollingLayers& layers, const ProbabilityTable& table, double reference_x_m,
-                   double reference_y_m, double yaw_rad, std::int64_t size_cells, EgoGrid& out) {
+inline std::size_t SlotOf(std::int32_t gx, std::int32_t gy, const ViewGeometry& g) {
+  std::int32_t cx = g.col_base + gx;
+  cx -= cx >= g.side ? g.side : 0;
+  std::int32_t cy = g.row_base + gy;
+  cy -= cy >= g.side ? g.side : 0;
+  return static_cast<std::size_t>(cy) * static_cast<std::size_t>(g.side) + static_cast<std::size_t>(cx);
+}
+
+// Columns [col_begin, size) of one output row, one cell at a time.
+void RowScalar(const float* layer, const ViewGeometry& g, std::int32_t fx, std::int32_t fy, std::int64_t col_begin,
+               std::int64_t size, float* dst) {
+  fx += static_cast<std::int32_t>(col_begin) * g.step_x;
+  fy += static_cast<std::int32_t>(col_begin) * g.step_y;
+  for (std::int64_t col = col_begin; col < size; ++col, fx += g.step_x, fy += g.step_y) {
+    const std::int32_t gx = fx >> 16, gy = fy >> 16;
+    dst[col] = Inside(gx, gy, g.side) ? Logistic(layer[SlotOf(gx, gy, g)]) : 0.5F;
+  }
+}
+
+// The same as RowScalar for the first multiple-of-8 columns, eight cells per step; returns
+// the first column it did not do.
+__attribute__((target("avx2"))) std::int64_t RowAvx2(const float* layer, const ViewGeometry& g, std::int32_t fx,
+                                                     std::int32_t fy, std::int64_t size, float* dst) {
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i step_x8 = _mm256_set1_epi32(8 * g.step_x);
+  const __m256i step_y8 = _mm256_set1_epi32(8 * g.step_y);
+  __m256i vx = _mm256_add_epi32(_mm256_set1_epi32(fx), _mm256_mullo_epi32(lanes, _mm256_set1_epi32(g.step_x)));
+  __m256i vy = _mm256_add_epi32(_mm256_set1_epi32(fy), _mm256_mullo_epi32(lanes, _mm256_set1_epi32(g.step_y)));
+  const __m256i side = _mm256_set1_epi32(g.side);
+  const __m256i side_minus_1 = _mm256_set1_epi32(g.side - 1);
+  const __m256i minus_1 = _mm256_set1_epi32(-1);
+  const __m256i col_base = _mm256_set1_epi32(g.col_base);
+  const __m256i row_base = _mm256_set1_epi32(g.row_base);
+  const __m256 half = _mm256_set1_ps(0.5F);
+  const __m256 one = _mm256_set1_ps(1.0F);
+  const __m256 log2e = _mm256_set1_ps(-1.44269504F);
+  const __m256 lo = _mm256_set1_ps(-120.0F), hi = _mm256_set1_ps(120.0F);
+  const __m256 round = _mm256_set1_ps(12582912.0F);
+  std::int64_t col = 0;
+  for (; col + 8 <= size; col += 8, vx = _mm256_add_epi32(vx, step_x8), vy = _mm256_add_epi32(vy, step_y8)) {
+    const __m256i gx = _mm256_srai_epi32(vx, 16);
+    const __m256i gy = _mm256_srai_epi32(vy, 16);
+    const __m256i inside =
+        _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(gx, minus_1), _mm256_cmpgt_epi32(side, gx)),
+                         _mm256_and_si256(_mm256_cmpgt_epi32(gy, minus_1), _mm256_cmpgt_epi32(side, gy)));
+    __m256i cx = _mm256_add_epi32(col_base, gx);
+    cx = _mm256_sub_epi32(cx, _mm256_and_si256(_mm256_cmpgt_epi32(cx, side_minus_1), side));
+    __m256i cy = _mm256_add_epi32(row_base, gy);
+    cy = _mm256_sub_epi32(cy, _mm256_and_si256(_mm256_cmpgt_epi32(cy, side_minus_1), side));
+    const __m256i slot = _mm256_add_epi32(_mm256_mullo_epi32(cy, side), cx);
+    const __m256 l = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), layer, slot, _mm256_castsi256_ps(inside), 4);
+    // Logistic(l), the scalar sequence lane by lane (parmg/core/logistic.hpp).
+    __m256 t = _mm256_mul_ps(l, log2e);
+    t = _mm256_min_ps(_mm256_max_ps(t, lo), hi);
+    const __m256 n = _mm256_sub_ps(_mm256_add_ps(t, round), round);
+    const __m256 f = _mm256_sub_ps(t, n);
+    __m256 p = _mm256_set1_ps(1.5403530e-4F);
+    p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(1.3333558e-3F));
+    p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(9.6181291e-3F));
+    p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(5.5504109e-2F));
+    p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(2.4022651e-1F));
+    p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(6.9314718e-1F));
+    p = _mm256_add_ps(_mm256_mul_ps(p, f), one);
+    const __m256i bits = _mm256_add_epi32(_mm256_castps_si256(p), _mm256_slli_epi32(_mm256_cvtps_epi32(n), 23));
+    const __m256 prob = _mm256_div_ps(one, _mm256_add_ps(one, _mm256_castsi256_ps(bits)));
+    _mm256_storeu_ps(dst + col, _mm256_blendv_ps(half, prob, _mm256_castsi256_ps(inside)));
+  }
+  return col;
+}
+
+std::atomic<bool>& SimdAllowed() {
+  static std::atomic<bool> allowed{true};
+  return allowed;
+}
+
+bool UseAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2") != 0;
+  return has && SimdAllowed().load(std::memory_order_relaxed);
+}
+
+}  // namespace
+
+void AllowSimdEgoView(bool allowed) {
+  SimdAllowed().store(allowed, std::memory_order_relaxed);
+}
+
+void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double reference_y_m, double yaw_rad,
+                   std::int64_t size_cells, EgoGrid& out) {
   const double res = layers.resolution_m();
   out.size_cells = size_cells;
   out.resolution_m = res;
@@ -36,56 +133,38 @@ void RenderEgoView(const ScrollingLayers& layers, const ProbabilityTable& table,
   const double c = std::cos(yaw_rad);
   const double s = std::sin(yaw_rad);
   const double centre = static_cast<double>(size_cells - 1) / 2.0;
-  // Window-relative cell coordinates (world / res - origin) in 32.32 fixed point: one add per
-  // step and a shift give the cell, with no float-to-int conversion or floor in the loop.
   const double rx = reference_x_m / res - static_cast<double>(layers.origin_x());
   const double ry = reference_y_m / res - static_cast<double>(layers.origin_y());
-  constexpr double kOne = 4294967296.0;  // 2^32
-  const auto col_base = static_cast<std::uint32_t>(PositiveMod(layers.origin_x(), side));
-  const auto row_base = static_cast<std::uint32_t>(PositiveMod(layers.origin_y(), side));
-  const auto uside = static_cast<std::uint32_t>(side);
-  // One step right in the image is one cell to the vehicle's right: world (s, -c).
-  const auto step_x = static_cast<std::int64_t>(std::llround(s * kOne));
-  const auto step_y = static_cast<std::int64_t>(std::llround(-c * kOne));
-  float* dst = out.probability.data();
-  // Fixed-point position of output cell (row, 0); the same expression serves the overlay below.
-  auto row_start = [&](std::int64_t row, std::int64_t& fx, std::int64_t& fy) {
+  ViewGeometry g{static_cast<std::int32_t>(side), static_cast<std::int32_t>(PositiveMod(layers.origin_x(), side)),
+                 static_cast<std::int32_t>(PositiveMod(layers.origin_y(), side)),
+                 static_cast<std::int32_t>(std::lround(s * kOne)), static_cast<std::int32_t>(std::lround(-c * kOne))};
+  // Fixed-point position of output cell (row, 0); far outside the window it is clamped, which
+  // keeps the arithmetic in range and the cells unknown.
+  auto row_start = [&](std::int64_t row, std::int32_t& fx, std::int32_t& fy) {
     const double fwd = centre - static_cast<double>(row);  // ego-frame forward of (row, 0)
     const double left = centre;                            // and its left
-    fx = static_cast<std::int64_t>(std::llround((rx + c * fwd - s * left) * kOne));
-    fy = static_cast<std::int64_t>(std::llround((ry + s * fwd + c * left) * kOne));
-  };
-  auto slot_of = [&](std::uint64_t gx, std::uint64_t gy) {
-    std::uint32_t cx = col_base + static_cast<std::uint32_t>(gx);
-    cx = cx >= uside ? cx - uside : cx;
-    std::uint32_t cy = row_base + static_cast<std::uint32_t>(gy);
-    cy = cy >= uside ? cy - uside : cy;
-    return static_cast<std::size_t>(cy) * uside + cx;
+    const double limit = 16384.0 * kOne;
+    fx = static_cast<std::int32_t>(std::llround(std::clamp((rx + c * fwd - s * left) * kOne, -limit, limit)));
+    fy = static_cast<std::int32_t>(std::llround(std::clamp((ry + s * fwd + c * left) * kOne, -limit, limit)));
   };
   // 1. The static layer, the bulk of the work: one read per output cell.
+  const bool avx2 = UseAvx2();
   for (std::int64_t row = 0; row < size_cells; ++row) {
-    std::int64_t fx = 0, fy = 0;
+    std::int32_t fx = 0, fy = 0;
     row_start(row, fx, fy);
-    for (std::int64_t col = 0; col < size_cells; ++col, fx += step_x, fy += step_y) {
-      // Arithmetic shift is floor for negatives too; out-of-window cells fail the unsigned test.
-      const auto gx = static_cast<std::uint64_t>(fx >> 32);
-      const auto gy = static_cast<std::uint64_t>(fy >> 32);
-      float p = 0.5F;
-      if (gx < uside && gy < uside) {
-        p = table(st[slot_of(gx, gy)]);
-      }
-      *dst++ = p;
-    }
+    float* dst = out.probability.data() + row * size_cells;
+    const std::int64_t done = avx2 ? RowAvx2(st, g, fx, fy, size_cells, dst) : 0;
+    RowScalar(st, g, fx, fy, done, size_cells, dst);
   }
   // 2. Dynamic marks over it: few cells, each mapped back to the output cells that sample it.
   //    A dynamic mark shows where it exceeds the static value; unmarked cells (0) hide nothing.
   for (const std::uint32_t slot : layers.active_dynamic_slots()) {
     const float d = dy_layer[slot];
     if (!(d > 0.0F) || !(d > st[slot])) continue;
-    auto gx = static_cast<std::int64_t>(slot % uside) - static_cast<std::int64_t>(col_base);
-    auto gy = static_cast<std::int64_t>(slot / uside) - static_cast<std::int64_t>(row_base);
-    gx += gx < 0 ? side : 0;
-    gy += gy < 0 ? side : 0;
+    auto gx = static_cast<std::int32_t>(slot % static_cast<std::uint32_t>(side)) - g.col_base;
+    auto gy = static_cast<std::int32_t>(slot / static_cast<std::uint32_t>(side)) - g.row_base;
+    gx += gx < 0 ? g.side : 0;
+    gy += gy < 0 ? g.side : 0;
     const double dxw = static_cast<double>(gx) + 0.5 - rx, dyw = static_cast<double>(gy) + 0.5 - ry;
     const double row_c = centre - (c * dxw + s * dyw);  // output cell of the world cell's centre
     const double col_c = centre - (-s * dxw + c * dyw);
@@ -94,12 +173,13 @@ void RenderEgoView(const ScrollingLayers& layers, const ProbabilityTable& table,
     const auto c0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(col_c - 0.75)));
     const auto c1 = std::min<std::int64_t>(size_cells - 1, static_cast<std::int64_t>(std::ceil(col_c + 0.75)));
     for (std::int64_t row = r0; row <= r1; ++row) {
-      std::int64_t fx0 = 0, fy0 = 0;
+      std::int32_t fx0 = 0, fy0 = 0;
       row_start(row, fx0, fy0);
       for (std::int64_t col = c0; col <= c1; ++col) {
-        const std::int64_t fx = fx0 + col * step_x, fy = fy0 + col * step_y;
-        if ((fx >> 32) == gx && (fy >> 32) == gy) {
-          out.probability[static_cast<std::size_t>(row * size_cells + col)] = table(d);
+        const std::int32_t fx = fx0 + static_cast<std::int32_t>(col) * g.step_x;
+        const std::int32_t fy = fy0 + static_cast<std::int32_t>(col) * g.step_y;
+        if ((fx >> 16) == gx && (fy >> 16) == gy) {
+          out.probability[static_cast<std::size_t>(row * size_cells + col)] = Logistic(d);
         }
       }
     }

@@ -57,6 +57,10 @@ void ValidateMapperConfig(const MapperConfig& c) {
   for (const int v : c.moving_dyn_props) {
     if (v < -128 || v > 127) Bad("split.moving_dyn_props", "value " + std::to_string(v) + " outside [-128, 127]");
   }
+  if (WindowSide(c) >= 16384) {
+    Bad("grid.edge_m", "the world window would need " + std::to_string(WindowSide(c)) +
+                           " cells per side; the limit is 16383 (use a coarser resolution or a smaller edge)");
+  }
   const double mb = static_cast<double>(MapperBytes(c)) / (1024.0 * 1024.0);
   if (mb > c.memory_limit_mb) {
     Bad("grid.memory_limit_mb", "a " + std::to_string(EgoSize(c)) + "-cell grid at " + std::to_string(c.resolution_m) +
@@ -75,8 +79,7 @@ Mapper::Mapper(const MapperConfig& config, std::vector<SensorSetup> sensors)
         }
       }()),
       ego_size_(EgoSize(config)),
-      layers_(config.resolution_m, WindowSide(config)),
-      probability_(config.log_odds_limit) {
+      layers_(config.resolution_m, WindowSide(config)) {
   if (sensors.empty()) throw InputError("sensors: the vehicle has no radar");
   for (SensorSetup& setup : sensors) {
     if (!setup.model) throw InputError("sensors." + setup.name + ": no sensor model");
@@ -210,7 +213,7 @@ void Mapper::RenderEgoView(EgoGrid& out) const {
 
 void Mapper::RenderEgoView(const Eigen::Isometry3d& world_from_ego, EgoGrid& out) const {
   const Eigen::Vector3d reference = world_from_ego * config_.reference_view_in_ego;
-  parmg::RenderEgoView(layers_, probability_, reference.x(), reference.y(), YawOf(world_from_ego), ego_size_, out);
+  parmg::RenderEgoView(layers_, reference.x(), reference.y(), YawOf(world_from_ego), ego_size_, out);
   out.stamp_us = last_stamp_us_;
 }
 

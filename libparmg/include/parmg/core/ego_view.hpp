@@ -26,31 +26,17 @@ struct EgoGrid {
   }
 };
 
-/// Log-odds -> probability through a table with linear interpolation (error < 1e-5 on [-7, 7]);
-/// 0 maps to exactly 0.5 (a table node sits on it).
-class ProbabilityTable {
- public:
-  explicit ProbabilityTable(float limit);
-  [[nodiscard]] float operator()(float log_odds) const {
-    // Branch-free (min/max): map values are mixed, and a mispredicted branch costs more than this.
-    const float clamped = std::min(std::max((log_odds + limit_) * scale_, 0.0F), last_);
-    const auto i = static_cast<std::int32_t>(clamped);  // int32: a cheap conversion, never negative here
-    const float f = clamped - static_cast<float>(i);
-    return table_[i] + f * (table_[i + 1] - table_[i]);
-  }
+/// Lets RenderEgoView use AVX2 where the CPU has it (the default) or not; for tests and benchmarks.
+void AllowSimdEgoView(bool allowed);
 
- private:
-  float limit_;
-  float scale_;
-  float last_;
-  std::vector<float> table_;
-};
-
-/// Samples max(static, dynamic) of 'layers' at every ego-view cell centre (nearest world cell)
-/// and writes probabilities; cells outside the window are 0.5. Resizes 'out' only if its size
-/// changed. This is the one re-sampling of the accumulated state, done only when a view is asked for.
-void RenderEgoView(const ScrollingLayers& layers, const ProbabilityTable& table, double reference_x_m,
-                   double reference_y_m, double yaw_rad, std::int64_t size_cells, EgoGrid& out);
+/// Samples the layers at every ego-view cell centre (nearest world cell; a dynamic mark shows where
+/// it exceeds the static value) and writes probabilities; cells outside the window are 0.5.
+/// Resizes 'out' only if its size changed. This is the one re-sampling of the accumulated state,
+/// done only when a view is asked for. The window must be below 16384 cells per side.
+/// Probabilities are Logistic(log-odds) (parmg/core/logistic.hpp); on a CPU with AVX2 the rows are
+/// computed eight cells at a time with bit-identical results.
+void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double reference_y_m, double yaw_rad,
+                   std::int64_t size_cells, EgoGrid& out);
 
 }  // namespace parmg
 

@@ -96,7 +96,6 @@ class Mapper {
   RadarFilter filter_;
   std::int64_t ego_size_;
   ScrollingLayers layers_;
-  ProbabilityTable probability_;
   std::vector<Sensor> sensors_;
   std::map<std::string, std::size_t> sensor_index_;
   std::array<bool, 256> moving_dyn_prop_{};
