@@ -2,8 +2,10 @@
 #include "parmg/core/polar_rasterizer.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "parmg/core/log_odds.hpp"
 
@@ -102,8 +104,6 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
     }
     const auto peak_gx = static_cast<std::int64_t>(std::floor(peak_x / res));
     const auto peak_gy = static_cast<std::int64_t>(std::floor(peak_y / res));
-    const auto gx0 = static_cast<std::int64_t>(std::floor(x_lo / res));
-    const auto gx1 = static_cast<std::int64_t>(std::floor(x_hi / res));
     const auto gy0 = static_cast<std::int64_t>(std::floor(y_lo / res));
     const auto gy1 = static_cast<std::int64_t>(std::floor(y_hi / res));
     const float* values = evidence.patch_values.data() + patch.values_offset;
@@ -111,40 +111,69 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
     const float inv_azimuth_step = 1.0F / patch.azimuth_step_rad;
     const auto range_bins = static_cast<float>(patch.range_bins);
     const auto azimuth_bins = static_cast<float>(patch.azimuth_bins);
+    // Per row, only the cells near the annular sector: the outer disc, the inner disc's gap and
+    // the two edges bound the candidates (with a cell of slack); the per-cell test decides.
+    const double e0 = a0 + pose.yaw_rad, e1 = a_end + pose.yaw_rad;
+    const double d0x = std::cos(e0), d0y = std::sin(e0), d1x = std::cos(e1), d1y = std::sin(e1);
+    const double inv_res = 1.0 / res;
+    auto visit = [&](std::int64_t gx, std::int64_t gy, bool at_peak) {
+      if (!layers.Contains(gx, gy)) return;
+      float r = 0.0F;
+      float a = 0.0F;
+      if (at_peak) {
+        r = patch.peak_range_m;  // the detection's own cell is sampled at the detection
+        a = patch.peak_azimuth_rad;
+      } else {
+        const auto dx = static_cast<float>((static_cast<double>(gx) + 0.5) * res - pose.x_m);
+        const auto dy = static_cast<float>((static_cast<double>(gy) + 0.5) * res - pose.y_m);
+        const float u = cf * dx + sf * dy;
+        const float v = -sf * dx + cf * dy;
+        r = std::sqrt(u * u + v * v);
+        a = std::atan2(v, u);
+      }
+      const float fi = (r - patch.range0_m) * inv_range_step;
+      const float fj = (a - patch.azimuth0_rad) * inv_azimuth_step;
+      if (!(fi >= 0.0F && fj >= 0.0F && fi < range_bins && fj < azimuth_bins)) return;
+      const float value = values[static_cast<std::size_t>(fi) * patch.azimuth_bins + static_cast<std::size_t>(fj)];
+      if (value == 0.0F) return;
+      const std::size_t slot = layers.Slot(gx, gy);
+      std::uint32_t& index = slot_index_[slot];
+      if (index >= touched_.size() || touched_[index].slot != slot) {
+        index = static_cast<std::uint32_t>(touched_.size());
+        touched_.push_back(Touched{static_cast<std::uint32_t>(slot), 0.0F, 0.0F, 0.0F, false, false});
+      }
+      Touched& t = touched_[index];
+      if (patch.dynamic) {
+        t.dynamic_max = t.has_dynamic ? std::max(t.dynamic_max, value) : value;
+        t.has_dynamic = true;
+      } else {
+        t.static_max = t.has_static ? std::max(t.static_max, value) : value;
+        t.has_static = true;
+      }
+    };
+    visit(peak_gx, peak_gy, true);
     for (std::int64_t gy = gy0; gy <= gy1; ++gy) {
-      for (std::int64_t gx = gx0; gx <= gx1; ++gx) {
-        if (!layers.Contains(gx, gy)) continue;
-        float r = 0.0F;
-        float a = 0.0F;
-        if (gx == peak_gx && gy == peak_gy) {
-          r = patch.peak_range_m;  // the detection's own cell is sampled at the detection
-          a = patch.peak_azimuth_rad;
-        } else {
-          const auto dx = static_cast<float>((static_cast<double>(gx) + 0.5) * res - pose.x_m);
-          const auto dy = static_cast<float>((static_cast<double>(gy) + 0.5) * res - pose.y_m);
-          const float u = cf * dx + sf * dy;
-          const float v = -sf * dx + cf * dy;
-          r = std::sqrt(u * u + v * v);
-          a = std::atan2(v, u);
-        }
-        const float fi = (r - patch.range0_m) * inv_range_step;
-        const float fj = (a - patch.azimuth0_rad) * inv_azimuth_step;
-        if (!(fi >= 0.0F && fj >= 0.0F && fi < range_bins && fj < azimuth_bins)) continue;
-        const float value = values[static_cast<std::size_t>(fi) * patch.azimuth_bins + static_cast<std::size_t>(fj)];
-        if (value == 0.0F) continue;
-        const std::size_t slot = layers.Slot(gx, gy);
-        std::uint32_t& index = slot_index_[slot];
-        if (index >= touched_.size() || touched_[index].slot != slot) {
-          index = static_cast<std::uint32_t>(touched_.size());
-          touched_.push_back(Touched{static_cast<std::uint32_t>(slot), 0.0F, 0.0F, 0.0F, false, false});
-        }
-        Touched& t = touched_[index];
-        if (patch.dynamic) {
-          t.dynamic_max = t.has_dynamic ? std::max(t.dynamic_max, value) : value;
-          t.has_dynamic = true;
-        } else {
-          t.static_max = t.has_static ? std::max(t.static_max, value) : value;
-          t.has_static = true;
+      const double qy = (static_cast<double>(gy) + 0.5) * res - pose.y_m;
+      const double qy2 = qy * qy;
+      if (qy2 > r_end * r_end + 2.0 * res * r_end + res * res) continue;
+      const double outer = std::sqrt(std::max(0.0, (r_end + res) * (r_end + res) - qy2));
+      double lo = std::max(-outer, x_lo - pose.x_m - res), hi = std::min(outer, x_hi - pose.x_m + res);
+      if (d0y > 0.0) hi = std::min(hi, d0x / d0y * qy + res);
+      if (d0y < 0.0) lo = std::max(lo, d0x / d0y * qy - res);
+      if (d1y > 0.0) lo = std::max(lo, d1x / d1y * qy - res);
+      if (d1y < 0.0) hi = std::min(hi, d1x / d1y * qy + res);
+      if (lo > hi) continue;
+      // The inner disc's gap (cells nearer than range0 hold nothing).
+      const double inner_r = r0 - res;
+      const double inner = inner_r > 0.0 && inner_r * inner_r > qy2 ? std::sqrt(inner_r * inner_r - qy2) : -1.0;
+      const std::array<std::pair<double, double>, 2> spans = {
+          {{lo, inner < 0.0 ? hi : std::min(hi, -inner)}, {inner < 0.0 ? hi + 1.0 : std::max(lo, inner), hi}}};
+      for (const auto& [span_lo, span_hi] : spans) {
+        if (span_lo > span_hi) continue;
+        const auto gx_begin = static_cast<std::int64_t>(std::floor((span_lo + pose.x_m) * inv_res));
+        const auto gx_end = static_cast<std::int64_t>(std::floor((span_hi + pose.x_m) * inv_res));
+        for (std::int64_t gx = gx_begin; gx <= gx_end; ++gx) {
+          if (gx != peak_gx || gy != peak_gy) visit(gx, gy, false);
         }
       }
     }
