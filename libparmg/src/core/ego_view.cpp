@@ -149,8 +149,12 @@ void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double r
   };
   // 1. The static layer, the bulk of the work: one read per output cell.
   const bool avx2 = UseAvx2();
+  thread_local std::vector<std::int32_t> row_fx, row_fy;  // row starts, reused by the overlay
+  row_fx.resize(static_cast<std::size_t>(size_cells));
+  row_fy.resize(static_cast<std::size_t>(size_cells));
   for (std::int64_t row = 0; row < size_cells; ++row) {
-    std::int32_t fx = 0, fy = 0;
+    std::int32_t& fx = row_fx[static_cast<std::size_t>(row)];
+    std::int32_t& fy = row_fy[static_cast<std::size_t>(row)];
     row_start(row, fx, fy);
     float* dst = out.probability.data() + row * size_cells;
     const std::int64_t done = avx2 ? RowAvx2(st, g, fx, fy, size_cells, dst) : 0;
@@ -173,8 +177,7 @@ void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double r
     const auto c0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(col_c - 0.75)));
     const auto c1 = std::min<std::int64_t>(size_cells - 1, static_cast<std::int64_t>(std::ceil(col_c + 0.75)));
     for (std::int64_t row = r0; row <= r1; ++row) {
-      std::int32_t fx0 = 0, fy0 = 0;
-      row_start(row, fx0, fy0);
+      const std::int32_t fx0 = row_fx[static_cast<std::size_t>(row)], fy0 = row_fy[static_cast<std::size_t>(row)];
       for (std::int64_t col = c0; col <= c1; ++col) {
         const std::int32_t fx = fx0 + static_cast<std::int32_t>(col) * g.step_x;
         const std::int32_t fy = fy0 + static_cast<std::int32_t>(col) * g.step_y;
