@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 
@@ -298,22 +299,40 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
       if (qy2 > r_free * r_free) continue;
       // Cells with centre in: cross(d0, q) >= 0 (start edge, inclusive), cross(q, d1) > 0 (end
       // edge, exclusive), |q| <= r_free. Each edge bound is the same expression for both wedges.
-      const double half = std::sqrt(r_free * r_free - qy2);
-      std::int64_t lo = first_at_or_after(-half);
-      std::int64_t hi = first_after(half);  // exclusive
+      // Where both edges cross the row inside the disc, the disc bounds nothing: no sqrt.
+      constexpr double kNone = std::numeric_limits<double>::infinity();
+      double x_lo = -kNone, x_hi = kNone;  // edge crossings bounding qx, if any
+      bool lo_inclusive = true, hi_inclusive = true;
       if (d0y > 0.0) {
-        hi = std::min(hi, first_after(cot0 * qy));
+        x_hi = cot0 * qy;  // qx <= crossing
       } else if (d0y < 0.0) {
-        lo = std::max(lo, first_at_or_after(cot0 * qy));
+        x_lo = cot0 * qy;  // qx >= crossing
       } else if (d0x * qy < 0.0) {
         continue;
       }
       if (d1y > 0.0) {
-        lo = std::max(lo, first_after(cot1 * qy));
+        x_lo = std::max(x_lo, cot1 * qy);  // qx > crossing
+        lo_inclusive = x_lo != cot1 * qy ? lo_inclusive : false;
       } else if (d1y < 0.0) {
-        hi = std::min(hi, first_at_or_after(cot1 * qy));
+        if (cot1 * qy <= x_hi) {
+          x_hi = cot1 * qy;  // qx < crossing
+          hi_inclusive = false;
+        }
       } else if (-qy * d1x <= 0.0) {
         continue;
+      }
+      const double r_free2 = r_free * r_free;
+      const bool inside_disc = x_lo * x_lo + qy2 <= r_free2 && x_hi * x_hi + qy2 <= r_free2;
+      std::int64_t lo = 0, hi = 0;  // [lo, hi)
+      if (inside_disc) {
+        lo = lo_inclusive ? first_at_or_after(x_lo) : first_after(x_lo);
+        hi = hi_inclusive ? first_after(x_hi) : first_at_or_after(x_hi);
+      } else {
+        const double half = std::sqrt(r_free2 - qy2);
+        lo = first_at_or_after(-half);
+        hi = first_after(half);
+        if (x_lo > -kNone) lo = std::max(lo, lo_inclusive ? first_at_or_after(x_lo) : first_after(x_lo));
+        if (x_hi < kNone) hi = std::min(hi, hi_inclusive ? first_after(x_hi) : first_at_or_after(x_hi));
       }
       lo = std::max(lo, wx0);
       hi = std::min(hi, wx0 + side);
@@ -327,7 +346,12 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
       };
       // Line of sight where |q| <= r_los: the middle of [lo, hi); the rest is past a nearer target.
       std::int64_t los_lo = hi, los_hi = hi;
-      if (r_los * r_los >= qy2) {
+      const double r_los2 = r_los * r_los;
+      if (inside_disc && r_los >= r_free) {
+        los_lo = lo;  // the whole interval is in line of sight
+      } else if (x_lo * x_lo + qy2 <= r_los2 && x_hi * x_hi + qy2 <= r_los2) {
+        los_lo = lo;
+      } else if (r_los2 >= qy2) {
         const double half_los = std::sqrt(r_los * r_los - qy2);
         los_lo = std::clamp(first_at_or_after(-half_los), lo, hi);
         los_hi = std::clamp(first_after(half_los), los_lo, hi);
