@@ -50,8 +50,49 @@ void RowScalar(const float* layer, const ViewGeometry& g, std::int32_t fx, std::
   }
 }
 
-// The same as RowScalar for the first multiple-of-8 columns, eight cells per step; returns
-// the first column it did not do.
+// One block of eight cells: the window test and the gather of their log-odds.
+__attribute__((target("avx2"), always_inline)) inline __m256 GatherBlock(const float* layer, const ViewGeometry& g,
+                                                                         __m256i x, __m256i y, __m256& inside_ps) {
+  const __m256i side = _mm256_set1_epi32(g.side);
+  const __m256i side_minus_1 = _mm256_set1_epi32(g.side - 1);
+  const __m256i minus_1 = _mm256_set1_epi32(-1);
+  const __m256i gx = _mm256_srai_epi32(x, 16);
+  const __m256i gy = _mm256_srai_epi32(y, 16);
+  const __m256i inside =
+      _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(gx, minus_1), _mm256_cmpgt_epi32(side, gx)),
+                       _mm256_and_si256(_mm256_cmpgt_epi32(gy, minus_1), _mm256_cmpgt_epi32(side, gy)));
+  __m256i cx = _mm256_add_epi32(_mm256_set1_epi32(g.col_base), gx);
+  cx = _mm256_sub_epi32(cx, _mm256_and_si256(_mm256_cmpgt_epi32(cx, side_minus_1), side));
+  __m256i cy = _mm256_add_epi32(_mm256_set1_epi32(g.row_base), gy);
+  cy = _mm256_sub_epi32(cy, _mm256_and_si256(_mm256_cmpgt_epi32(cy, side_minus_1), side));
+  const __m256i slot = _mm256_add_epi32(_mm256_mullo_epi32(cy, side), cx);
+  inside_ps = _mm256_castsi256_ps(inside);
+  return _mm256_mask_i32gather_ps(_mm256_setzero_ps(), layer, slot, inside_ps, 4);
+}
+
+// Logistic(l), the scalar sequence of parmg/core/logistic.hpp lane by lane; 0.5 outside.
+__attribute__((target("avx2"), always_inline)) inline __m256 LogisticBlock(__m256 l, __m256 inside_ps) {
+  const __m256 one = _mm256_set1_ps(1.0F);
+  const __m256 round = _mm256_set1_ps(12582912.0F);
+  __m256 t = _mm256_mul_ps(l, _mm256_set1_ps(-1.44269504F));
+  t = _mm256_min_ps(_mm256_max_ps(t, _mm256_set1_ps(-120.0F)), _mm256_set1_ps(120.0F));
+  const __m256 n = _mm256_sub_ps(_mm256_add_ps(t, round), round);
+  const __m256 f = _mm256_sub_ps(t, n);
+  __m256 p = _mm256_set1_ps(1.5403530e-4F);
+  p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(1.3333558e-3F));
+  p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(9.6181291e-3F));
+  p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(5.5504109e-2F));
+  p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(2.4022651e-1F));
+  p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(6.9314718e-1F));
+  p = _mm256_add_ps(_mm256_mul_ps(p, f), one);
+  const __m256i bits = _mm256_add_epi32(_mm256_castps_si256(p), _mm256_slli_epi32(_mm256_cvtps_epi32(n), 23));
+  const __m256 prob = _mm256_div_ps(one, _mm256_add_ps(one, _mm256_castsi256_ps(bits)));
+  return _mm256_blendv_ps(_mm256_set1_ps(0.5F), prob, inside_ps);
+}
+
+// The same as RowScalar for the first multiple-of-8 columns, eight cells per block and two
+// blocks per step (both gathers in flight before either result is needed); returns the first
+// column it did not do.
 __attribute__((target("avx2"))) std::int64_t RowAvx2(const float* layer, const ViewGeometry& g, std::int32_t fx,
                                                      std::int32_t fy, std::int64_t size, float* dst) {
   const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
@@ -59,44 +100,21 @@ __attribute__((target("avx2"))) std::int64_t RowAvx2(const float* layer, const V
   const __m256i step_y8 = _mm256_set1_epi32(8 * g.step_y);
   __m256i vx = _mm256_add_epi32(_mm256_set1_epi32(fx), _mm256_mullo_epi32(lanes, _mm256_set1_epi32(g.step_x)));
   __m256i vy = _mm256_add_epi32(_mm256_set1_epi32(fy), _mm256_mullo_epi32(lanes, _mm256_set1_epi32(g.step_y)));
-  const __m256i side = _mm256_set1_epi32(g.side);
-  const __m256i side_minus_1 = _mm256_set1_epi32(g.side - 1);
-  const __m256i minus_1 = _mm256_set1_epi32(-1);
-  const __m256i col_base = _mm256_set1_epi32(g.col_base);
-  const __m256i row_base = _mm256_set1_epi32(g.row_base);
-  const __m256 half = _mm256_set1_ps(0.5F);
-  const __m256 one = _mm256_set1_ps(1.0F);
-  const __m256 log2e = _mm256_set1_ps(-1.44269504F);
-  const __m256 lo = _mm256_set1_ps(-120.0F), hi = _mm256_set1_ps(120.0F);
-  const __m256 round = _mm256_set1_ps(12582912.0F);
   std::int64_t col = 0;
+  for (; col + 16 <= size; col += 16) {
+    const __m256i vx2 = _mm256_add_epi32(vx, step_x8), vy2 = _mm256_add_epi32(vy, step_y8);
+    __m256 in_a, in_b;
+    const __m256 la = GatherBlock(layer, g, vx, vy, in_a);
+    const __m256 lb = GatherBlock(layer, g, vx2, vy2, in_b);
+    _mm256_storeu_ps(dst + col, LogisticBlock(la, in_a));
+    _mm256_storeu_ps(dst + col + 8, LogisticBlock(lb, in_b));
+    vx = _mm256_add_epi32(vx2, step_x8);
+    vy = _mm256_add_epi32(vy2, step_y8);
+  }
   for (; col + 8 <= size; col += 8, vx = _mm256_add_epi32(vx, step_x8), vy = _mm256_add_epi32(vy, step_y8)) {
-    const __m256i gx = _mm256_srai_epi32(vx, 16);
-    const __m256i gy = _mm256_srai_epi32(vy, 16);
-    const __m256i inside =
-        _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(gx, minus_1), _mm256_cmpgt_epi32(side, gx)),
-                         _mm256_and_si256(_mm256_cmpgt_epi32(gy, minus_1), _mm256_cmpgt_epi32(side, gy)));
-    __m256i cx = _mm256_add_epi32(col_base, gx);
-    cx = _mm256_sub_epi32(cx, _mm256_and_si256(_mm256_cmpgt_epi32(cx, side_minus_1), side));
-    __m256i cy = _mm256_add_epi32(row_base, gy);
-    cy = _mm256_sub_epi32(cy, _mm256_and_si256(_mm256_cmpgt_epi32(cy, side_minus_1), side));
-    const __m256i slot = _mm256_add_epi32(_mm256_mullo_epi32(cy, side), cx);
-    const __m256 l = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), layer, slot, _mm256_castsi256_ps(inside), 4);
-    // Logistic(l), the scalar sequence lane by lane (parmg/core/logistic.hpp).
-    __m256 t = _mm256_mul_ps(l, log2e);
-    t = _mm256_min_ps(_mm256_max_ps(t, lo), hi);
-    const __m256 n = _mm256_sub_ps(_mm256_add_ps(t, round), round);
-    const __m256 f = _mm256_sub_ps(t, n);
-    __m256 p = _mm256_set1_ps(1.5403530e-4F);
-    p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(1.3333558e-3F));
-    p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(9.6181291e-3F));
-    p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(5.5504109e-2F));
-    p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(2.4022651e-1F));
-    p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(6.9314718e-1F));
-    p = _mm256_add_ps(_mm256_mul_ps(p, f), one);
-    const __m256i bits = _mm256_add_epi32(_mm256_castps_si256(p), _mm256_slli_epi32(_mm256_cvtps_epi32(n), 23));
-    const __m256 prob = _mm256_div_ps(one, _mm256_add_ps(one, _mm256_castsi256_ps(bits)));
-    _mm256_storeu_ps(dst + col, _mm256_blendv_ps(half, prob, _mm256_castsi256_ps(inside)));
+    __m256 in_a;
+    const __m256 la = GatherBlock(layer, g, vx, vy, in_a);
+    _mm256_storeu_ps(dst + col, LogisticBlock(la, in_a));
   }
   return col;
 }
