@@ -27,7 +27,8 @@ inline std::int64_t FastCeil(double x) {
 
 }  // namespace
 
-PolarRasterizer::PolarRasterizer(const PolarGrid& grid) : grid_(grid) {
+PolarRasterizer::PolarRasterizer(const PolarGrid& grid, std::shared_ptr<RangeTables> shared)
+    : grid_(grid), tables_(shared ? std::move(shared) : std::make_shared<RangeTables>()) {
   const double a0 = grid.azimuth_min_rad;
   const double a1 = grid.azimuth_max_rad();
   if (!(grid.azimuth_bins > 0 && grid.azimuth_step_rad > 0.0F && grid.range_bins > 0 && grid.range_step_m > 0.0F)) {
@@ -41,7 +42,7 @@ PolarRasterizer::PolarRasterizer(const PolarGrid& grid) : grid_(grid) {
     edge_rad_[k] = a0 + static_cast<double>(k) * static_cast<double>(grid.azimuth_step_rad);
   }
   // Squared-range step: 1 m x the range bin keeps the table finer than a range bin beyond 0.5 m.
-  range2_step_m2_ = static_cast<double>(grid.range_step_m) * 1.0;
+  tables_->step_m2 = static_cast<double>(grid.range_step_m) * 1.0;
 }
 
 RasterStats PolarRasterizer::Apply(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers,
@@ -196,30 +197,31 @@ void PolarRasterizer::BuildRuns(const PolarEvidence& evidence) {
 }
 
 void PolarRasterizer::RefreshRangeTables(const PolarEvidence& evidence) {
-  if (cached_los_ == evidence.free_los_log_odds && cached_nlos_ == evidence.free_nlos_log_odds) return;
-  cached_los_ = evidence.free_los_log_odds;
-  cached_nlos_ = evidence.free_nlos_log_odds;
+  RangeTables& t = *tables_;
+  if (t.source_los == evidence.free_los_log_odds && t.source_nlos == evidence.free_nlos_log_odds) return;
+  t.source_los = evidence.free_los_log_odds;
+  t.source_nlos = evidence.free_nlos_log_odds;
   const double max_range = grid_.max_range_m();
-  const auto n = static_cast<std::size_t>(std::ceil(max_range * max_range / range2_step_m2_)) + 1;
-  by_range2_los_.resize(n);
-  by_range2_nlos_.resize(n);
+  const auto n = static_cast<std::size_t>(std::ceil(max_range * max_range / t.step_m2)) + 1;
+  t.los.resize(n);
+  t.nlos.resize(n);
   const auto last = static_cast<std::size_t>(grid_.range_bins - 1);
   for (std::size_t i = 0; i < n; ++i) {
-    const double r = std::sqrt((static_cast<double>(i) + 0.5) * range2_step_m2_);
+    const double r = std::sqrt((static_cast<double>(i) + 0.5) * t.step_m2);
     const auto rb = std::min(static_cast<std::size_t>(r / grid_.range_step_m), last);
-    by_range2_los_[i] = cached_los_[rb];
-    by_range2_nlos_[i] = cached_nlos_[rb];
+    t.los[i] = t.source_los[rb];
+    t.nlos[i] = t.source_nlos[rb];
   }
+  t.inv_step = static_cast<float>(1.0 / t.step_m2);
   // A LiDAR-style model gives nothing past line of sight: skip those cells rather than add 0.
-  inv_range2_step_ = static_cast<float>(1.0 / range2_step_m2_);
-  nlos_is_zero_ = std::all_of(cached_nlos_.begin(), cached_nlos_.end(), [](float v) { return v == 0.0F; });
+  t.nlos_is_zero = std::all_of(t.source_nlos.begin(), t.source_nlos.end(), [](float v) { return v == 0.0F; });
 }
 
 std::size_t PolarRasterizer::FillInterval(float* row, std::int64_t side, std::int64_t col0, std::int64_t count,
                                           double qx0, double qy2, const float* table, float limit) const {
   if (count <= 0) return 0;
-  const float inv_step = inv_range2_step_;
-  const auto last = static_cast<std::int32_t>(by_range2_los_.size() - 1);
+  const float inv_step = tables_->inv_step;
+  const auto last = static_cast<std::int32_t>(tables_->los.size() - 1);
   const std::int64_t first_run = std::min(count, side - col0);
   double qx = qx0;
   const double step = row_resolution_m_;
@@ -357,11 +359,11 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
         los_hi = std::clamp(first_after(half_los), los_lo, hi);
       }
       touched +=
-          FillInterval(row, side, col_of(los_lo), los_hi - los_lo, qx_of(los_lo), qy2, by_range2_los_.data(), limit);
-      if (!nlos_is_zero_) {
-        touched += FillInterval(row, side, col_of(lo), los_lo - lo, qx_of(lo), qy2, by_range2_nlos_.data(), limit);
+          FillInterval(row, side, col_of(los_lo), los_hi - los_lo, qx_of(los_lo), qy2, tables_->los.data(), limit);
+      if (!tables_->nlos_is_zero) {
+        touched += FillInterval(row, side, col_of(lo), los_lo - lo, qx_of(lo), qy2, tables_->nlos.data(), limit);
         touched +=
-            FillInterval(row, side, col_of(los_hi), hi - los_hi, qx_of(los_hi), qy2, by_range2_nlos_.data(), limit);
+            FillInterval(row, side, col_of(los_hi), hi - los_hi, qx_of(los_hi), qy2, tables_->nlos.data(), limit);
       }
     }
   }

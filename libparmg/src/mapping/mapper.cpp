@@ -81,6 +81,8 @@ Mapper::Mapper(const MapperConfig& config, std::vector<SensorSetup> sensors)
       ego_size_(EgoSize(config)),
       layers_(config.resolution_m, WindowSide(config)) {
   if (sensors.empty()) throw InputError("sensors: the vehicle has no radar");
+  // Sensors with the same model share its range tables (they stay in cache across scans).
+  std::map<const SensorModel*, std::shared_ptr<PolarRasterizer::RangeTables>> tables;
   for (SensorSetup& setup : sensors) {
     if (!setup.model) throw InputError("sensors." + setup.name + ": no sensor model");
     if (sensor_index_.count(setup.name) > 0) throw InputError("sensors." + setup.name + ": listed twice");
@@ -89,7 +91,9 @@ Mapper::Mapper(const MapperConfig& config, std::vector<SensorSetup> sensors)
     sensor_index_[setup.name] = sensors_.size();
     const PolarGrid grid = setup.model->Grid();
     try {
-      sensors_.push_back(Sensor{std::move(setup), PolarRasterizer(grid)});
+      auto& shared = tables[setup.model.get()];
+      if (!shared) shared = std::make_shared<PolarRasterizer::RangeTables>();
+      sensors_.push_back(Sensor{std::move(setup), PolarRasterizer(grid, shared)});
     } catch (const std::invalid_argument& e) {
       throw InputError("sensors." + setup.name + ": " + e.what());
     }

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "parmg/core/scrolling_layers.hpp"
@@ -32,8 +33,19 @@ struct RasterStats {
 /// rasteriser does not allocate.
 class PolarRasterizer {
  public:
+  /// Free evidence by squared range, built from a model's free-evidence tables. Sensors whose
+  /// models give the same tables can share one, which keeps it in cache.
+  struct RangeTables {
+    double step_m2 = 0.0;
+    float inv_step = 0.0F;
+    std::vector<float> los, nlos;                // by squared range
+    std::vector<float> source_los, source_nlos;  // the per-range-bin tables they were built from
+    bool nlos_is_zero = false;
+  };
+
   /// 'grid' is the sensor model's raster; its azimuth range must lie within (-90°, 90°).
-  explicit PolarRasterizer(const PolarGrid& grid);
+  /// 'shared' (optional) holds range tables shared with other rasterisers of the same grid.
+  explicit PolarRasterizer(const PolarGrid& grid, std::shared_ptr<RangeTables> shared = nullptr);
 
   /// Adds the evidence of one scan to 'layers' (static: occupied static + free; dynamic: occupied
   /// dynamic; the dynamic layer must already be decayed to this scan's time), clamping every
@@ -69,18 +81,12 @@ class PolarRasterizer {
 
   PolarGrid grid_;
   std::vector<double> edge_rad_;  // azimuth of every bin edge, sensor frame
-  // Free evidence by squared range (a table per scan would cost more than it saves; the tables
-  // are rebuilt only when a model's free-evidence tables change).
-  double range2_step_m2_ = 0.0;
-  std::vector<float> by_range2_los_;
-  std::vector<float> by_range2_nlos_;
-  std::vector<float> cached_los_, cached_nlos_;
+  // Rebuilt only when a model's free-evidence tables change.
+  std::shared_ptr<RangeTables> tables_;
   // Scratch, reused across scans.
   std::vector<Run> runs_;
   std::vector<double> edge_dx_, edge_dy_;  // world direction of every bin edge for this scan
   double row_resolution_m_ = 0.0;
-  bool nlos_is_zero_ = false;
-  float inv_range2_step_ = 0.0F;
   std::vector<double> edge_cot_;
   std::vector<std::uint32_t> slot_index_;  // sparse set over layer slots -> index into touched_
   std::vector<Touched> touched_;
