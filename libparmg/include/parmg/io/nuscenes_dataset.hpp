@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+namespace parmg {
+
+/// One radar sweep of a nuScenes scene (a `sample_data` row), with what it needs to be mapped.
+struct NuScenesSweep {
+  std::string token;
+  std::string channel;  ///< e.g. "RADAR_FRONT"
+  std::int64_t stamp_us = 0;
+  bool key_frame = false;
+  std::filesystem::path file;                                         ///< Absolute path of the .pcd
+  Eigen::Isometry3d world_from_ego = Eigen::Isometry3d::Identity();   ///< ego_pose at the sweep
+  Eigen::Isometry3d ego_from_sensor = Eigen::Isometry3d::Identity();  ///< calibrated_sensor
+};
+
+/// A scene and all radar sweeps of its radar channels, in timestamp order.
+struct NuScenesScene {
+  std::string token;
+  std::string name;
+  std::string description;
+  std::string log_location;
+  std::vector<NuScenesSweep> sweeps;
+};
+
+/// The tables of a nuScenes dataroot (`<dataroot>/<version>/*.json`): scene, sample, sample_data,
+/// ego_pose, calibrated_sensor, sensor, log. Every failure is an InputError naming the file, the
+/// key or the token: a missing or malformed table, a row without a required field, a token that
+/// points nowhere, an unknown scene name (with the closest one).
+class NuScenesDataset {
+ public:
+  NuScenesDataset(const std::filesystem::path& dataroot, const std::string& version = "v1.0-mini");
+  ~NuScenesDataset();
+  NuScenesDataset(NuScenesDataset&&) noexcept;
+  NuScenesDataset& operator=(NuScenesDataset&&) noexcept;
+
+  /// Scene names in table order.
+  [[nodiscard]] std::vector<std::string> SceneNames() const;
+
+  /// The sweeps of every channel whose name starts with "RADAR_", all sweeps (not only key
+  /// frames), sorted by timestamp (ties by channel). Does not read the point clouds; a sweep whose
+  /// file is missing is an InputError naming it.
+  [[nodiscard]] NuScenesScene Scene(const std::string& name) const;
+
+ private:
+  struct Tables;
+  std::unique_ptr<Tables> tables_;
+};
+
+/// Isometry from a nuScenes translation [x, y, z] and rotation [w, x, y, z].
+Eigen::Isometry3d NuScenesPose(const std::vector<double>& translation, const std::vector<double>& rotation);
+
+}  // namespace parmg

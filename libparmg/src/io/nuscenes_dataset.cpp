@@ -1,0 +1,187 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "parmg/io/nuscenes_dataset.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <unordered_map>
+
+#include <nlohmann/json.hpp>
+
+#include "parmg/core/error.hpp"
+#include "parmg/io/config_file.hpp"
+
+namespace parmg {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+// One table: its rows by token, and the file it came from (for messages).
+struct Table {
+  fs::path file;
+  std::vector<Json> rows;
+  std::unordered_map<std::string, std::size_t> by_token;
+
+  const Json& Row(const std::string& token, const std::string& referrer) const {
+    const auto it = by_token.find(token);
+    if (it == by_token.end()) {
+      throw InputError(file.string() + ": no row with token '" + token + "' (referenced by " + referrer + ")");
+    }
+    return rows[it->second];
+  }
+};
+
+Table LoadTable(const fs::path& dir, const std::string& name) {
+  Table t;
+  t.file = dir / (name + ".json");
+  std::error_code ec;
+  if (!fs::is_regular_file(t.file, ec)) throw InputError(t.file.string() + ": table not found");
+  std::ifstream in(t.file);
+  Json doc;
+  try {
+    doc = Json::parse(in);
+  } catch (const Json::exception& e) {
+    throw InputError(t.file.string() + ": not valid JSON: " + e.what());
+  }
+  if (!doc.is_array()) throw InputError(t.file.string() + ": a table must be a JSON array of rows");
+  t.rows.reserve(doc.size());
+  for (std::size_t i = 0; i < doc.size(); ++i) {
+    Json& row = doc[i];
+    if (!row.is_object() || !row.contains("token") || !row["token"].is_string()) {
+      throw InputError(t.file.string() + ": row " + std::to_string(i) + " has no string 'token'");
+    }
+    const std::string token = row["token"].get<std::string>();
+    if (!t.by_token.emplace(token, t.rows.size()).second) {
+      throw InputError(t.file.string() + ": token '" + token + "' appears twice");
+    }
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+template <typename T>
+T Field(const Table& table, const Json& row, const char* key) {
+  const std::string token = row["token"].get<std::string>();
+  if (!row.contains(key)) throw InputError(table.file.string() + ": row '" + token + "' has no field '" + key + "'");
+  try {
+    return row[key].get<T>();
+  } catch (const Json::exception&) {
+    throw InputError(table.file.string() + ": row '" + token + "' field '" + key + "' has the wrong type");
+  }
+}
+
+Eigen::Isometry3d PoseOf(const Table& table, const Json& row) {
+  const auto t = Field<std::vector<double>>(table, row, "translation");
+  const auto q = Field<std::vector<double>>(table, row, "rotation");
+  if (t.size() != 3 || q.size() != 4) {
+    throw InputError(table.file.string() + ": row '" + row["token"].get<std::string>() +
+                     "' needs translation [x, y, z] and rotation [w, x, y, z]");
+  }
+  const Eigen::Isometry3d pose = NuScenesPose(t, q);
+  if (!pose.matrix().allFinite()) {
+    throw InputError(table.file.string() + ": row '" + row["token"].get<std::string>() + "' has a non-finite pose");
+  }
+  return pose;
+}
+
+}  // namespace
+
+Eigen::Isometry3d NuScenesPose(const std::vector<double>& translation, const std::vector<double>& rotation) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Eigen::Vector3d(translation[0], translation[1], translation[2]);
+  pose.linear() =
+      Eigen::Quaterniond(rotation[0], rotation[1], rotation[2], rotation[3]).normalized().toRotationMatrix();
+  return pose;
+}
+
+struct NuScenesDataset::Tables {
+  fs::path dataroot;
+  Table scene, sample, sample_data, ego_pose, calibrated_sensor, sensor, log;
+};
+
+NuScenesDataset::NuScenesDataset(const fs::path& dataroot, const std::string& version)
+    : tables_(std::make_unique<Tables>()) {
+  std::error_code ec;
+  const fs::path dir = dataroot / version;
+  if (!fs::is_directory(dir, ec)) {
+    throw InputError(dir.string() + ": no nuScenes tables (is the dataroot or --version right?)");
+  }
+  Tables& t = *tables_;
+  t.dataroot = fs::absolute(dataroot, ec);
+  t.scene = LoadTable(dir, "scene");
+  t.sample = LoadTable(dir, "sample");
+  t.sample_data = LoadTable(dir, "sample_data");
+  t.ego_pose = LoadTable(dir, "ego_pose");
+  t.calibrated_sensor = LoadTable(dir, "calibrated_sensor");
+  t.sensor = LoadTable(dir, "sensor");
+  t.log = LoadTable(dir, "log");
+}
+
+NuScenesDataset::~NuScenesDataset() = default;
+NuScenesDataset::NuScenesDataset(NuScenesDataset&&) noexcept = default;
+NuScenesDataset& NuScenesDataset::operator=(NuScenesDataset&&) noexcept = default;
+
+std::vector<std::string> NuScenesDataset::SceneNames() const {
+  std::vector<std::string> names;
+  for (const Json& row : tables_->scene.rows) names.push_back(Field<std::string>(tables_->scene, row, "name"));
+  return names;
+}
+
+NuScenesScene NuScenesDataset::Scene(const std::string& name) const {
+  const Tables& t = *tables_;
+  const Json* scene_row = nullptr;
+  for (const Json& row : t.scene.rows) {
+    if (Field<std::string>(t.scene, row, "name") == name) scene_row = &row;
+  }
+  if (scene_row == nullptr) {
+    throw InputError(t.scene.file.string() + ": no scene named '" + name + "' (closest: '" +
+                     ClosestKey(name, SceneNames()) + "')");
+  }
+  NuScenesScene scene;
+  scene.token = Field<std::string>(t.scene, *scene_row, "token");
+  scene.name = name;
+  scene.description = scene_row->value("description", "");
+  const std::string log_token = Field<std::string>(t.scene, *scene_row, "log_token");
+  scene.log_location = t.log.Row(log_token, "scene '" + name + "'").value("location", "");
+
+  // Every sample_data row whose sample belongs to this scene and whose sensor is a radar.
+  std::map<std::string, std::string> channel_of_calibration;
+  for (const Json& row : t.sample_data.rows) {
+    const std::string token = Field<std::string>(t.sample_data, row, "token");
+    const std::string sample_token = Field<std::string>(t.sample_data, row, "sample_token");
+    const Json& sample = t.sample.Row(sample_token, "sample_data '" + token + "'");
+    if (Field<std::string>(t.sample, sample, "scene_token") != scene.token) continue;
+    const std::string calibration_token = Field<std::string>(t.sample_data, row, "calibrated_sensor_token");
+    const Json& calibration = t.calibrated_sensor.Row(calibration_token, "sample_data '" + token + "'");
+    auto channel = channel_of_calibration.find(calibration_token);
+    if (channel == channel_of_calibration.end()) {
+      const std::string sensor_token = Field<std::string>(t.calibrated_sensor, calibration, "sensor_token");
+      const Json& sensor = t.sensor.Row(sensor_token, "calibrated_sensor '" + calibration_token + "'");
+      channel =
+          channel_of_calibration.emplace(calibration_token, Field<std::string>(t.sensor, sensor, "channel")).first;
+    }
+    if (channel->second.rfind("RADAR_", 0) != 0) continue;
+
+    NuScenesSweep sweep;
+    sweep.token = token;
+    sweep.channel = channel->second;
+    sweep.stamp_us = Field<std::int64_t>(t.sample_data, row, "timestamp");
+    sweep.key_frame = Field<bool>(t.sample_data, row, "is_key_frame");
+    sweep.file = t.dataroot / Field<std::string>(t.sample_data, row, "filename");
+    const std::string pose_token = Field<std::string>(t.sample_data, row, "ego_pose_token");
+    sweep.world_from_ego = PoseOf(t.ego_pose, t.ego_pose.Row(pose_token, "sample_data '" + token + "'"));
+    sweep.ego_from_sensor = PoseOf(t.calibrated_sensor, calibration);
+    std::error_code ec;
+    if (!fs::is_regular_file(sweep.file, ec)) {
+      throw InputError(sweep.file.string() + ": radar sweep of sample_data '" + token + "' not found");
+    }
+    scene.sweeps.push_back(std::move(sweep));
+  }
+  std::sort(scene.sweeps.begin(), scene.sweeps.end(), [](const NuScenesSweep& a, const NuScenesSweep& b) {
+    return a.stamp_us != b.stamp_us ? a.stamp_us < b.stamp_us : a.channel < b.channel;
+  });
+  return scene;
+}
+
+}  // namespace parmg
