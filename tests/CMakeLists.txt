@@ -19,6 +19,7 @@ add_executable(parmg_unit_tests
   unit/radar_filter_test.cpp
   unit/radar_ism_test.cpp
   unit/radar_pcd_test.cpp
+  unit/sequence_dir_test.cpp
 )
 parmg_target_defaults(parmg_unit_tests)
 # Hand-computed expectations mix int and float freely; -Wconversion guards the library, not these.

@@ -1,0 +1,274 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "parmg/io/sequence_dir.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+
+#include <mrpt/poses/CPose3D.h>
+#include <mrpt/poses/CPose3DInterpolator.h>
+#include <mrpt/poses/CPose3DQuat.h>
+#include <yaml-cpp/yaml.h>
+
+#include "parmg/core/error.hpp"
+#include "parmg/io/config_file.hpp"
+
+namespace parmg {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A CSV file read line by line; fields split at commas (the format has no quoting).
+struct Csv {
+  fs::path file;
+  std::vector<std::string> header;
+  std::vector<std::pair<std::size_t, std::vector<std::string>>> rows;  // (line number, fields)
+
+  std::size_t Column(const std::string& name) const {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) throw InputError(file.string() + ": header lacks the column '" + name + "'");
+    return static_cast<std::size_t>(it - header.begin());
+  }
+};
+
+std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    std::string field = line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const auto b = field.find_first_not_of(" \t\r");
+    const auto e = field.find_last_not_of(" \t\r");
+    out.push_back(b == std::string::npos ? std::string() : field.substr(b, e - b + 1));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+Csv ReadCsv(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throw InputError(file.string() + ": file not found");
+  std::ifstream in(file);
+  Csv csv;
+  csv.file = file;
+  std::string line;
+  std::size_t number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
+    std::vector<std::string> fields = Split(line);
+    if (csv.header.empty()) {
+      csv.header = std::move(fields);
+      continue;
+    }
+    if (fields.size() != csv.header.size()) {
+      throw InputError(file.string() + ":" + std::to_string(number) + ": " + std::to_string(fields.size()) +
+                       " fields, the header has " + std::to_string(csv.header.size()));
+    }
+    csv.rows.emplace_back(number, std::move(fields));
+  }
+  if (csv.header.empty()) throw InputError(file.string() + ": empty (no header line)");
+  return csv;
+}
+
+double Number(const Csv& csv, std::size_t line, std::size_t column, const std::string& text) {
+  double v = 0.0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(v)) {
+    throw InputError(csv.file.string() + ":" + std::to_string(line) + ": column '" + csv.header[column] + "': '" +
+                     text + "' is not a finite number");
+  }
+  return v;
+}
+
+std::int64_t Stamp(const Csv& csv, std::size_t line, std::size_t column, const std::string& text) {
+  std::int64_t v = 0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || ptr != text.data() + text.size()) {
+    throw InputError(csv.file.string() + ":" + std::to_string(line) + ": column '" + csv.header[column] + "': '" +
+                     text + "' is not an integer timestamp in microseconds");
+  }
+  return v;
+}
+
+mrpt::Clock::time_point TimeOf(std::int64_t stamp_us) {
+  return mrpt::Clock::time_point(
+      std::chrono::duration_cast<mrpt::Clock::duration>(std::chrono::microseconds(stamp_us)));
+}
+
+std::vector<SequenceSensor> ReadSequenceYaml(const fs::path& file, std::string& name) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throw InputError(file.string() + ": file not found");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::Exception& e) {
+    throw InputError(file.string() + ": not valid YAML: " + e.what());
+  }
+  if (!root.IsMap()) throw InputError(file.string() + ": must be a mapping with 'name' and 'sensors'");
+  const std::vector<std::string> known = {"name", "sensors"};
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      throw InputError(file.string() + ": " + key + ": unknown key (did you mean '" + ClosestKey(key, known) + "'?)");
+    }
+  }
+  name = root["name"] ? root["name"].as<std::string>() : file.parent_path().filename().string();
+  const YAML::Node list = root["sensors"];
+  if (!list || !list.IsSequence() || list.size() == 0)
+    throw InputError(file.string() + ": sensors: needs a list of radars");
+  std::vector<SequenceSensor> sensors;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string where = file.string() + ": sensors[" + std::to_string(i) + "]";
+    const YAML::Node s = list[i];
+    const std::vector<std::string> keys = {"name", "translation", "rotation", "model"};
+    if (!s.IsMap()) throw InputError(where + ": must be a mapping");
+    for (const auto& kv : s) {
+      const std::string key = kv.first.as<std::string>();
+      if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
+        throw InputError(where + "." + key + ": unknown key (did you mean '" + ClosestKey(key, keys) + "'?)");
+      }
+    }
+    SequenceSensor sensor;
+    try {
+      sensor.name = s["name"].as<std::string>();
+      const auto t = s["translation"] ? s["translation"].as<std::vector<double>>() : std::vector<double>{0, 0, 0};
+      const auto q = s["rotation"] ? s["rotation"].as<std::vector<double>>() : std::vector<double>{1, 0, 0, 0};
+      if (t.size() != 3) throw InputError(where + ".translation: needs [x, y, z]");
+      if (q.size() != 4) throw InputError(where + ".rotation: needs [w, x, y, z]");
+      const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+      if (!(std::abs(quat.norm() - 1.0) < 1e-3)) throw InputError(where + ".rotation: not a unit quaternion");
+      sensor.ego_from_sensor.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
+      sensor.ego_from_sensor.linear() = quat.normalized().toRotationMatrix();
+      sensor.model = s["model"] ? s["model"].as<std::string>() : "";
+    } catch (const YAML::Exception&) {
+      throw InputError(where + ": needs name (text), translation [x, y, z] and rotation [w, x, y, z]");
+    }
+    for (const SequenceSensor& other : sensors) {
+      if (other.name == sensor.name) throw InputError(where + ".name: '" + sensor.name + "' is listed twice");
+    }
+    sensors.push_back(sensor);
+  }
+  return sensors;
+}
+
+}  // namespace
+
+Sequence LoadSequenceDir(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir.string() + ": not a directory");
+  Sequence seq;
+  seq.sensors = ReadSequenceYaml(dir / "sequence.yaml", seq.name);
+
+  // Ego poses: strictly increasing timestamps, interpolated by MRPT.
+  const Csv poses = ReadCsv(dir / "ego_poses.csv");
+  const std::array<std::size_t, 8> pc = {
+      poses.Column("timestamp_us"), poses.Column("x"),  poses.Column("y"),  poses.Column("z"),
+      poses.Column("qw"),           poses.Column("qx"), poses.Column("qy"), poses.Column("qz")};
+  if (poses.rows.empty()) throw InputError(poses.file.string() + ": no poses");
+  mrpt::poses::CPose3DInterpolator path;
+  path.setInterpolationMethod(mrpt::poses::imLinearSlerp);
+  std::int64_t first = 0, last = 0;
+  for (std::size_t r = 0; r < poses.rows.size(); ++r) {
+    const auto& [line, f] = poses.rows[r];
+    const std::int64_t t = Stamp(poses, line, pc[0], f[pc[0]]);
+    if (r > 0 && t <= last) {
+      throw InputError(poses.file.string() + ":" + std::to_string(line) + ": timestamp " + std::to_string(t) +
+                       " does not increase (previous " + std::to_string(last) + ")");
+    }
+    if (r == 0) first = t;
+    last = t;
+    double v[7];
+    for (std::size_t k = 0; k < 7; ++k) v[k] = Number(poses, line, pc[k + 1], f[pc[k + 1]]);
+    const double norm = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
+    if (!(std::abs(norm - 1.0) < 1e-3)) {
+      throw InputError(poses.file.string() + ":" + std::to_string(line) + ": rotation is not a unit quaternion");
+    }
+    const mrpt::math::CQuaternionDouble q(v[3] / norm, v[4] / norm, v[5] / norm, v[6] / norm);
+    path.insert(TimeOf(t), mrpt::poses::CPose3D(mrpt::poses::CPose3DQuat(v[0], v[1], v[2], q)).asTPose());
+  }
+
+  // Detections: one cycle per (timestamp_us, sensor).
+  const Csv det = ReadCsv(dir / "detections.csv");
+  const std::size_t c_t = det.Column("timestamp_us"), c_s = det.Column("sensor"), c_x = det.Column("x"),
+                    c_y = det.Column("y"), c_z = det.Column("z"), c_rcs = det.Column("rcs"),
+                    c_vx = det.Column("vx_comp"), c_vy = det.Column("vy_comp");
+  auto optional = [&](const char* name) -> long {
+    const auto it = std::find(det.header.begin(), det.header.end(), name);
+    return it == det.header.end() ? -1 : static_cast<long>(it - det.header.begin());
+  };
+  const long c_dyn = optional("dyn_prop"), c_amb = optional("ambig_state"), c_inv = optional("invalid_state"),
+             c_pdh0 = optional("pdh0"), c_id = optional("id");
+  const std::vector<std::string> known = {"timestamp_us",  "sensor",  "x",       "y",        "z",
+                                          "rcs",           "vx_comp", "vy_comp", "dyn_prop", "ambig_state",
+                                          "invalid_state", "pdh0",    "id"};
+  for (const std::string& h : det.header) {
+    if (std::find(known.begin(), known.end(), h) == known.end()) seq.extra_columns.push_back(h);
+  }
+  std::map<std::string, std::size_t> sensor_index;
+  for (std::size_t i = 0; i < seq.sensors.size(); ++i) sensor_index[seq.sensors[i].name] = i;
+  std::map<std::pair<std::int64_t, std::size_t>, std::size_t> cycle_of;  // (stamp, sensor) -> scan index
+  auto int8_field = [&](std::size_t line, long column, const std::string& text, std::int8_t fallback) {
+    if (column < 0) return fallback;
+    const double v = Number(det, line, static_cast<std::size_t>(column), text);
+    if (v != std::floor(v) || v < -128 || v > 127) {
+      throw InputError(det.file.string() + ":" + std::to_string(line) + ": column '" + det.header[column] +
+                       "': " + text + " is not an integer in [-128, 127]");
+    }
+    return static_cast<std::int8_t>(v);
+  };
+  for (const auto& [line, f] : det.rows) {
+    const std::int64_t t = Stamp(det, line, c_t, f[c_t]);
+    const auto s = sensor_index.find(f[c_s]);
+    if (s == sensor_index.end()) {
+      std::vector<std::string> names;
+      for (const SequenceSensor& x : seq.sensors) names.push_back(x.name);
+      throw InputError(det.file.string() + ":" + std::to_string(line) + ": sensor '" + f[c_s] +
+                       "' is not in sequence.yaml (closest: '" + ClosestKey(f[c_s], names) + "')");
+    }
+    auto [it, inserted] = cycle_of.emplace(std::make_pair(t, s->second), seq.scans.size());
+    if (inserted) {
+      if (t < first || t > last) {
+        throw InputError(det.file.string() + ":" + std::to_string(line) + ": cycle at " + std::to_string(t) +
+                         " us is outside the ego poses [" + std::to_string(first) + ", " + std::to_string(last) +
+                         "] us (no extrapolation)");
+      }
+      SequenceScan scan;
+      scan.scan.sensor = f[c_s];
+      scan.scan.stamp_us = t;
+      mrpt::poses::CPose3D pose;
+      bool valid = false;
+      path.interpolate(TimeOf(t), pose, valid);
+      if (!valid) throw InputError(poses.file.string() + ": cannot interpolate a pose at " + std::to_string(t) + " us");
+      const auto r = pose.getRotationMatrix();
+      for (int a = 0; a < 3; ++a) {
+        for (int b = 0; b < 3; ++b) scan.world_from_ego.linear()(a, b) = r(a, b);
+      }
+      scan.world_from_ego.translation() = Eigen::Vector3d(pose.x(), pose.y(), pose.z());
+      seq.scans.push_back(std::move(scan));
+    }
+    RadarDetection d;
+    d.x_m = static_cast<float>(Number(det, line, c_x, f[c_x]));
+    d.y_m = static_cast<float>(Number(det, line, c_y, f[c_y]));
+    d.z_m = static_cast<float>(Number(det, line, c_z, f[c_z]));
+    d.rcs_dbsm = static_cast<float>(Number(det, line, c_rcs, f[c_rcs]));
+    d.vx_comp_mps = static_cast<float>(Number(det, line, c_vx, f[c_vx]));
+    d.vy_comp_mps = static_cast<float>(Number(det, line, c_vy, f[c_vy]));
+    d.dyn_prop = int8_field(line, c_dyn, c_dyn < 0 ? "" : f[c_dyn], 1);
+    d.ambig_state = int8_field(line, c_amb, c_amb < 0 ? "" : f[c_amb], 3);
+    d.invalid_state = int8_field(line, c_inv, c_inv < 0 ? "" : f[c_inv], 0);
+    d.pdh0 = int8_field(line, c_pdh0, c_pdh0 < 0 ? "" : f[c_pdh0], 1);
+    if (c_id >= 0) d.id = static_cast<std::int16_t>(Number(det, line, static_cast<std::size_t>(c_id), f[c_id]));
+    seq.scans[it->second].scan.detections.push_back(d);
+  }
+  std::stable_sort(seq.scans.begin(), seq.scans.end(), [&](const SequenceScan& a, const SequenceScan& b) {
+    return a.scan.stamp_us != b.scan.stamp_us ? a.scan.stamp_us < b.scan.stamp_us
+                                              : sensor_index[a.scan.sensor] < sensor_index[b.scan.sensor];
+  });
+  return seq;
+}
+
+}  // namespace parmg
