@@ -13,6 +13,7 @@ target_compile_features(parmg_model_api INTERFACE cxx_std_17)
 
 add_library(parmg_core
   src/core/ego_view.cpp
+  src/core/metrics.cpp
   src/core/polar_rasterizer.cpp
   src/core/radar_filter.cpp
   src/core/scrolling_layers.cpp

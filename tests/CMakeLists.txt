@@ -14,6 +14,7 @@ add_executable(parmg_unit_tests
   unit/config_file_test.cpp
   unit/ego_view_test.cpp
   unit/mapper_test.cpp
+  unit/metrics_test.cpp
   unit/nuscenes_dataset_test.cpp
   unit/plugin_loader_test.cpp
   unit/radar_filter_test.cpp
