@@ -31,7 +31,8 @@ TEST(Metrics, RawBaselineReproducesTheThesisEntropies) {
   for (int i = 0; i < 16; ++i) {
     for (int j = 0; j < 12; ++j) detections.emplace_back(-45.0F + 6.0F * i + 0.3F, -40.0F + 7.0F * j + 0.3F);
   }
-  const std::vector<std::pair<double, double>> expected = {{1.0, 0.9812}, {0.5, 0.9952}, {0.25, 0.9988}, {0.125, 0.9997}};
+  const std::vector<std::pair<double, double>> expected = {
+      {1.0, 0.9812}, {0.5, 0.9952}, {0.25, 0.9988}, {0.125, 0.9997}};
   for (const auto& [res, entropy] : expected) {
     const auto size = static_cast<std::int64_t>(std::llround(100.0 / res)) + 1;
     const GridMetrics m = RawDetectionMetrics(detections, size, res);

@@ -7,7 +7,9 @@
 namespace parmg {
 namespace {
 
-double BinaryEntropy(double p) { return -p * std::log2(p) - (1.0 - p) * std::log2(1.0 - p); }
+double BinaryEntropy(double p) {
+  return -p * std::log2(p) - (1.0 - p) * std::log2(1.0 - p);
+}
 
 }  // namespace
 
@@ -41,7 +43,8 @@ GridMetrics RawDetectionMetrics(const std::vector<std::pair<float, float>>& dete
   for (const auto& [x, y] : detections_xy_m) {
     const double row = std::round(centre - x / resolution_m);
     const double col = std::round(centre - y / resolution_m);
-    if (row < 0 || col < 0 || row >= static_cast<double>(size_cells) || col >= static_cast<double>(size_cells)) continue;
+    if (row < 0 || col < 0 || row >= static_cast<double>(size_cells) || col >= static_cast<double>(size_cells))
+      continue;
     hit.insert(static_cast<std::int64_t>(row) * size_cells + static_cast<std::int64_t>(col));
   }
   GridMetrics m;

@@ -15,7 +15,8 @@ struct GridMetrics {
   std::size_t empty = 0;     ///< p < empty_below (0.45)
   std::size_t unknown = 0;   ///< otherwise
   double sparsity = 0.0;     ///< unknown / cells (eq. 5.2)
-  double entropy = 0.0;      ///< mean binary entropy in bits over all cells, cells with p exactly 0 or 1 left out (eq. 5.4-5.5)
+  double entropy =
+      0.0;  ///< mean binary entropy in bits over all cells, cells with p exactly 0 or 1 left out (eq. 5.4-5.5)
 };
 
 /// Metrics of a probability grid.
