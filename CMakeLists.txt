@@ -29,6 +29,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt 9 REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(mrpt-poses REQUIRED)  # pose interpolation for sequence directories
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 
 add_subdirectory(libparmg)
 if(PARMG_BUILD_PLUGINS)

@@ -1,0 +1,42 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <ostream>
+#include <string>
+
+#include "parmg/core/ego_view.hpp"
+
+namespace parmg {
+
+/// Writes a file atomically: 'write' fills a temporary file in the same folder, which is then
+/// renamed over 'path', so a reader never sees half a file and an interrupted run leaves none.
+/// Throws InputError naming 'path' if the folder cannot be written or 'write' fails.
+void WriteFileAtomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
+
+/// The probabilities as a NumPy .npy file: float32, shape (size, size), C order, row 0 = the
+/// farthest ahead, column 0 = the farthest left (numpy.load reads it).
+void WriteNpy(const std::filesystem::path& path, const EgoGrid& view);
+
+/// A ROS map_server map: `<stem>.pgm` (gray = round(255·(1 − p)): black occupied, white free) and
+/// `<stem>.yaml` (resolution, origin of the lower-left pixel, negate 0, occupied/free thresholds
+/// equal to the cell-state thresholds). The map frame: x to the image's right (the vehicle's
+/// right), y up (forward), the reference view at (0, 0).
+void WriteRosMap(const std::filesystem::path& pgm_path, const EgoGrid& view,
+                 const CellStateThresholds& thresholds = {});
+
+/// How the PNG for people looks.
+struct PngStyle {
+  int min_pixels = 600;            ///< Small grids are enlarged (whole pixels per cell) to at least this.
+  double vehicle_length_m = 4.08;  ///< Drawn centred on the reference view (Renault Zoe).
+  double vehicle_width_m = 1.73;
+  double scale_bar_m = 10.0;
+};
+
+/// A PNG a person reads at a glance: empty cells in blues (darker = surer), unknown in grey,
+/// occupied in orange to dark red; the vehicle outlined with its heading; a metre scale bar.
+void WritePng(const std::filesystem::path& path, const EgoGrid& view, const CellStateThresholds& thresholds = {},
+              const PngStyle& style = {});
+
+}  // namespace parmg

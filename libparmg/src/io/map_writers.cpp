@@ -1,0 +1,155 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "parmg/io/map_writers.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "parmg/core/error.hpp"
+
+namespace parmg {
+namespace {
+
+namespace fs = std::filesystem;
+
+[[noreturn]] void Fail(const fs::path& path, const std::string& what) {
+  throw InputError(path.string() + ": " + what);
+}
+
+void EncodeAtomically(const fs::path& path, const std::string& extension, const cv::Mat& image) {
+  std::vector<unsigned char> bytes;
+  if (!cv::imencode(extension, image, bytes)) Fail(path, "OpenCV could not encode the image");
+  WriteFileAtomically(path, [&](std::ostream& out) {
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  });
+}
+
+}  // namespace
+
+void WriteFileAtomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) Fail(path, "cannot write: folder " + dir.string() + " does not exist");
+  const fs::path tmp = dir / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) Fail(path, std::string("cannot write: ") + std::strerror(errno));
+    try {
+      write(out);
+    } catch (...) {
+      out.close();
+      fs::remove(tmp, ec);
+      throw;
+    }
+    out.flush();
+    if (!out) {
+      out.close();
+      fs::remove(tmp, ec);
+      Fail(path, "cannot write: the disk refused the data");
+    }
+  }
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    Fail(path, "cannot write: " + ec.message());
+  }
+}
+
+void WriteNpy(const fs::path& path, const EgoGrid& view) {
+  // NPY 1.0: magic, version, little-endian uint16 header length, a Python dict padded with spaces
+  // and a newline so that the data starts at a multiple of 64 bytes.
+  std::string dict = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(view.size_cells) + ", " +
+                     std::to_string(view.size_cells) + "), }";
+  const std::size_t unpadded = 10 + dict.size() + 1;
+  dict.append((64 - unpadded % 64) % 64, ' ');
+  dict.push_back('\n');
+  const auto header_len = static_cast<std::uint16_t>(dict.size());
+  WriteFileAtomically(path, [&](std::ostream& out) {
+    out.write("\x93NUMPY\x01\x00", 8);
+    const char len[2] = {static_cast<char>(header_len & 0xFF), static_cast<char>(header_len >> 8)};
+    out.write(len, 2);
+    out.write(dict.data(), static_cast<std::streamsize>(dict.size()));
+    out.write(reinterpret_cast<const char*>(view.probability.data()),
+              static_cast<std::streamsize>(view.probability.size() * sizeof(float)));
+  });
+}
+
+void WriteRosMap(const fs::path& pgm_path, const EgoGrid& view, const CellStateThresholds& thresholds) {
+  const int n = static_cast<int>(view.size_cells);
+  cv::Mat gray(n, n, CV_8UC1);
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      gray.at<std::uint8_t>(r, c) = static_cast<std::uint8_t>(std::lround(255.0 * (1.0 - view.at(r, c))));
+    }
+  }
+  EncodeAtomically(pgm_path, ".pgm", gray);
+  const double half = (static_cast<double>(n) - 1.0) / 2.0 * view.resolution_m + view.resolution_m / 2.0;
+  std::ostringstream yaml;
+  yaml << "image: " << pgm_path.filename().string() << "\n"
+       << "resolution: " << view.resolution_m << "\n"
+       << "origin: [" << -half << ", " << -half << ", 0.0]\n"
+       << "negate: 0\n"
+       << "occupied_thresh: " << thresholds.occupied_above << "\n"
+       << "free_thresh: " << thresholds.empty_below << "\n"
+       << "# map frame: x = vehicle right, y = vehicle forward, (0, 0) = the reference view\n";
+  fs::path yaml_path = pgm_path;
+  yaml_path.replace_extension(".yaml");
+  WriteFileAtomically(yaml_path, [&](std::ostream& out) { out << yaml.str(); });
+}
+
+void WritePng(const fs::path& path, const EgoGrid& view, const CellStateThresholds& thresholds, const PngStyle& style) {
+  const int n = static_cast<int>(view.size_cells);
+  const int k = std::max(1, (style.min_pixels + n - 1) / n);  // pixels per cell
+  cv::Mat image(n * k, n * k, CV_8UC3);
+  auto lerp = [](const cv::Vec3b& a, const cv::Vec3b& b, double t) {
+    return cv::Vec3b(static_cast<uchar>(a[0] + (b[0] - a[0]) * t), static_cast<uchar>(a[1] + (b[1] - a[1]) * t),
+                     static_cast<uchar>(a[2] + (b[2] - a[2]) * t));
+  };
+  // BGR. Empty: pale to deep blue; unknown: grey; occupied: orange to dark red.
+  const cv::Vec3b empty_weak(235, 215, 190), empty_sure(150, 60, 20), unknown(150, 150, 150);
+  const cv::Vec3b occupied_weak(40, 170, 250), occupied_sure(20, 20, 150);
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      const double p = view.at(r, c);
+      cv::Vec3b color = unknown;
+      if (p < thresholds.empty_below) {
+        color = lerp(empty_weak, empty_sure, 1.0 - p / thresholds.empty_below);
+      } else if (p > thresholds.occupied_above) {
+        color = lerp(occupied_weak, occupied_sure, (p - thresholds.occupied_above) / (1.0 - thresholds.occupied_above));
+      }
+      image(cv::Rect(c * k, r * k, k, k)).setTo(color);
+    }
+  }
+  // The vehicle at the reference view (centre cell), forward = up.
+  const double px_per_m = k / view.resolution_m;
+  const cv::Point2d centre((n / 2 + 0.5) * k, (n / 2 + 0.5) * k);
+  const cv::Point2d half_size(style.vehicle_width_m / 2 * px_per_m, style.vehicle_length_m / 2 * px_per_m);
+  const cv::Scalar ink(255, 255, 255), outline(0, 0, 0);
+  const int thick = std::max(1, k * n / 400);
+  cv::rectangle(image, cv::Rect(centre - half_size, centre + half_size), outline, thick + 2);
+  cv::rectangle(image, cv::Rect(centre - half_size, centre + half_size), ink, thick);
+  const std::vector<cv::Point> nose = {cv::Point(centre + cv::Point2d(0, -half_size.y)),
+                                       cv::Point(centre + cv::Point2d(-half_size.x, -half_size.y / 3)),
+                                       cv::Point(centre + cv::Point2d(half_size.x, -half_size.y / 3))};
+  cv::fillConvexPoly(image, nose, ink);
+  // A metre scale bar, bottom left.
+  const int bar = static_cast<int>(std::lround(style.scale_bar_m * px_per_m));
+  const cv::Point a(n * k / 30, n * k - n * k / 30), b(a.x + bar, a.y);
+  cv::line(image, a, b, outline, thick + 4);
+  cv::line(image, a, b, ink, thick + 1);
+  const double font = std::max(0.4, n * k / 1200.0);
+  const std::string label = std::to_string(static_cast<int>(style.scale_bar_m)) + " m";
+  cv::putText(image, label, cv::Point(a.x, a.y - 3 * thick - 4), cv::FONT_HERSHEY_SIMPLEX, font, outline, thick + 2);
+  cv::putText(image, label, cv::Point(a.x, a.y - 3 * thick - 4), cv::FONT_HERSHEY_SIMPLEX, font, ink, thick);
+  EncodeAtomically(path, ".png", image);
+}
+
+}  // namespace parmg

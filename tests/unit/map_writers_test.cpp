@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// NPY, ROS map_server PGM + YAML and the PNG for people, read back with independent readers.
+#include "parmg/io/map_writers.hpp"
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "parmg/core/error.hpp"
+
+namespace parmg {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class MapWriters : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("parmg_writers_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    view_.size_cells = 5;
+    view_.resolution_m = 0.5;
+    view_.probability.assign(25, 0.5F);
+    view_.probability[0] = 0.95F;   // row 0, col 0: ahead-left, occupied
+    view_.probability[4] = 0.05F;   // row 0, col 4: ahead-right, empty
+    view_.probability[24] = 0.3F;   // behind-right, empty
+    view_.probability[12] = 0.52F;  // the reference view: unknown
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+  EgoGrid view_;
+};
+
+TEST_F(MapWriters, NpyHeaderIsWhatNumpyWrites) {
+  WriteNpy(dir_ / "p.npy", view_);
+  const std::string bytes = Slurp(dir_ / "p.npy");
+  // numpy 1.x np.save(np.zeros((5, 5), '<f4')) begins with exactly these 128 bytes.
+  const std::string numpy_header = std::string("\x93NUMPY\x01\x00v\x00", 10) +
+                                   "{'descr': '<f4', 'fortran_order': False, 'shape': (5, 5), }" +
+                                   std::string(58, ' ') + "\n";
+  ASSERT_EQ(numpy_header.size(), 128U);
+  ASSERT_EQ(bytes.size(), 128U + 25U * 4U);
+  EXPECT_EQ(bytes.substr(0, 128), numpy_header);
+  float first = 0.0F, last = 0.0F;
+  std::memcpy(&first, bytes.data() + 128, 4);
+  std::memcpy(&last, bytes.data() + 128 + 24 * 4, 4);
+  EXPECT_EQ(first, 0.95F);
+  EXPECT_EQ(last, 0.3F);
+}
+
+TEST_F(MapWriters, RosMapGrayLevelsAndYaml) {
+  WriteRosMap(dir_ / "map.pgm", view_);
+  const cv::Mat gray = cv::imread((dir_ / "map.pgm").string(), cv::IMREAD_UNCHANGED);  // OpenCV reads it back
+  ASSERT_EQ(gray.rows, 5);
+  ASSERT_EQ(gray.type(), CV_8UC1);
+  EXPECT_EQ(gray.at<std::uint8_t>(0, 0), 13);   // round(255 · 0.05)
+  EXPECT_EQ(gray.at<std::uint8_t>(0, 4), 242);  // round(255 · 0.95)
+  EXPECT_EQ(gray.at<std::uint8_t>(1, 1), 128);  // round(127.5): unknown
+  const std::string yaml = Slurp(dir_ / "map.yaml");
+  EXPECT_NE(yaml.find("image: map.pgm\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("resolution: 0.5\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("origin: [-1.25, -1.25, 0.0]\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("occupied_thresh: 0.55\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("free_thresh: 0.45\n"), std::string::npos) << yaml;
+}
+
+TEST_F(MapWriters, PngColoursTheThreeStatesApartAndDrawsTheVehicle) {
+  WritePng(dir_ / "map.png", view_);
+  const cv::Mat image = cv::imread((dir_ / "map.png").string(), cv::IMREAD_COLOR);
+  ASSERT_EQ(image.rows, 600);  // 5 cells enlarged to 120 px each
+  auto at = [&](int row, int col) { return image.at<cv::Vec3b>(row * 120 + 60, col * 120 + 60); };
+  const cv::Vec3b occupied = at(0, 0), empty = at(0, 4), unknown = at(1, 1), weak_empty = at(4, 4);
+  EXPECT_GT(occupied[2], occupied[0]);  // red over blue
+  EXPECT_GT(empty[0], empty[2]);        // blue over red
+  EXPECT_EQ(unknown[0], unknown[1]);    // grey
+  EXPECT_EQ(unknown[1], unknown[2]);
+  EXPECT_NE(empty, weak_empty);  // surer is darker
+  EXPECT_LT(empty[1], weak_empty[1]);
+  // The vehicle's nose, just ahead of the centre, is drawn in white.
+  EXPECT_EQ(image.at<cv::Vec3b>(300 - 0.4 * 4.08 / 2 * 240, 300), cv::Vec3b(255, 255, 255));
+}
+
+TEST_F(MapWriters, AtomicWritesLeaveNothingBehindOnFailure) {
+  EXPECT_THROW(WriteNpy(dir_ / "missing" / "p.npy", view_), InputError);
+  try {
+    WriteNpy(dir_ / "missing" / "p.npy", view_);
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing/p.npy: cannot write: folder"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir_ / "keep.txt") << "old";
+  EXPECT_THROW(WriteFileAtomically(dir_ / "keep.txt",
+                                   [](std::ostream& out) {
+                                     out << "half";
+                                     throw InputError("boom");
+                                   }),
+               InputError);
+  EXPECT_EQ(Slurp(dir_ / "keep.txt"), "old");  // untouched
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir_)) ++files;
+  EXPECT_EQ(files, 1U);  // no temporary left
+  WriteFileAtomically(dir_ / "keep.txt", [](std::ostream& out) { out << "new"; });
+  EXPECT_EQ(Slurp(dir_ / "keep.txt"), "new");
+}
+
+}  // namespace
+}  // namespace parmg
