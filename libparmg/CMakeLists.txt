@@ -38,6 +38,7 @@ target_link_libraries(parmg_mapping PUBLIC parmg_core parmg_model)
 
 add_library(parmg_io
   src/io/config_file.cpp
+  src/io/map_exports.cpp
   src/io/map_writers.cpp
   src/io/nuscenes_dataset.cpp
   src/io/radar_pcd.cpp
@@ -45,5 +46,5 @@ add_library(parmg_io
 )
 add_library(parmg::io ALIAS parmg_io)
 parmg_target_defaults(parmg_io)
-target_link_libraries(parmg_io PUBLIC parmg_mapping PRIVATE fmt::fmt yaml-cpp nlohmann_json::nlohmann_json pcl_common pcl_io mrpt::poses opencv_core opencv_imgproc opencv_imgcodecs)
+target_link_libraries(parmg_io PUBLIC parmg_mapping PRIVATE fmt::fmt yaml-cpp nlohmann_json::nlohmann_json pcl_common pcl_io mrpt::poses opencv_core opencv_imgproc opencv_imgcodecs octomap)
 target_include_directories(parmg_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})

@@ -228,3 +228,28 @@ void TwoSliceCells(const EgoGrid& view, float occupied_z_m, const CellStateThres
 }
 
 }  // namespace parmg
+
+namespace parmg {
+
+void TwoSliceWorldCells(const ScrollingLayers& layers, float occupied_z_m, const CellStateThresholds& thresholds,
+                        std::vector<SlicePoint>& out) {
+  out.clear();
+  const double res = layers.resolution_m();
+  const std::int64_t side = layers.side_cells();
+  for (std::int64_t gy = layers.origin_y(); gy < layers.origin_y() + side; ++gy) {
+    for (std::int64_t gx = layers.origin_x(); gx < layers.origin_x() + side; ++gx) {
+      const std::size_t slot = layers.Slot(gx, gy);
+      const float s = layers.static_layer()[slot], d = layers.dynamic_layer()[slot];
+      const float l = d > s && d > 0.0F ? d : s;
+      if (l == 0.0F) continue;
+      const float p = Logistic(l);
+      const bool occupied = p > thresholds.occupied_above;
+      if (!occupied && !(p < thresholds.empty_below)) continue;
+      out.push_back(SlicePoint{static_cast<float>((static_cast<double>(gx) + 0.5) * res),
+                               static_cast<float>((static_cast<double>(gy) + 0.5) * res),
+                               occupied ? occupied_z_m : 0.0F, p});
+    }
+  }
+}
+
+}  // namespace parmg

@@ -65,3 +65,13 @@ void TwoSliceCells(const EgoGrid& view, float occupied_z_m, const CellStateThres
                    std::vector<SlicePoint>& out);
 
 }  // namespace parmg
+
+namespace parmg {
+
+/// The same two slices from the accumulated world-aligned layers, without any re-sampling: one
+/// point per known window cell at its world centre ((g + 0.5)·res), which is also the centre of
+/// an OctoMap voxel of the same resolution.
+void TwoSliceWorldCells(const ScrollingLayers& layers, float occupied_z_m, const CellStateThresholds& thresholds,
+                        std::vector<SlicePoint>& out);
+
+}  // namespace parmg

@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "parmg/io/map_exports.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+
+#include <octomap/OcTree.h>
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+
+#include "parmg/core/error.hpp"
+
+namespace parmg {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Runs 'write' on a temporary path in the same folder, then renames it over 'path'.
+template <typename Write>
+void Atomically(const fs::path& path, Write&& write) {
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw InputError(path.string() + ": cannot write: folder " + dir.string() + " does not exist");
+  const fs::path tmp =
+      dir / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()) + path.extension().string());
+  if (!write(tmp)) {
+    fs::remove(tmp, ec);
+    throw InputError(path.string() + ": cannot write");
+  }
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw InputError(path.string() + ": cannot write: " + ec.message());
+  }
+}
+
+}  // namespace
+
+void WriteSlicesPcd(const fs::path& path, const std::vector<SlicePoint>& cells) {
+  pcl::PCLPointCloud2 cloud;
+  cloud.height = 1;
+  cloud.width = static_cast<std::uint32_t>(cells.size());
+  const char* names[] = {"x", "y", "z", "probability"};
+  for (std::uint32_t i = 0; i < 4; ++i) {
+    pcl::PCLPointField f;
+    f.name = names[i];
+    f.offset = 4 * i;
+    f.datatype = pcl::PCLPointField::FLOAT32;
+    f.count = 1;
+    cloud.fields.push_back(f);
+  }
+  cloud.point_step = 16;
+  cloud.row_step = cloud.point_step * cloud.width;
+  cloud.is_dense = true;
+  cloud.data.resize(cells.size() * 16);
+  static_assert(sizeof(SlicePoint) == 16, "SlicePoint is four packed floats");
+  if (!cells.empty()) std::memcpy(cloud.data.data(), cells.data(), cells.size() * 16);
+  Atomically(path, [&](const fs::path& tmp) {
+    pcl::PCDWriter writer;
+    return writer.writeBinary(tmp.string(), cloud) == 0;
+  });
+}
+
+void WriteOctoMap(const fs::path& path, const std::vector<SlicePoint>& cells, double resolution_m) {
+  octomap::OcTree tree(resolution_m);
+  for (const SlicePoint& c : cells) {
+    const double p = std::min(std::max(static_cast<double>(c.probability), 1e-6), 1.0 - 1e-6);
+    tree.setNodeValue(octomap::point3d(c.x_m, c.y_m, c.z_m), static_cast<float>(std::log(p / (1.0 - p))), true);
+  }
+  tree.updateInnerOccupancy();
+  const bool binary = path.extension() == ".bt";
+  Atomically(path,
+             [&](const fs::path& tmp) { return binary ? tree.writeBinary(tmp.string()) : tree.write(tmp.string()); });
+}
+
+}  // namespace parmg

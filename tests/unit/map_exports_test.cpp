@@ -1,0 +1,104 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// PCD and OctoMap exports of the two-slice cells, read back with PCL's and OctoMap's own readers.
+#include "parmg/io/map_exports.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+#include <gtest/gtest.h>
+#include <octomap/AbstractOcTree.h>
+#include <octomap/OcTree.h>
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+
+#include "parmg/core/error.hpp"
+#include "parmg/core/logistic.hpp"
+
+namespace parmg {
+namespace {
+
+namespace fs = std::filesystem;
+
+class MapExports : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("parmg_exports_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    // A 10-cell window at 0.25 m: a wall of three occupied cells, two free cells, the rest unknown.
+    layers_ = std::make_unique<ScrollingLayers>(0.25, 10);
+    layers_->CenterOnCell(40, -8);
+    for (const std::int64_t gy : {-8, -7, -6}) layers_->static_layer()[layers_->Slot(42, gy)] = 3.0F;
+    layers_->static_layer()[layers_->Slot(38, -8)] = -2.0F;
+    layers_->static_layer()[layers_->Slot(39, -8)] = -0.1F;  // p = 0.475: unknown, left out
+    layers_->static_layer()[layers_->Slot(40, -9)] = -1.0F;
+    TwoSliceWorldCells(*layers_, 1.56F, CellStateThresholds{}, cells_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+  std::unique_ptr<ScrollingLayers> layers_;
+  std::vector<SlicePoint> cells_;
+};
+
+TEST_F(MapExports, WorldCellsAreVoxelCentres) {
+  ASSERT_EQ(cells_.size(), 5U);  // 3 occupied + 2 free; the p = 0.475 cell is unknown
+  int occupied = 0;
+  for (const SlicePoint& c : cells_) {
+    EXPECT_FLOAT_EQ(std::fmod(c.x_m / 0.25F + 1000.0F, 1.0F), 0.5F);  // (g + 0.5)·res
+    occupied += c.z_m == 1.56F;
+  }
+  EXPECT_EQ(occupied, 3);
+}
+
+TEST_F(MapExports, PcdReadsBackWithPcl) {
+  WriteSlicesPcd(dir_ / "cells.pcd", cells_);
+  pcl::PCLPointCloud2 cloud;
+  ASSERT_EQ(pcl::io::loadPCDFile((dir_ / "cells.pcd").string(), cloud), 0);
+  EXPECT_EQ(cloud.width * cloud.height, 5U);
+  ASSERT_EQ(cloud.fields.size(), 4U);
+  EXPECT_EQ(cloud.fields[3].name, "probability");
+  float first[4];
+  std::memcpy(first, cloud.data.data(), sizeof first);
+  EXPECT_FLOAT_EQ(first[0], cells_[0].x_m);
+  EXPECT_FLOAT_EQ(first[3], cells_[0].probability);
+  // Binary, as the issue asks (PCL's writer with DATA binary).
+  std::ifstream in(dir_ / "cells.pcd");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("DATA binary\n"), std::string::npos);
+}
+
+TEST_F(MapExports, OctoMapReadsBackWithOctoMap) {
+  WriteOctoMap(dir_ / "map.bt", cells_, 0.25);
+  WriteOctoMap(dir_ / "map.ot", cells_, 0.25);
+  octomap::OcTree bt((dir_ / "map.bt").string());
+  EXPECT_DOUBLE_EQ(bt.getResolution(), 0.25);
+  EXPECT_EQ(bt.getNumLeafNodes(), 5U);
+  std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read((dir_ / "map.ot").string()));
+  ASSERT_TRUE(any);
+  auto* ot = dynamic_cast<octomap::OcTree*>(any.get());
+  ASSERT_NE(ot, nullptr);
+  for (const SlicePoint& c : cells_) {
+    const octomap::OcTreeNode* node_bt = bt.search(c.x_m, c.y_m, c.z_m);
+    const octomap::OcTreeNode* node_ot = ot->search(c.x_m, c.y_m, c.z_m);
+    ASSERT_NE(node_bt, nullptr);
+    ASSERT_NE(node_ot, nullptr);
+    EXPECT_EQ(bt.isNodeOccupied(node_bt), c.probability > 0.55F);
+    EXPECT_NEAR(node_ot->getOccupancy(), c.probability, 1e-5);  // .ot keeps the probability
+    // The voxel's centre is the cell's centre.
+    const octomap::point3d centre = bt.keyToCoord(bt.coordToKey(c.x_m, c.y_m, c.z_m));
+    EXPECT_NEAR(centre.x(), c.x_m, 1e-5);
+    EXPECT_NEAR(centre.y(), c.y_m, 1e-5);
+  }
+  // The unknown cell (39, -8) is in neither slice.
+  EXPECT_EQ(bt.search(9.875, -1.875, 0.0), nullptr);
+  EXPECT_EQ(bt.search(9.875, -1.875, 1.56), nullptr);
+}
+
+TEST_F(MapExports, UnwritableFolderIsAnError) {
+  EXPECT_THROW(WriteSlicesPcd(dir_ / "no" / "cells.pcd", cells_), InputError);
+  EXPECT_THROW(WriteOctoMap(dir_ / "no" / "map.bt", cells_, 0.25), InputError);
+}
+
+}  // namespace
+}  // namespace parmg
