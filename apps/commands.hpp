@@ -14,5 +14,6 @@ using Action = std::function<int()>;
 Action RegisterInspect(CLI::App& app);
 Action RegisterDemo(CLI::App& app);
 Action RegisterBench(CLI::App& app);
+Action RegisterMap(CLI::App& app);
 
 }  // namespace parmg::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   };
   add(&parmg::cli::RegisterInspect);
   add(&parmg::cli::RegisterDemo);
+  add(&parmg::cli::RegisterMap);
   add(&parmg::cli::RegisterBench);
   try {
     app.parse(argc, argv);

@@ -127,6 +127,10 @@ std::string ClosestKey(const std::string& key, const std::vector<std::string>& c
 }
 
 ConfigFile LoadConfigFile(const fs::path& path) {
+  return LoadConfigFile(path, {});
+}
+
+ConfigFile LoadConfigFile(const fs::path& path, const std::vector<std::string>& overrides) {
   const Reader reader(path.string());
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw InputError(path.string() + ": no such config file");
@@ -135,6 +139,35 @@ ConfigFile LoadConfigFile(const fs::path& path) {
     root = YAML::LoadFile(path.string());
   } catch (const YAML::Exception& e) {
     throw InputError(path.string() + ": not valid YAML: " + e.what());
+  }
+  for (const std::string& item : overrides) {
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0) throw InputError("--set " + item + ": expected key=value");
+    const std::string key = item.substr(0, eq);
+    YAML::Node value;
+    try {
+      value = YAML::Load(item.substr(eq + 1));
+    } catch (const YAML::Exception& e) {
+      throw InputError("--set " + item + ": the value is not valid YAML");
+    }
+    // Walk a.b.c, making maps on the way; yaml-cpp nodes are handles, so assignment edits 'root'.
+    std::vector<YAML::Node> chain{root};
+    std::size_t start = 0;
+    while (true) {
+      const std::size_t dot = key.find('.', start);
+      const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+      if (part.empty()) throw InputError("--set " + item + ": empty key component");
+      if (!chain.back().IsMap() && !chain.back().IsNull())
+        throw InputError("--set " + item + ": '" + part + "' is inside a value");
+      if (dot == std::string::npos) {
+        chain.back()[part] = value;
+        break;
+      }
+      YAML::Node next = chain.back()[part];
+      if (!next) chain.back()[part] = YAML::Node(YAML::NodeType::Map);
+      chain.push_back(chain.back()[part]);
+      start = dot + 1;
+    }
   }
   ConfigFile out;
   if (root.IsNull()) return out;

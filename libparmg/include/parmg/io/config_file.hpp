@@ -38,6 +38,11 @@ struct ConfigFile {
 /// the key and the closest valid key; a value of the wrong type names the file and key.
 ConfigFile LoadConfigFile(const std::filesystem::path& path);
 
+/// The same, with `key=value` overrides applied first (`grid.resolution_m=0.125`,
+/// `sensor_model.params.penetration=0`); values are YAML scalars or flow lists (`[0, 3]`).
+/// A malformed override is an InputError naming it; an unknown key is caught like one in the file.
+ConfigFile LoadConfigFile(const std::filesystem::path& path, const std::vector<std::string>& overrides);
+
 /// The closest of 'candidates' to 'key' by edit distance (for "did you mean" messages).
 std::string ClosestKey(const std::string& key, const std::vector<std::string>& candidates);
 

@@ -22,6 +22,10 @@ class ModelParams {
 
   [[nodiscard]] bool Has(const std::string& key) const { return numbers_.count(key) + strings_.count(key) > 0; }
 
+  /// Every entry, for reports (summary.json records the params a run used).
+  [[nodiscard]] const std::map<std::string, std::vector<double>>& numbers() const { return numbers_; }
+  [[nodiscard]] const std::map<std::string, std::string>& strings() const { return strings_; }
+
   /// A number; 'fallback' if the key is absent.
   double Number(const std::string& key, double fallback) const {
     const auto it = numbers_.find(key);

@@ -1,0 +1,112 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
+"""Writes the small input fixtures of the `parmg map` tests (deterministic; run from the repo root):
+
+tests/fixtures/sequence_street/   a plain sequence directory: two radars, 3 s of driving past a wall
+tests/fixtures/nuscenes_mini/     a nuScenes-layout dataroot of one scene whose sweeps are copies of
+                                  the three real sweeps in tests/fixtures/nuscenes_radar (poses made up)
+Only the Python standard library is used.
+"""
+import json
+import math
+import os
+import random
+import shutil
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "fixtures")
+
+
+def sequence_street():
+    out = os.path.join(ROOT, "sequence_street")
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, "sequence.yaml"), "w") as f:
+        f.write("# Two radars on a vehicle driving 3 s at 5 m/s past a wall 6 m to its left and two poles.\n"
+                "name: street\n"
+                "sensors:\n"
+                "  - {name: FRONT, translation: [3.4, 0.0, 0.5], rotation: [1, 0, 0, 0]}\n"
+                "  - {name: LEFT, translation: [2.4, 0.8, 0.7], rotation: [0.7071067811865476, 0, 0, 0.7071067811865476]}\n")
+    with open(os.path.join(out, "ego_poses.csv"), "w") as f:
+        f.write("timestamp_us,x,y,z,qw,qx,qy,qz\n")
+        for k in range(0, 41):  # 10 Hz poses over 4 s
+            f.write(f"{k * 100000},{0.5 * k:.3f},0,0,1,0,0,0\n")
+    rng = random.Random(3)
+    world = [(x * 0.5, 6.0, 5.0) for x in range(0, 80)] + [(12.0, -4.0, 10.0), (24.0, -4.0, 10.0)]
+    mounts = {"FRONT": (3.4, 0.0, 0.0), "LEFT": (2.4, 0.8, math.pi / 2)}
+    with open(os.path.join(out, "detections.csv"), "w") as f:
+        f.write("timestamp_us,sensor,x,y,z,rcs,vx_comp,vy_comp,dyn_prop,ambig_state,invalid_state\n")
+        for cycle in range(39):  # 13 Hz, 3 s
+            for s, (sensor, (mx, my, myaw)) in enumerate(sorted(mounts.items())):
+                t = cycle * 76923 + s * 20000
+                ego_x = 5.0 * t / 1e6
+                sx, sy = ego_x + mx, my
+                seen = []
+                for (wx, wy, rcs) in world:
+                    dx, dy = wx - sx, wy - sy
+                    u = math.cos(myaw) * dx + math.sin(myaw) * dy
+                    v = -math.sin(myaw) * dx + math.cos(myaw) * dy
+                    r, a = math.hypot(u, v), math.atan2(v, u)
+                    if r < 1.0 or r > 45.0 or abs(a) > math.radians(55):
+                        continue
+                    seen.append((r, a, rcs))
+                rng.shuffle(seen)
+                for r, a, rcs in seen[:25]:
+                    r += rng.gauss(0, 0.1)
+                    a += rng.gauss(0, math.radians(0.3))
+                    f.write(f"{t},{sensor},{r * math.cos(a):.2f},{r * math.sin(a):.2f},0,{rcs + rng.gauss(0, 1):.1f},"
+                            f"{rng.gauss(0, 0.1):.2f},{rng.gauss(0, 0.1):.2f},1,3,0\n")
+
+
+def nuscenes_mini():
+    out = os.path.join(ROOT, "nuscenes_mini")
+    tables = os.path.join(out, "v1.0-mini")
+    os.makedirs(tables, exist_ok=True)
+    real = os.path.join(ROOT, "nuscenes_radar")
+    sources = {
+        "RADAR_FRONT": "RADAR_FRONT/n008-2018-05-21-11-06-59-0400__RADAR_FRONT__1526915243042374.pcd",
+        "RADAR_BACK_LEFT": "RADAR_BACK_LEFT/n015-2018-07-25-16-15-50+0800__RADAR_BACK_LEFT__1532506682462345.pcd",
+        "RADAR_BACK_RIGHT": "RADAR_BACK_RIGHT/n008-2018-08-01-15-34-25-0400__RADAR_BACK_RIGHT__1533152711219287.pcd",
+    }
+    calib = {  # approximate nuScenes mounts: translation, yaw
+        "RADAR_FRONT": ([3.412, 0.0, 0.5], 0.0),
+        "RADAR_BACK_LEFT": ([-0.562, 0.628, 0.53], math.radians(174)),
+        "RADAR_BACK_RIGHT": ([-0.562, -0.618, 0.53], math.radians(-176)),
+    }
+    def quat(yaw):
+        return [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
+    t0 = 1500000000000000
+    log = [{"token": "log0", "logfile": "fixture", "vehicle": "n000", "date_captured": "2018-01-01", "location": "boston-seaport"}]
+    scene = [{"token": "scene0", "log_token": "log0", "nbr_samples": 2, "first_sample_token": "sample0",
+              "last_sample_token": "sample1", "name": "scene-fixture", "description": "three real sweeps, twice"}]
+    sample = [{"token": f"sample{k}", "timestamp": t0 + k * 500000, "prev": f"sample{k - 1}" if k else "",
+               "next": "sample1" if k == 0 else "", "scene_token": "scene0"} for k in range(2)]
+    sensor = [{"token": f"sensor_{c}", "channel": c, "modality": "radar"} for c in sources]
+    calibrated = [{"token": f"calib_{c}", "sensor_token": f"sensor_{c}", "translation": calib[c][0],
+                   "rotation": quat(calib[c][1]), "camera_intrinsic": []} for c in sources]
+    ego_pose, sample_data = [], []
+    for k in range(2):  # two key frames, 0.5 s apart, driving 4 m/s along x
+        for i, c in enumerate(sources):
+            t = t0 + k * 500000 + i * 15000
+            token = f"sd_{c}_{k}"
+            name = f"samples/{c}/fixture__{c}__{t}.pcd"
+            os.makedirs(os.path.join(out, "samples", c), exist_ok=True)
+            shutil.copyfile(os.path.join(real, sources[c]), os.path.join(out, name))
+            ego_pose.append({"token": f"ego_{token}", "timestamp": t, "rotation": quat(0.0),
+                             "translation": [4.0 * (t - t0) / 1e6, 0.0, 0.0]})
+            sample_data.append({"token": token, "sample_token": f"sample{k}", "ego_pose_token": f"ego_{token}",
+                                "calibrated_sensor_token": f"calib_{c}", "timestamp": t, "fileformat": "pcd",
+                                "is_key_frame": True, "height": 0, "width": 0, "filename": name,
+                                "prev": f"sd_{c}_{k - 1}" if k else "", "next": f"sd_{c}_{k + 1}" if k == 0 else ""})
+    for name, rows in [("log", log), ("scene", scene), ("sample", sample), ("sensor", sensor),
+                       ("calibrated_sensor", calibrated), ("ego_pose", ego_pose), ("sample_data", sample_data)]:
+        with open(os.path.join(tables, name + ".json"), "w") as f:
+            json.dump(rows, f, indent=1)
+    with open(os.path.join(out, "README.md"), "w") as f:
+        f.write("# nuscenes_mini (test fixture)\n\nA nuScenes-layout dataroot of one scene, made by "
+                "`tools/make_fixtures.py`: its six radar sweeps are copies of the three real sweeps in "
+                "`../nuscenes_radar` (nuScenes, Motional, CC BY-NC-SA 4.0; see the README there); the tables "
+                "(poses, calibration, tokens) are made up. Only the tables `parmg map` reads are present.\n")
+
+
+if __name__ == "__main__":
+    sequence_street()
+    nuscenes_mini()
