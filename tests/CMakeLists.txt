@@ -52,6 +52,11 @@ if(PARMG_BUILD_APPS)
            COMMAND "${PROJECT_SOURCE_DIR}/tools/run-python-test" "${CMAKE_CURRENT_SOURCE_DIR}/python/test_devkit_crosscheck.py"
                    "$<TARGET_FILE:parmg>" "${PARMG_FIXTURES_DIR}")
   set_tests_properties(devkit_crosscheck PROPERTIES LABELS crosscheck)
+  # The map outputs read by NumPy, Pillow, Open3D and octomap-python.
+  add_test(NAME map_outputs_crosscheck
+           COMMAND "${PROJECT_SOURCE_DIR}/tools/run-python-test" "${CMAKE_CURRENT_SOURCE_DIR}/python/test_map_outputs.py"
+                   "$<TARGET_FILE:parmg>" "${PARMG_FIXTURES_DIR}")
+  set_tests_properties(map_outputs_crosscheck PROPERTIES LABELS crosscheck)
 endif()
 
 # Formatting is part of the test run: a diff from clang-format fails it.
