@@ -3,7 +3,7 @@
 """Writes the small input fixtures of the `parmg map` tests (deterministic; run from the repo root):
 
 tests/fixtures/sequence_street/   a plain sequence directory: two radars, 3 s of driving past a wall
-tests/fixtures/nuscenes_mini/     a nuScenes-layout dataroot of one scene whose sweeps are copies of
+tests/fixtures/nuscenes_mini/     a nuScenes-layout dataroot of two scenes whose sweeps are copies of
                                   the three real sweeps in tests/fixtures/nuscenes_radar (poses made up)
 Only the Python standard library is used.
 """
@@ -73,36 +73,42 @@ def nuscenes_mini():
     }
     def quat(yaw):
         return [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
-    t0 = 1500000000000000
     log = [{"token": "log0", "logfile": "fixture", "vehicle": "n000", "date_captured": "2018-01-01", "location": "boston-seaport"}]
-    scene = [{"token": "scene0", "log_token": "log0", "nbr_samples": 2, "first_sample_token": "sample0",
-              "last_sample_token": "sample1", "name": "scene-fixture", "description": "three real sweeps, twice"}]
-    sample = [{"token": f"sample{k}", "timestamp": t0 + k * 500000, "prev": f"sample{k - 1}" if k else "",
-               "next": "sample1" if k == 0 else "", "scene_token": "scene0"} for k in range(2)]
+    scene, sample, ego_pose, sample_data = [], [], [], []
     sensor = [{"token": f"sensor_{c}", "channel": c, "modality": "radar"} for c in sources]
     calibrated = [{"token": f"calib_{c}", "sensor_token": f"sensor_{c}", "translation": calib[c][0],
                    "rotation": quat(calib[c][1]), "camera_intrinsic": []} for c in sources]
-    ego_pose, sample_data = [], []
-    for k in range(2):  # two key frames, 0.5 s apart, driving 4 m/s along x
-        for i, c in enumerate(sources):
-            t = t0 + k * 500000 + i * 15000
-            token = f"sd_{c}_{k}"
-            name = f"samples/{c}/fixture__{c}__{t}.pcd"
-            os.makedirs(os.path.join(out, "samples", c), exist_ok=True)
-            shutil.copyfile(os.path.join(real, sources[c]), os.path.join(out, name))
-            ego_pose.append({"token": f"ego_{token}", "timestamp": t, "rotation": quat(0.0),
-                             "translation": [4.0 * (t - t0) / 1e6, 0.0, 0.0]})
-            sample_data.append({"token": token, "sample_token": f"sample{k}", "ego_pose_token": f"ego_{token}",
-                                "calibrated_sensor_token": f"calib_{c}", "timestamp": t, "fileformat": "pcd",
-                                "is_key_frame": True, "height": 0, "width": 0, "filename": name,
-                                "prev": f"sd_{c}_{k - 1}" if k else "", "next": f"sd_{c}_{k + 1}" if k == 0 else ""})
+    # Two scenes: the same sweeps seen while driving straight, and while turning.
+    for sc, (name, yaw_rate) in enumerate([("scene-fixture", 0.0), ("scene-fixture-turn", 0.4)]):
+        t0 = 1500000000000000 + sc * 100000000
+        scene.append({"token": f"scene{sc}", "log_token": "log0", "nbr_samples": 2,
+                      "first_sample_token": f"sample{sc}_0", "last_sample_token": f"sample{sc}_1", "name": name,
+                      "description": "three real sweeps, twice"})
+        for k in range(2):
+            sample.append({"token": f"sample{sc}_{k}", "timestamp": t0 + k * 500000,
+                           "prev": f"sample{sc}_0" if k else "", "next": f"sample{sc}_1" if k == 0 else "",
+                           "scene_token": f"scene{sc}"})
+        for k in range(2):  # two key frames, 0.5 s apart, driving 4 m/s
+            for i, c in enumerate(sources):
+                t = t0 + k * 500000 + i * 15000
+                token = f"sd{sc}_{c}_{k}"
+                fname = f"samples/{c}/fixture{sc}__{c}__{t}.pcd"
+                os.makedirs(os.path.join(out, "samples", c), exist_ok=True)
+                shutil.copyfile(os.path.join(real, sources[c]), os.path.join(out, fname))
+                dt = (t - t0) / 1e6
+                ego_pose.append({"token": f"ego_{token}", "timestamp": t, "rotation": quat(yaw_rate * dt),
+                                 "translation": [4.0 * dt, 0.0, 0.0]})
+                sample_data.append({"token": token, "sample_token": f"sample{sc}_{k}", "ego_pose_token": f"ego_{token}",
+                                    "calibrated_sensor_token": f"calib_{c}", "timestamp": t, "fileformat": "pcd",
+                                    "is_key_frame": True, "height": 0, "width": 0, "filename": fname,
+                                    "prev": f"sd{sc}_{c}_0" if k else "", "next": f"sd{sc}_{c}_1" if k == 0 else ""})
     for name, rows in [("log", log), ("scene", scene), ("sample", sample), ("sensor", sensor),
                        ("calibrated_sensor", calibrated), ("ego_pose", ego_pose), ("sample_data", sample_data)]:
         with open(os.path.join(tables, name + ".json"), "w") as f:
             json.dump(rows, f, indent=1)
     with open(os.path.join(out, "README.md"), "w") as f:
-        f.write("# nuscenes_mini (test fixture)\n\nA nuScenes-layout dataroot of one scene, made by "
-                "`tools/make_fixtures.py`: its six radar sweeps are copies of the three real sweeps in "
+        f.write("# nuscenes_mini (test fixture)\n\nA nuScenes-layout dataroot of two scenes, made by "
+                "`tools/make_fixtures.py`: its twelve radar sweeps are copies of the three real sweeps in "
                 "`../nuscenes_radar` (nuScenes, Motional, CC BY-NC-SA 4.0; see the README there); the tables "
                 "(poses, calibration, tokens) are made up. Only the tables `parmg map` reads are present.\n")
 

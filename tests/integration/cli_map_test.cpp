@@ -123,7 +123,7 @@ TEST_F(CliMap, RerunSkipsCompleteScenesAndForceRedoesThem) {
 
 TEST_F(CliMap, NuScenesDatarootMapsEveryRadarSweepAndEmitsKeyFrames) {
   const CommandResult r = RunParmg("map " + ShellQuote((kFixtures / "nuscenes_mini").string()) + " --out " +
-                                   ShellQuote(out_.string()) + " --jobs 2");
+                                   ShellQuote(out_.string()) + " --scene scene-fixture");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json s = nlohmann::json::parse(Slurp(out_ / "scene-fixture/summary.json"));
   EXPECT_EQ(s["counts"]["scans"], 6);
@@ -134,6 +134,29 @@ TEST_F(CliMap, NuScenesDatarootMapsEveryRadarSweepAndEmitsKeyFrames) {
   EXPECT_TRUE(fs::exists(out_ / "scene-fixture/frames/1500000000000000.png"));
   EXPECT_TRUE(fs::exists(out_ / "scene-fixture/frames/1500000000500000.npy"));
   EXPECT_LT(s["final_metrics"]["sparsity"].get<double>(), s["final_raw_metrics"]["sparsity"].get<double>());
+}
+
+TEST_F(CliMap, TheSameBytesWhateverTheJobs) {
+  const std::string root = ShellQuote((kFixtures / "nuscenes_mini").string());
+  ASSERT_EQ(RunParmg("map " + root + " --out " + ShellQuote((out_ / "one").string()) + " --jobs 1").exit_code, 0);
+  const CommandResult two = RunParmg("map " + root + " --out " + ShellQuote((out_ / "two").string()) + " --jobs 2");
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  EXPECT_NE(two.out.find("mapped 2 of 2 scene(s)"), std::string::npos) << two.out;
+  auto without_timing = [](const std::string& csv) {  // drop the last column (update_ms)
+    std::istringstream in(csv);
+    std::string line, out;
+    while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+    return out;
+  };
+  for (const char* scene : {"scene-fixture", "scene-fixture-turn"}) {
+    for (const char* file : {"final.npy", "final.pgm", "final.png", "final.pcd", "final.bt", "final.ot"}) {
+      EXPECT_EQ(Slurp(out_ / "one" / scene / file), Slurp(out_ / "two" / scene / file)) << scene << "/" << file;
+    }
+    EXPECT_EQ(without_timing(Slurp(out_ / "one" / scene / "metrics.csv")),
+              without_timing(Slurp(out_ / "two" / scene / "metrics.csv")));
+  }
+  // The turning scene is a different map.
+  EXPECT_NE(Slurp(out_ / "one/scene-fixture/final.npy"), Slurp(out_ / "one/scene-fixture-turn/final.npy"));
 }
 
 TEST_F(CliMap, BadInputIsNamedAndTheOtherScenesStillRun) {
