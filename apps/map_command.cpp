@@ -46,7 +46,7 @@ struct MapOptions {
   std::string version = "v1.0-mini";
   int jobs = 1;
   bool force = false;
-  double cadence_hz = 2.0;
+  double cadence_hz = 0.0;  // 0: every key frame (nuScenes), 2 Hz (sequences)
   bool frames_3d = false;
 };
 
@@ -157,6 +157,7 @@ void WriteFrame(const fs::path& dir, const std::string& stem, const EgoGrid& vie
     TwoSliceWorldCells(layers, occupied_z, CellStateThresholds{}, cells);
     WriteSlicesPcd(dir / (stem + ".pcd"), cells);
     WriteOctoMap(dir / (stem + ".bt"), cells, view.resolution_m);
+    WriteOctoMap(dir / (stem + ".ot"), cells, view.resolution_m);
   }
 }
 
@@ -182,8 +183,8 @@ struct Progress {
 };
 
 // Maps one scene into out/<scene>/; returns its summary.
-Json MapScene(const SceneInput& in, const ConfigFile& config, const fs::path& out, const MapOptions& opt,
-              const std::string& input_identity, Progress& progress) {
+Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_ptr<const SensorModel>& config_model,
+              const fs::path& out, const MapOptions& opt, const std::string& input_identity, Progress& progress) {
   const auto t_start = Clock::now();
   const fs::path dir = out / in.name;
   const fs::path frames = dir / "frames";
@@ -191,9 +192,10 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const fs::path& ou
   fs::create_directories(frames, ec);
   if (ec) throw InputError(frames.string() + ": cannot create: " + ec.message());
 
-  // Sensors: the config's model, or the one a sequence names for a sensor (with no params).
+  // Sensors: the config's model (made once, shared: models are stateless), or the one a sequence
+  // names for a sensor (with no params).
   std::map<std::string, std::shared_ptr<const SensorModel>> models;
-  models[""] = MakeSensorModel(config.model);
+  models[""] = config_model;
   std::vector<SensorSetup> sensors;
   for (const SensorMount& m : in.mounts) {
     std::string name;
@@ -215,7 +217,8 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const fs::path& ou
   std::size_t frames_written = 0, points_in = 0, points_kept = 0;
   std::vector<double> update_ms;
   std::int64_t next_emit = in.cycles.front().stamp_us;
-  const auto cadence_us = static_cast<std::int64_t>(std::llround(1e6 / opt.cadence_hz));
+  const bool by_key_frames = in.key_frames && opt.cadence_hz <= 0.0;
+  const auto cadence_us = static_cast<std::int64_t>(std::llround(1e6 / (opt.cadence_hz > 0.0 ? opt.cadence_hz : 2.0)));
   std::string emit_channel;
   for (const Cycle& c : in.cycles) {
     if (c.key_frame && emit_channel.empty()) emit_channel = c.sensor;  // one key frame per sample
@@ -256,7 +259,7 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const fs::path& ou
     raw_metrics = RawDetectionMetrics(raw, view.size_cells, view.resolution_m);
 
     bool emit = false;
-    if (in.key_frames) {
+    if (by_key_frames) {
       emit = c.key_frame && c.sensor == emit_channel;
     } else if (c.stamp_us >= next_emit) {
       emit = true;
@@ -278,9 +281,6 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const fs::path& ou
 
   // Once per scene: the final view and the 3D exports of the accumulated map.
   WriteFrame(dir, "final", view, occupied_z, true, mapper.layers());
-  std::vector<SlicePoint> cells;
-  TwoSliceWorldCells(mapper.layers(), occupied_z, CellStateThresholds{}, cells);
-  WriteOctoMap(dir / "final.ot", cells, view.resolution_m);
   WriteFileAtomically(dir / "metrics.csv", [&](std::ostream& o) { o << csv.str(); });
 
   std::sort(update_ms.begin(), update_ms.end());
@@ -336,7 +336,8 @@ Action RegisterMap(CLI::App& app) {
                   "(holds sequence.yaml)")
       ->required();
   sub->add_option("--out", opt->out, "Output folder; one sub-folder per scene")->capture_default_str();
-  sub->add_option("--config", opt->config, "Config preset (config/*.yaml)")->capture_default_str();
+  sub->add_option("--config", opt->config, "Config file, or the name of a preset in config/ (e.g. nuscenes)")
+      ->capture_default_str();
   sub->add_option("--set", opt->sets, "Override a config key: --set grid.resolution_m=0.125 (repeatable)");
   sub->add_option("--scene", opt->scenes, "nuScenes scene name(s) to map; default: all");
   sub->add_option("--version", opt->version, "nuScenes version folder")->capture_default_str();
@@ -351,9 +352,15 @@ Action RegisterMap(CLI::App& app) {
                 "Also write PCD and .bt for every emitted frame (always for the final one)");
 
   return [opt]() {
-    const ConfigFile config = LoadConfigFile(opt->config, opt->sets);
-    const fs::path input = opt->input;
+    // A bare name picks a preset from config/.
     std::error_code ec;
+    std::string config_path = opt->config;
+    if (!fs::exists(config_path, ec) && config_path.find('/') == std::string::npos) {
+      const fs::path preset = fs::path(PARMG_CONFIG_DIR) / (config_path + ".yaml");
+      if (fs::exists(preset, ec)) config_path = preset.string();
+    }
+    const ConfigFile config = LoadConfigFile(config_path, opt->sets);
+    const fs::path input = opt->input;
     if (!fs::exists(input, ec)) throw InputError(input.string() + ": no such file or folder");
     fs::create_directories(opt->out, ec);
     if (ec || !fs::is_directory(opt->out)) throw InputError(opt->out + ": cannot create the output folder");
@@ -376,6 +383,8 @@ Action RegisterMap(CLI::App& app) {
                        opt->version + "/)");
     }
 
+    // Made here, in one thread: reading ModelParams is not thread-safe (it records used keys).
+    const std::shared_ptr<const SensorModel> config_model = MakeSensorModel(config.model);
     Progress progress;
     progress.scenes = jobs.size();
     std::atomic<std::size_t> next{0};
@@ -389,7 +398,7 @@ Action RegisterMap(CLI::App& app) {
             progress.Line(fmt::format("scene {}: complete already, skipped (--force redoes it)", label));
           } else {
             const SceneInput in = jobs[k].second();
-            const Json summary = MapScene(in, config, opt->out, *opt, input.string(), progress);
+            const Json summary = MapScene(in, config, config_model, opt->out, *opt, input.string(), progress);
             progress.Line(fmt::format(
                 "scene {}: {} scans, {} frames, sparsity {:.3f} (raw {:.3f}), entropy {:.4f} (raw "
                 "{:.4f}), {:.1f} s",

@@ -134,6 +134,16 @@ TEST_F(CliMap, NuScenesDatarootMapsEveryRadarSweepAndEmitsKeyFrames) {
   EXPECT_TRUE(fs::exists(out_ / "scene-fixture/frames/1500000000000000.png"));
   EXPECT_TRUE(fs::exists(out_ / "scene-fixture/frames/1500000000500000.npy"));
   EXPECT_LT(s["final_metrics"]["sparsity"].get<double>(), s["final_raw_metrics"]["sparsity"].get<double>());
+  // A preset by name, a cadence instead of key frames, 3D for every frame.
+  const CommandResult r2 = RunParmg("map " + ShellQuote((kFixtures / "nuscenes_mini").string()) + " --out " +
+                                    ShellQuote((out_ / "b").string()) +
+                                    " --scene scene-fixture --config nuscenes --cadence 100 --frames-3d --force");
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  const nlohmann::json s2 = nlohmann::json::parse(Slurp(out_ / "b/scene-fixture/summary.json"));
+  EXPECT_EQ(s2["counts"]["frames"], 6);  // at 100 Hz every sweep (15 ms apart at least) is a frame; key frames gave 2
+  EXPECT_TRUE(fs::exists(out_ / "b/scene-fixture/frames/1500000000000000.bt"));
+  EXPECT_TRUE(fs::exists(out_ / "b/scene-fixture/frames/1500000000000000.ot"));
+  EXPECT_TRUE(fs::exists(out_ / "b/scene-fixture/frames/1500000000000000.pcd"));
 }
 
 TEST_F(CliMap, TheSameBytesWhateverTheJobs) {

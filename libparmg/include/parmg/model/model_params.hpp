@@ -11,7 +11,8 @@ namespace parmg {
 
 /// The `params:` block of a sensor model's config, flattened: "a.b" keys, each a list of numbers
 /// or a string. Typed getters throw std::invalid_argument naming the key; every key a model
-/// does not read is an error (CheckAllUsed), so a typo never passes silently.
+/// does not read is an error (CheckAllUsed), so a typo never passes silently. The getters record
+/// which keys were read, so one ModelParams must not be read from two threads at once.
 class ModelParams {
  public:
   ModelParams() = default;
