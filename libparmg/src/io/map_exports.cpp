@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 
 #include <octomap/OcTree.h>
 #include <pcl/PCLPointCloud2.h>
@@ -72,8 +73,23 @@ void WriteOctoMap(const fs::path& path, const std::vector<SlicePoint>& cells, do
   }
   tree.updateInnerOccupancy();
   const bool binary = path.extension() == ".bt";
-  Atomically(path,
-             [&](const fs::path& tmp) { return binary ? tree.writeBinary(tmp.string()) : tree.write(tmp.string()); });
+  Atomically(path, [&](const fs::path& tmp) {
+    if (!binary) return tree.write(tmp.string());
+    // OcTree::writeBinary, less its " done." on stderr (printed from inside liboctomap): the
+    // maximum-likelihood tree, pruned, after the header AbstractOccupancyOcTree::writeBinaryConst writes.
+    tree.toMaxLikelihood();
+    tree.prune();
+    std::ofstream out(tmp, std::ios::binary);
+    out << "# Octomap OcTree binary file"  // AbstractOccupancyOcTree::binaryFileHeader (protected)
+        << "\n# (feel free to add / change comments, but leave the first line as it is!)\n#\n"
+        << "id " << tree.getTreeType() << "\n"
+        << "size " << tree.size() << "\n"
+        << "res " << tree.getResolution() << "\n"
+        << "data\n";
+    tree.writeBinaryData(out);
+    out.flush();
+    return static_cast<bool>(out);
+  });
 }
 
 }  // namespace parmg
