@@ -12,31 +12,12 @@
 #include <pcl/io/pcd_io.h>
 
 #include "parmg/core/error.hpp"
+#include "parmg/io/map_writers.hpp"
 
 namespace parmg {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Runs 'write' on a temporary path in the same folder, then renames it over 'path'.
-template <typename Write>
-void Atomically(const fs::path& path, Write&& write) {
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec))
-    throw InputError(path.string() + ": cannot write: folder " + dir.string() + " does not exist");
-  const fs::path tmp =
-      dir / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()) + path.extension().string());
-  if (!write(tmp)) {
-    fs::remove(tmp, ec);
-    throw InputError(path.string() + ": cannot write");
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(path.string() + ": cannot write: " + ec.message());
-  }
-}
 
 }  // namespace
 
@@ -59,7 +40,7 @@ void WriteSlicesPcd(const fs::path& path, const std::vector<SlicePoint>& cells) 
   cloud.data.resize(cells.size() * 16);
   static_assert(sizeof(SlicePoint) == 16, "SlicePoint is four packed floats");
   if (!cells.empty()) std::memcpy(cloud.data.data(), cells.data(), cells.size() * 16);
-  Atomically(path, [&](const fs::path& tmp) {
+  WriteFileAtomicallyAt(path, [&](const fs::path& tmp) {
     pcl::PCDWriter writer;
     return writer.writeBinary(tmp.string(), cloud) == 0;
   });
@@ -73,7 +54,7 @@ void WriteOctoMap(const fs::path& path, const std::vector<SlicePoint>& cells, do
   }
   tree.updateInnerOccupancy();
   const bool binary = path.extension() == ".bt";
-  Atomically(path, [&](const fs::path& tmp) {
+  WriteFileAtomicallyAt(path, [&](const fs::path& tmp) {
     if (!binary) return tree.write(tmp.string());
     // OcTree::writeBinary, less its " done." on stderr (printed from inside liboctomap): the
     // maximum-likelihood tree, pruned, after the header AbstractOccupancyOcTree::writeBinaryConst writes.

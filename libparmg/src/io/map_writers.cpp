@@ -34,33 +34,39 @@ void EncodeAtomically(const fs::path& path, const std::string& extension, const 
 
 }  // namespace
 
-void WriteFileAtomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {
+void WriteFileAtomicallyAt(const fs::path& path, const std::function<bool(const fs::path&)>& write) {
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) Fail(path, "cannot write: folder " + dir.string() + " does not exist");
-  const fs::path tmp = dir / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) Fail(path, std::string("cannot write: ") + std::strerror(errno));
-    try {
-      write(out);
-    } catch (...) {
-      out.close();
-      fs::remove(tmp, ec);
-      throw;
-    }
-    out.flush();
-    if (!out) {
-      out.close();
-      fs::remove(tmp, ec);
-      Fail(path, "cannot write: the disk refused the data");
-    }
+  // Same folder (so the rename is atomic), same extension (some writers go by it).
+  const fs::path tmp =
+      dir / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()) + path.extension().string());
+  bool ok = false;
+  try {
+    ok = write(tmp);
+  } catch (...) {
+    fs::remove(tmp, ec);
+    throw;
+  }
+  if (!ok) {
+    fs::remove(tmp, ec);
+    Fail(path, "cannot write: the writer failed or the disk refused the data");
   }
   fs::rename(tmp, path, ec);
   if (ec) {
     fs::remove(tmp, ec);
     Fail(path, "cannot write: " + ec.message());
   }
+}
+
+void WriteFileAtomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {
+  WriteFileAtomicallyAt(path, [&](const fs::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) Fail(path, std::string("cannot write: ") + std::strerror(errno));
+    write(out);
+    out.flush();
+    return static_cast<bool>(out);
+  });
 }
 
 void WriteNpy(const fs::path& path, const EgoGrid& view) {

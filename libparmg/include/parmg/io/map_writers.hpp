@@ -15,6 +15,11 @@ namespace parmg {
 /// Throws InputError naming 'path' if the folder cannot be written or 'write' fails.
 void WriteFileAtomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
 
+/// The same for writers that take a file name (PCL, OctoMap): 'write' writes the temporary path it
+/// is given and returns whether it succeeded.
+void WriteFileAtomicallyAt(const std::filesystem::path& path,
+                           const std::function<bool(const std::filesystem::path& temporary)>& write);
+
 /// The probabilities as a NumPy .npy file: float32, shape (size, size), C order, row 0 = the
 /// farthest ahead, column 0 = the farthest left (numpy.load reads it).
 void WriteNpy(const std::filesystem::path& path, const EgoGrid& view);
