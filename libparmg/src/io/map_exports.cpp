@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "parmg/io/map_exports.hpp"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -11,15 +9,11 @@
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
 
-#include "parmg/core/error.hpp"
 #include "parmg/io/map_writers.hpp"
 
 namespace parmg {
-namespace {
 
 namespace fs = std::filesystem;
-
-}  // namespace
 
 void WriteSlicesPcd(const fs::path& path, const std::vector<SlicePoint>& cells) {
   pcl::PCLPointCloud2 cloud;
