@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "parmg/core/error.hpp"
+#include "yaml_file.hpp"
 
 namespace parmg {
 namespace {
@@ -132,14 +133,7 @@ ConfigFile LoadConfigFile(const fs::path& path) {
 
 ConfigFile LoadConfigFile(const fs::path& path, const std::vector<std::string>& overrides) {
   const Reader reader(path.string());
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw InputError(path.string() + ": no such config file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path.string());
-  } catch (const YAML::Exception& e) {
-    throw InputError(path.string() + ": not valid YAML: " + e.what());
-  }
+  YAML::Node root = LoadYamlFile(path, "no such config file");
   for (const std::string& item : overrides) {
     const std::size_t eq = item.find('=');
     if (eq == std::string::npos || eq == 0) throw InputError("--set " + item + ": expected key=value");

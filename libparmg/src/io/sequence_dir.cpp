@@ -14,6 +14,7 @@
 
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
+#include "yaml_file.hpp"
 
 namespace parmg {
 namespace {
@@ -100,14 +101,7 @@ mrpt::Clock::time_point TimeOf(std::int64_t stamp_us) {
 }
 
 std::vector<SequenceSensor> ReadSequenceYaml(const fs::path& file, std::string& name) {
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) throw InputError(file.string() + ": file not found");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::Exception& e) {
-    throw InputError(file.string() + ": not valid YAML: " + e.what());
-  }
+  const YAML::Node root = LoadYamlFile(file, "file not found");
   if (!root.IsMap()) throw InputError(file.string() + ": must be a mapping with 'name' and 'sensors'");
   const std::vector<std::string> known = {"name", "sensors"};
   for (const auto& kv : root) {
