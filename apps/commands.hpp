@@ -15,5 +15,6 @@ Action RegisterInspect(CLI::App& app);
 Action RegisterDemo(CLI::App& app);
 Action RegisterBench(CLI::App& app);
 Action RegisterMap(CLI::App& app);
+Action RegisterSimulate(CLI::App& app);
 
 }  // namespace parmg::cli

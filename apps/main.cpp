@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   add(&parmg::cli::RegisterDemo);
   add(&parmg::cli::RegisterMap);
   add(&parmg::cli::RegisterBench);
+  add(&parmg::cli::RegisterSimulate);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -12,6 +12,7 @@ target_link_libraries(parmg_model_api INTERFACE Eigen3::Eigen)
 target_compile_features(parmg_model_api INTERFACE cxx_std_17)
 
 add_library(parmg_core
+  src/core/accuracy.cpp
   src/core/ego_view.cpp
   src/core/metrics.cpp
   src/core/polar_rasterizer.cpp
@@ -38,6 +39,7 @@ target_link_libraries(parmg_mapping PUBLIC parmg_core parmg_model)
 
 add_library(parmg_io
   src/io/config_file.cpp
+  src/io/ground_truth.cpp
   src/io/map_exports.cpp
   src/io/map_writers.cpp
   src/io/nuscenes_dataset.cpp
@@ -46,7 +48,19 @@ add_library(parmg_io
 )
 add_library(parmg::io ALIAS parmg_io)
 parmg_target_defaults(parmg_io)
-target_link_libraries(parmg_io PUBLIC parmg_mapping PRIVATE fmt::fmt yaml-cpp nlohmann_json::nlohmann_json pcl_common pcl_io mrpt::poses opencv_core opencv_imgproc opencv_imgcodecs octomap)
+target_link_libraries(parmg_io PUBLIC parmg_mapping PRIVATE fmt::fmt yaml-cpp nlohmann_json::nlohmann_json pcl_common pcl_io mrpt::poses opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio octomap)
 target_include_directories(parmg_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 # OctoMap prints debug lines from its header templates unless told not to.
 target_compile_definitions(parmg_io PRIVATE OCTOMAP_NODEBUGOUT)
+
+# The scenario simulator (`parmg simulate`, the demo): writes nuScenes-layout datasets through io.
+add_library(parmg_sim
+  src/sim/lidar_sim.cpp
+  src/sim/radar_sim.cpp
+  src/sim/simulate.cpp
+  src/sim/street_scene.cpp
+  src/sim/world.cpp
+)
+add_library(parmg::sim ALIAS parmg_sim)
+parmg_target_defaults(parmg_sim)
+target_link_libraries(parmg_sim PUBLIC parmg_io PRIVATE fmt::fmt nlohmann_json::nlohmann_json)

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "parmg/core/error.hpp"
 
@@ -111,7 +112,9 @@ void WriteRosMap(const fs::path& pgm_path, const EgoGrid& view, const CellStateT
   WriteFileAtomically(yaml_path, [&](std::ostream& out) { out << yaml.str(); });
 }
 
-void WritePng(const fs::path& path, const EgoGrid& view, const CellStateThresholds& thresholds, const PngStyle& style) {
+namespace {
+
+cv::Mat RenderMapImage(const EgoGrid& view, const CellStateThresholds& thresholds, const PngStyle& style) {
   const int n = static_cast<int>(view.size_cells);
   const int k = std::max(1, (style.min_pixels + n - 1) / n);  // pixels per cell
   cv::Mat image(n * k, n * k, CV_8UC3);
@@ -155,7 +158,82 @@ void WritePng(const fs::path& path, const EgoGrid& view, const CellStateThreshol
   const std::string label = std::to_string(static_cast<int>(style.scale_bar_m)) + " m";
   cv::putText(image, label, cv::Point(a.x, a.y - 3 * thick - 4), cv::FONT_HERSHEY_SIMPLEX, font, outline, thick + 2);
   cv::putText(image, label, cv::Point(a.x, a.y - 3 * thick - 4), cv::FONT_HERSHEY_SIMPLEX, font, ink, thick);
-  EncodeAtomically(path, ".png", image);
+  return image;
+}
+
+}  // namespace
+
+void WritePng(const fs::path& path, const EgoGrid& view, const CellStateThresholds& thresholds, const PngStyle& style) {
+  EncodeAtomically(path, ".png", RenderMapImage(view, thresholds, style));
+}
+
+struct MapVideo::Impl {
+  fs::path path, tmp;
+  double fps = 10.0;
+  PngStyle style;
+  cv::VideoWriter writer;
+  cv::Size size;
+  std::size_t frames = 0;
+  bool closed = false;
+};
+
+MapVideo::MapVideo(const fs::path& path, double fps, const PngStyle& style) : impl_(std::make_unique<Impl>()) {
+  if (!(fps > 0.0)) Fail(path, "frame rate must be > 0");
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) Fail(path, "cannot write: folder " + dir.string() + " does not exist");
+  impl_->path = path;
+  impl_->tmp = dir / ("." + path.stem().string() + ".tmp" + std::to_string(::getpid()) + path.extension().string());
+  impl_->fps = fps;
+  impl_->style = style;
+}
+
+MapVideo::~MapVideo() {
+  if (!impl_ || impl_->closed) return;
+  impl_->writer.release();
+  std::error_code ec;
+  fs::remove(impl_->tmp, ec);
+}
+
+void MapVideo::Add(const EgoGrid& view, const std::string& caption, const CellStateThresholds& thresholds) {
+  cv::Mat image = RenderMapImage(view, thresholds, impl_->style);
+  // H.264 wants even sides.
+  if (image.cols % 2 != 0 || image.rows % 2 != 0)
+    cv::copyMakeBorder(image, image, 0, image.rows % 2, 0, image.cols % 2, cv::BORDER_REPLICATE);
+  if (!caption.empty()) {
+    const double font = std::max(0.5, image.cols / 1100.0);
+    const int thick = std::max(1, image.cols / 500);
+    cv::putText(image, caption, cv::Point(image.cols / 40, image.rows / 20), cv::FONT_HERSHEY_SIMPLEX, font,
+                cv::Scalar(0, 0, 0), thick + 2);
+    cv::putText(image, caption, cv::Point(image.cols / 40, image.rows / 20), cv::FONT_HERSHEY_SIMPLEX, font,
+                cv::Scalar(255, 255, 255), thick);
+  }
+  if (impl_->frames == 0) {
+    impl_->size = image.size();
+    // H.264 where the FFmpeg backend has it, MPEG-4 part 2 otherwise.
+    for (const int fourcc : {cv::VideoWriter::fourcc('a', 'v', 'c', '1'), cv::VideoWriter::fourcc('m', 'p', '4', 'v')}) {
+      if (impl_->writer.open(impl_->tmp.string(), cv::CAP_FFMPEG, fourcc, impl_->fps, impl_->size)) break;
+    }
+    if (!impl_->writer.isOpened()) Fail(impl_->path, "OpenCV could not open a video writer (FFmpeg backend, H.264 or MPEG-4)");
+  } else if (image.size() != impl_->size) {
+    Fail(impl_->path, "frames of a video must all have the same size");
+  }
+  impl_->writer.write(image);
+  ++impl_->frames;
+}
+
+void MapVideo::Close() {
+  if (impl_->closed) return;
+  impl_->closed = true;
+  if (impl_->frames == 0) Fail(impl_->path, "no frames to write");
+  impl_->writer.release();
+  std::error_code ec;
+  fs::rename(impl_->tmp, impl_->path, ec);
+  if (ec) Fail(impl_->path, "cannot write: " + ec.message());
+}
+
+std::size_t MapVideo::frames() const {
+  return impl_->frames;
 }
 
 }  // namespace parmg

@@ -18,6 +18,7 @@
 #include <pcl/io/pcd_io.h>
 
 #include "parmg/core/error.hpp"
+#include "parmg/io/map_writers.hpp"
 
 namespace parmg {
 namespace {
@@ -541,6 +542,66 @@ RadarPcd ReadRadarPcd(const fs::path& path) {
     result.empty_by_nan_marker = true;
   }
   return result;
+}
+
+void WriteRadarPcd(const fs::path& path, const std::vector<RadarDetection>& detections) {
+  // The packed 43-byte record of the real files; PCL writes header and body.
+  pcl::PCLPointCloud2 cloud;
+  cloud.height = 1;
+  std::uint32_t offset = 0;
+  for (const RadarFieldSpec& spec : kRadarFields) {
+    pcl::PCLPointField f;
+    f.name = spec.name;
+    f.offset = offset;
+    f.count = 1;
+    f.datatype = spec.target == Target::kFloat   ? pcl::PCLPointField::FLOAT32
+                 : spec.target == Target::kInt16 ? pcl::PCLPointField::INT16
+                                                 : pcl::PCLPointField::INT8;
+    offset += spec.target == Target::kFloat ? 4 : spec.target == Target::kInt16 ? 2 : 1;
+    cloud.fields.push_back(f);
+  }
+  cloud.point_step = offset;
+  // An empty cycle is one all-NaN point (the nuScenes devkit's marker of an empty cloud).
+  std::vector<RadarDetection> nan_point;
+  if (detections.empty()) {
+    RadarDetection d;
+    d.x_m = d.y_m = d.z_m = d.rcs_dbsm = d.vx_mps = d.vy_mps = d.vx_comp_mps = d.vy_comp_mps =
+        std::numeric_limits<float>::quiet_NaN();
+    nan_point.push_back(d);
+  }
+  const std::vector<RadarDetection>& points = detections.empty() ? nan_point : detections;
+  cloud.width = static_cast<std::uint32_t>(points.size());
+  cloud.row_step = cloud.point_step * cloud.width;
+  cloud.is_dense = false;
+  cloud.data.resize(static_cast<std::size_t>(cloud.row_step));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const RadarDetection& d = points[i];
+    std::uint8_t* out = cloud.data.data() + i * cloud.point_step;
+    auto put = [&out](const auto& value) {
+      std::memcpy(out, &value, sizeof(value));
+      out += sizeof(value);
+    };
+    put(d.x_m), put(d.y_m), put(d.z_m), put(d.dyn_prop), put(d.id), put(d.rcs_dbsm), put(d.vx_mps), put(d.vy_mps);
+    put(d.vx_comp_mps), put(d.vy_comp_mps), put(d.is_quality_valid), put(d.ambig_state), put(d.x_rms);
+    put(d.y_rms), put(d.invalid_state), put(d.pdh0), put(d.vx_rms), put(d.vy_rms);
+  }
+  SilencePcl();
+  WriteFileAtomicallyAt(path, [&](const fs::path& tmp) {
+    pcl::PCDWriter writer;
+    if (writer.writeBinary(tmp.string(), cloud) != 0) return false;
+    // nuScenes pads its files with zeros to 4096 + 43·N bytes.
+    std::error_code ec;
+    const std::uint64_t size = fs::file_size(tmp, ec);
+    const std::uint64_t want = 4096 + static_cast<std::uint64_t>(cloud.row_step);
+    if (ec) return false;
+    if (size < want) {
+      std::ofstream pad(tmp, std::ios::binary | std::ios::app);
+      const std::string zeros(want - size, '\0');
+      pad.write(zeros.data(), static_cast<std::streamsize>(zeros.size()));
+      if (!pad) return false;
+    }
+    return true;
+  });
 }
 
 std::optional<NuScenesFileName> ParseNuScenesFileName(std::string_view file_name) {

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <ostream>
 #include <string>
 
@@ -43,5 +44,26 @@ struct PngStyle {
 /// occupied in orange to dark red; the vehicle outlined with its heading; a metre scale bar.
 void WritePng(const std::filesystem::path& path, const EgoGrid& view, const CellStateThresholds& thresholds = {},
               const PngStyle& style = {});
+
+/// An animation of ego views for people: MP4 (H.264, or MPEG-4 where the FFmpeg backend lacks
+/// it) at a fixed frame rate, every frame drawn as WritePng draws it, with an optional caption.
+/// Written to a temporary file and renamed by Close(); destroyed unclosed, it leaves nothing.
+class MapVideo {
+ public:
+  MapVideo(const std::filesystem::path& path, double fps, const PngStyle& style = {});
+  ~MapVideo();
+  MapVideo(const MapVideo&) = delete;
+  MapVideo& operator=(const MapVideo&) = delete;
+
+  /// Appends a frame; every frame must have the size of the first.
+  void Add(const EgoGrid& view, const std::string& caption = "", const CellStateThresholds& thresholds = {});
+  /// Finishes the file and moves it into place; InputError if there are no frames.
+  void Close();
+  [[nodiscard]] std::size_t frames() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace parmg

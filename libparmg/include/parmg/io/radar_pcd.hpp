@@ -68,6 +68,12 @@ PcdHeader ReadPcdHeader(const std::filesystem::path& path);
 /// that reach into the nuScenes zero padding. The point block is decoded by PCL.
 RadarPcd ReadRadarPcd(const std::filesystem::path& path);
 
+/// Writes detections as a nuScenes radar PCD, byte for byte in the layout of the real files: PCD
+/// v0.7, DATA binary, the 18 fields as packed 43-byte records (PCL writes header and body), zero
+/// padding to 4096 + 43·N bytes. No detections: one all-NaN point, the devkit's empty marker.
+/// Atomic (temporary file, then rename); throws InputError naming 'path' if it cannot be written.
+void WriteRadarPcd(const std::filesystem::path& path, const std::vector<RadarDetection>& detections);
+
 /// Parses a nuScenes file name; nullopt if it does not follow the pattern.
 std::optional<NuScenesFileName> ParseNuScenesFileName(std::string_view file_name);
 
