@@ -17,11 +17,10 @@ target_link_libraries(parmg PRIVATE parmg::io parmg::sim CLI11::CLI11 nlohmann_j
 target_include_directories(parmg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The bench loads the reference model as the application does.
 add_dependencies(parmg parmg_plugin_radar_ism)
-# Until the simulator lands, the demo maps the real sweeps shipped with the tests.
+
 target_compile_definitions(parmg PRIVATE
   PARMG_VERSION="${PROJECT_VERSION}"
-  PARMG_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
-  PARMG_DEMO_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/fixtures/nuscenes_radar")
+  PARMG_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
 # The engine half of `parmg bench` in a lean process: --as-needed drops the heavy libraries the
 # io target could drag in, so the RSS it reports is the engine's.

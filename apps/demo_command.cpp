@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// parmg demo: the main job on an embedded default. Until the simulator lands it reads the real
-// nuScenes radar sweeps shipped with the tests, one by one, and prints what it read.
-#include <algorithm>
+// parmg demo: the main job on an embedded default. Simulates one street scene in nuScenes layout,
+// maps it as `parmg map` would, scores it against the simulator's ground truth and writes the maps,
+// an animation, the metrics and the 3D exports.
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -11,67 +13,165 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "map_scene.hpp"
 #include "parmg/core/error.hpp"
-#include "parmg/core/radar_filter.hpp"
-#include "parmg/io/radar_pcd.hpp"
+#include "parmg/io/config_file.hpp"
+#include "parmg/io/map_writers.hpp"
+#include "parmg/io/nuscenes_dataset.hpp"
+#include "parmg/sim/simulate.hpp"
 
 namespace parmg::cli {
 
+std::vector<sim::SimRadar> RadarsFromConfig(const std::string& config_path);
+
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+struct DemoOptions {
+  std::string out = "out/demo";
+  double resolution_m = 0.25;
+  double duration_s = 20.0;
+  std::uint64_t seed = 1;
+  std::string config = PARMG_CONFIG_DIR "/nuscenes.yaml";
+  bool lidar = true;
+};
+
+std::string Fixed(const Json& v, int digits) {
+  if (v.is_null()) return "-";
+  return fmt::format("{:.{}f}", v.get<double>(), digits);
+}
+
+}  // namespace
+
 Action RegisterDemo(CLI::App& app) {
-  auto data_dir = std::make_shared<std::string>(PARMG_DEMO_DATA_DIR);
-  CLI::App* sub = app.add_subcommand("demo", "Run the main job on the shipped default data and print what it read");
-  sub->add_option("--data", *data_dir, "Folder searched recursively for radar .pcd files")->capture_default_str();
+  auto opt = std::make_shared<DemoOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "demo", "Simulate one street scene, map it, score it against ground truth, and print what came out");
+  sub->add_option("--out", opt->out, "Output folder (the simulated dataset goes to <out>/dataset)")
+      ->capture_default_str();
+  sub->add_option("--resolution", opt->resolution_m, "Cell edge in metres")->capture_default_str();
+  sub->add_option("--duration", opt->duration_s, "Seconds of the simulated scene")->capture_default_str();
+  sub->add_option("--seed", opt->seed, "Seed of the simulated scene")->capture_default_str();
+  sub->add_option("--config", opt->config, "Config file (radar mounts, sensor model, grid)")->capture_default_str();
+  sub->add_flag(
+      "--no-lidar", [opt](std::int64_t) { opt->lidar = false; }, "Do not simulate LIDAR_TOP");
 
-  return [data_dir]() {
-    namespace fs = std::filesystem;
+  return [opt]() {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!(opt->resolution_m > 0.0) || !std::isfinite(opt->resolution_m))
+      throw InputError(fmt::format("--resolution {}: must be a positive number of metres", opt->resolution_m));
+    const ConfigFile config = LoadConfigFile(opt->config, {fmt::format("grid.resolution_m={}", opt->resolution_m)});
+    const fs::path out = opt->out;
+    const fs::path dataset = out / "dataset";
     std::error_code ec;
-    if (!fs::is_directory(*data_dir, ec)) throw InputError(*data_dir + ": not a directory");
-    std::vector<fs::path> files;
-    for (const auto& entry : fs::recursive_directory_iterator(*data_dir)) {
-      if (entry.is_regular_file() && entry.path().extension() == ".pcd") files.push_back(entry.path());
-    }
-    std::sort(files.begin(), files.end());
-    if (files.empty()) throw InputError(*data_dir + ": holds no .pcd file");
+    fs::create_directories(out, ec);
+    if (ec || !fs::is_directory(out)) throw InputError(opt->out + ": cannot create the output folder");
+    // The demo owns <out>/dataset when it wrote it before (it holds our ground truth).
+    if (fs::is_directory(dataset / "parmg_ground_truth", ec)) fs::remove_all(dataset, ec);
 
-    const RadarFilter filter{RadarFilterConfig{}};
-    fmt::print("PARMG demo: {} real nuScenes radar sweeps from {}\n", files.size(), *data_dir);
-    fmt::print("(nuScenes data, CC BY-NC-SA 4.0, Motional; mapping arrives with the engine issue)\n\n");
-    fmt::print("{:<18}{:>8}{:>8}{:>8}{:>14}{:>16}{:>8}\n", "channel", "points", "kept", "<=50m", "range [m]",
-               "rcs [dBsm]", "moving");
-    std::vector<RadarDetection> kept;
-    int failures = 0;
-    for (const fs::path& file : files) {
-      try {
-        const RadarPcd pcd = ReadRadarPcd(file);
-        const auto name = ParseNuScenesFileName(file.filename().string());
-        std::size_t kept_quality = 0;
-        for (const RadarDetection& d : pcd.detections) {
-          if (filter.ClassifyQuality(d) == RadarRejectReason::kKept) ++kept_quality;
-        }
-        const RadarFilterStats stats = filter.Apply(pcd.detections, kept);
-        float r_min = INFINITY, r_max = 0.0F, rcs_min = INFINITY, rcs_max = -INFINITY;
-        std::size_t moving = 0;
-        for (const RadarDetection& d : kept) {
-          const float r = std::hypot(d.x_m, d.y_m);
-          r_min = std::min(r_min, r);
-          r_max = std::max(r_max, r);
-          rcs_min = std::min(rcs_min, d.rcs_dbsm);
-          rcs_max = std::max(rcs_max, d.rcs_dbsm);
-          if (std::hypot(d.vx_comp_mps, d.vy_comp_mps) > 1.0F) ++moving;
-        }
-        fmt::print("{:<18}{:>8}{:>8}{:>8}{:>14}{:>16}{:>8}\n", name ? name->channel : file.filename().string(),
-                   pcd.detections.size(), kept_quality, stats.kept,
-                   kept.empty() ? "-" : fmt::format("{:.1f}-{:.1f}", r_min, r_max),
-                   kept.empty() ? "-" : fmt::format("{:.1f}..{:.1f}", rcs_min, rcs_max), moving);
-      } catch (const InputError& e) {
-        std::cerr << "parmg: error: " << e.what() << "\n";
-        ++failures;
-      }
+    // 1. Simulate.
+    sim::SimulateOptions so;
+    so.out = dataset;
+    so.scenes = 1;
+    so.seed = opt->seed;
+    so.duration_s = opt->duration_s;
+    so.lidar = opt->lidar;
+    so.radars = RadarsFromConfig(opt->config);
+    std::cerr << fmt::format("simulating {:.0f} s of a street (seed {}) into {} ...\n", opt->duration_s, opt->seed,
+                             dataset.string());
+    const sim::SimulatedScene scene = sim::SimulateDataset(so).front();
+    const auto t_sim = std::chrono::steady_clock::now();
+
+    // 2. Map it as `parmg map` does, with the ground truth and an animation at RADAR_FRONT's rate.
+    const NuScenesDataset data(dataset, so.version);
+    const SceneInput in = FromNuScenes(data, scene.name);
+    MapOptions mo;
+    mo.out = opt->out;
+    mo.config = opt->config;
+    SceneExtras extras;
+    extras.ground_truth_path = (dataset / "parmg_ground_truth" / scene.name).string();
+    extras.ground_truth = std::make_shared<const GroundTruth>(extras.ground_truth_path);
+    MapVideo video(out / "demo.mp4", so.radar.cycle_hz);
+    const std::int64_t start_us = in.cycles.front().stamp_us;
+    extras.on_view = [&](const EgoGrid& view, const Cycle& cycle) {
+      if (cycle.sensor != "RADAR_FRONT") return;
+      video.Add(view, fmt::format("{} (simulated)  t = {:4.1f} s  {:.3g} m cells", scene.name,
+                                  static_cast<double>(cycle.stamp_us - start_us) * 1e-6, view.resolution_m));
+    };
+    Progress progress;
+    progress.scenes = 1;
+    std::cerr << fmt::format("mapping {} scans at {} m ...\n", in.cycles.size(), opt->resolution_m);
+    const std::shared_ptr<const SensorModel> model = MakeSensorModel(config.model);
+    const Json s = MapScene(in, config, model, out, mo, dataset.string(), progress, extras);
+    video.Close();
+    // The same scene with the LiDAR-style empty area, for comparison.
+    std::cerr << "mapping it again with the line-of-sight empty area ...\n";
+    const ConfigFile los_config = LoadConfigFile(opt->config, {fmt::format("grid.resolution_m={}", opt->resolution_m),
+                                                               "sensor_model.params.empty_area=line_of_sight"});
+    SceneExtras los_extras;
+    los_extras.ground_truth = extras.ground_truth;
+    los_extras.ground_truth_path = extras.ground_truth_path;
+    fs::create_directories(out / "line_of_sight", ec);
+    const Json l = MapScene(in, los_config, MakeSensorModel(los_config.model), out / "line_of_sight", mo,
+                            dataset.string(), progress, los_extras);
+    const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    // 3. What came out.
+    const Json& m = s["final_metrics"];
+    const Json& raw = s["final_raw_metrics"];
+    const Json& acc = s["accuracy"]["final"];
+    const Json& mean = s["accuracy"]["mean_over_frames"];
+    const auto cells = s["grid"]["size_cells"].get<long long>();
+    const double edge_m = static_cast<double>(cells - 1) * opt->resolution_m;
+    fmt::print(
+        "\nPARMG demo: a simulated {:.0f} s street scene (seed {}), five ARS 408-21 radars, {} sweeps,\n"
+        "mapped at {} m: {} x {} cells = {:.0f} m x {:.0f} m around the vehicle.\n\n",
+        opt->duration_s, opt->seed, scene.radar_sweeps, opt->resolution_m, cells, cells, edge_m, edge_m);
+    const Json& lm = l["final_metrics"];
+    const Json& lacc = l["accuracy"]["final"];
+    const Json& lmean = l["accuracy"]["mean_over_frames"];
+    const auto row = [](const std::string& label, const std::string& a, const std::string& b, const std::string& c) {
+      fmt::print("{:<46}{:>12}{:>14}{:>15}\n", label, a, b, c);
+    };
+    row("at the end of the scene", "raw radar", "PARMG", "line of sight");
+    row("points per fused frame, kept (all ranges)",
+        fmt::format("{:.0f} ± {:.0f}", scene.fused_kept_mean, scene.fused_kept_sd), "", "");
+    row("points per fused frame, kept, within 50 m",
+        fmt::format("{:.0f} ± {:.0f}", scene.fused_kept_50m_mean, scene.fused_kept_50m_sd), "", "");
+    auto count = [](const Json& v) { return std::to_string(v.get<long long>()); };
+    row("occupied cells", count(raw["occupied"]), count(m["occupied"]), count(lm["occupied"]));
+    row("empty cells", count(raw["empty"]), count(m["empty"]), count(lm["empty"]));
+    row("sparsity (share of unknown cells)", Fixed(raw["sparsity"], 4), Fixed(m["sparsity"], 4),
+        Fixed(lm["sparsity"], 4));
+    row("entropy [bit per cell]", Fixed(raw["entropy"], 4), Fixed(m["entropy"], 4), Fixed(lm["entropy"], 4));
+    fmt::print("\naccuracy against the ground truth, last frame (mean over the {} key frames)\n",
+               s["accuracy"]["frames_scored"].get<long long>());
+    auto both = [](const Json& last, const Json& avg) { return Fixed(last, 3) + " (" + Fixed(avg, 3) + ")"; };
+    for (const auto& [label, key] : std::vector<std::pair<std::string, std::string>>{
+             {"occupied precision (within 1 cell)", "occupied_precision"},
+             {"occupied recall (surfaces the map observed)", "occupied_recall"},
+             {"free-space precision", "free_precision"},
+             {"ROC AUC of the probabilities", "roc_auc"}}) {
+      row(label, "", both(acc[key], mean[key]), both(lacc[key], lmean[key]));
     }
     fmt::print(
-        "\nkept: the nuScenes devkit's default quality filters; <=50m: kept and within the 50 m range gate;\n"
-        "moving: of those, ego-compensated speed above 1 m/s.\n");
-    return failures == 0 ? 0 : 1;
+        "PARMG: the thesis's penetration-aware empty area (config default); line of sight: the same model with\n"
+        "sensor_model.params.empty_area=line_of_sight (LiDAR-style, beams end at the first target).\n");
+    const double per_scan = s["timings"]["update_ms_median"].get<double>();
+    const double per_frame = s["timings"]["update_ms_total"].get<double>() /
+                             static_cast<double>(std::max<std::size_t>(1, scene.fused_frames));
+    fmt::print(
+        "\ntime: {:.2f} ms per radar scan (median), {:.2f} ms per fused five-radar frame (mean); simulation {:.1f} s, "
+        "whole demo {:.1f} s\n",
+        per_scan, per_frame, std::chrono::duration<double>(t_sim - t0).count(), total_s);
+    fmt::print(
+        "wrote {}: frames/ ({} key frames as PNG, NPY, PGM + YAML), demo.mp4 ({} frames), metrics.csv,\n"
+        "summary.json, final.png, final.pcd, final.bt, final.ot, line_of_sight/; the simulated nuScenes dataset in "
+        "{}\n",
+        out.string(), s["counts"]["frames"].get<long long>(), video.frames(), dataset.string());
+    return 0;
   };
 }
 

@@ -38,7 +38,6 @@ namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 using Clock = std::chrono::steady_clock;
 
-
 bool AlreadyComplete(const fs::path& summary) {
   std::ifstream in(summary);
   if (!in) return false;
@@ -132,8 +131,8 @@ Action RegisterMap(CLI::App& app) {
                 extras.ground_truth_path = gt.string();
               }
             }
-            const Json summary = MapScene(in, config, config_model, fs::path(opt->out) / in.name, *opt,
-                                          input.string(), progress, extras);
+            const Json summary = MapScene(in, config, config_model, fs::path(opt->out) / in.name, *opt, input.string(),
+                                          progress, extras);
             progress.Line(fmt::format(
                 "scene {}: {} scans, {} frames, sparsity {:.3f} (raw {:.3f}), entropy {:.4f} (raw "
                 "{:.4f}), {:.1f} s",

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <numeric>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -193,8 +194,8 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
 
   std::ostringstream csv;
   csv << "timestamp_us,sensor,points_in,points_kept,dynamic,occupied,empty,unknown,sparsity,entropy,"
-         "raw_occupied,raw_sparsity,raw_entropy,emitted,update_ms,gt_occupied_precision,gt_occupied_recall,"
-         "gt_free_precision,gt_roc_auc\n";
+         "raw_occupied,raw_sparsity,raw_entropy,emitted,gt_occupied_precision,gt_occupied_recall,"
+         "gt_free_precision,gt_roc_auc,update_ms\n";
   std::vector<std::uint8_t> labels;
   AccuracyMetrics accuracy;
   std::size_t frames_scored = 0;
@@ -272,14 +273,14 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
         << stats.dynamic_detections << ',' << map_metrics.occupied << ',' << map_metrics.empty << ','
         << map_metrics.unknown << ',' << Csv(map_metrics.sparsity) << ',' << Csv(map_metrics.entropy) << ','
         << raw_metrics.occupied << ',' << Csv(raw_metrics.sparsity) << ',' << Csv(raw_metrics.entropy) << ','
-        << (emit ? 1 : 0) << ',' << Csv(ms) << ',';
+        << (emit ? 1 : 0) << ',';
     if (scored) {
       csv << CsvRate(accuracy.occupied_precision) << ',' << CsvRate(accuracy.occupied_recall) << ','
           << CsvRate(accuracy.free_precision) << ',' << CsvRate(accuracy.roc_auc);
     } else {
       csv << ",,,";
     }
-    csv << '\n';
+    csv << ',' << Csv(ms) << '\n';
     const double elapsed = std::chrono::duration<double>(Clock::now() - t_loop).count();
     if (i % 25 == 0)
       progress.Status(in.name, i + 1, in.cycles.size(), elapsed > 0 ? static_cast<double>(i + 1) / elapsed : 0.0);
@@ -311,7 +312,8 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
                        {"points_kept", points_kept},
                        {"sensors", in.mounts.size()}};
   summary["timings"] = {{"total_s", std::chrono::duration<double>(Clock::now() - t_start).count()},
-                        {"update_ms_median", update_ms.empty() ? 0.0 : update_ms[update_ms.size() / 2]}};
+                        {"update_ms_median", update_ms.empty() ? 0.0 : update_ms[update_ms.size() / 2]},
+                        {"update_ms_total", std::accumulate(update_ms.begin(), update_ms.end(), 0.0)}};
   summary["final_metrics"] = MetricsJson(map_metrics);
   summary["final_raw_metrics"] = MetricsJson(raw_metrics);
   if (extras.ground_truth) {

@@ -81,8 +81,8 @@ struct SceneExtras {
 
 // Maps one scene into 'dir' (frames/, metrics.csv, summary.json, final.*); returns its summary.
 nlohmann::ordered_json MapScene(const SceneInput& in, const ConfigFile& config,
-                                const std::shared_ptr<const SensorModel>& config_model, const std::filesystem::path& dir,
-                                const MapOptions& opt, const std::string& input_identity, Progress& progress,
-                                const SceneExtras& extras = {});
+                                const std::shared_ptr<const SensorModel>& config_model,
+                                const std::filesystem::path& dir, const MapOptions& opt,
+                                const std::string& input_identity, Progress& progress, const SceneExtras& extras = {});
 
 }  // namespace parmg::cli

@@ -35,13 +35,15 @@ Action RegisterSimulate(CLI::App& app) {
       "simulate",
       "Simulate street scenes (five ARS 408-21 radars, a 32-beam LiDAR, ground truth) and write them in "
       "nuScenes layout");
-  sub->add_option("--out", *out, "Dataset root to write (v1.0-mini/, samples/, sweeps/, parmg_ground_truth/)")->required();
+  sub->add_option("--out", *out, "Dataset root to write (v1.0-mini/, samples/, sweeps/, parmg_ground_truth/)")
+      ->required();
   sub->add_option("--scenes", opt->scenes, "Number of scenes")->capture_default_str();
   sub->add_option("--seed", opt->seed, "Random seed; the same seed writes the same bytes")->capture_default_str();
   sub->add_option("--duration", opt->duration_s, "Seconds per scene")->capture_default_str();
   sub->add_option("--version", opt->version, "nuScenes version folder for the tables")->capture_default_str();
   sub->add_option("--config", *config, "Config whose sensors: list places the radars")->capture_default_str();
-  sub->add_flag("--no-lidar", [opt](std::int64_t) { opt->lidar = false; }, "Leave out LIDAR_TOP");
+  sub->add_flag(
+      "--no-lidar", [opt](std::int64_t) { opt->lidar = false; }, "Leave out LIDAR_TOP");
   sub->add_flag("--force", opt->force, "Overwrite a dataset already in --out");
   return [opt, out, config]() {
     opt->out = *out;

@@ -23,11 +23,15 @@ add_executable(parmg_unit_tests
   unit/radar_ism_test.cpp
   unit/radar_pcd_test.cpp
   unit/sequence_dir_test.cpp
+  unit/radar_sim_test.cpp
+  unit/sim_dataset_test.cpp
+  unit/accuracy_test.cpp
+  unit/ground_truth_test.cpp
 )
 parmg_target_defaults(parmg_unit_tests)
 # Hand-computed expectations mix int and float freely; -Wconversion guards the library, not these.
 target_compile_options(parmg_unit_tests PRIVATE -Wno-conversion)
-target_link_libraries(parmg_unit_tests PRIVATE parmg::io GTest::gtest_main fmt::fmt nlohmann_json::nlohmann_json pcl_common pcl_io opencv_core opencv_imgcodecs octomap)
+target_link_libraries(parmg_unit_tests PRIVATE parmg::io parmg::sim GTest::gtest_main fmt::fmt nlohmann_json::nlohmann_json pcl_common pcl_io opencv_core opencv_imgcodecs opencv_videoio octomap)
 target_include_directories(parmg_unit_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(parmg_unit_tests PRIVATE PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
                                                     PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}")
@@ -37,7 +41,7 @@ gtest_discover_tests(parmg_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 6
 
 # Integration tests: the parmg command line, run as a user would.
 if(PARMG_BUILD_APPS)
-  add_executable(parmg_cli_tests integration/cli_bench_test.cpp integration/cli_inspect_test.cpp integration/cli_map_test.cpp
+  add_executable(parmg_cli_tests integration/cli_bench_test.cpp integration/cli_inspect_test.cpp integration/cli_map_test.cpp integration/cli_simulate_test.cpp
                                  integration/cli_support.cpp)
   parmg_target_defaults(parmg_cli_tests)
   target_link_libraries(parmg_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
@@ -57,6 +61,11 @@ if(PARMG_BUILD_APPS)
            COMMAND "${PROJECT_SOURCE_DIR}/tools/run-python-test" "${CMAKE_CURRENT_SOURCE_DIR}/python/test_map_outputs.py"
                    "$<TARGET_FILE:parmg>" "${PARMG_FIXTURES_DIR}")
   set_tests_properties(map_outputs_crosscheck PROPERTIES LABELS crosscheck)
+  # The simulated dataset read by the official devkit.
+  add_test(NAME sim_devkit_crosscheck
+           COMMAND "${PROJECT_SOURCE_DIR}/tools/run-python-test" "${CMAKE_CURRENT_SOURCE_DIR}/python/test_sim_devkit.py"
+                   "$<TARGET_FILE:parmg>")
+  set_tests_properties(sim_devkit_crosscheck PROPERTIES LABELS crosscheck)
 endif()
 
 # Formatting is part of the test run: a diff from clang-format fails it.

@@ -150,33 +150,5 @@ TEST(CliInspect, BadOptionsAreRejected) {
   EXPECT_NE(r.exit_code, 0);
 }
 
-TEST(CliDemo, ReadsTheShippedSweeps) {
-  const CommandResult r = RunParmg("demo");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  std::istringstream lines(r.out);
-  std::string line;
-  std::map<std::string, std::vector<std::string>> rows;
-  while (std::getline(lines, line)) {
-    if (line.rfind("RADAR_", 0) != 0) continue;
-    std::istringstream words(line);
-    std::vector<std::string> cells{std::istream_iterator<std::string>(words), std::istream_iterator<std::string>()};
-    rows[cells.at(0)] = cells;
-  }
-  ASSERT_EQ(rows.size(), 3U) << r.out;
-  // channel, points, kept by the default filters, kept within 50 m
-  EXPECT_EQ(std::vector<std::string>(rows["RADAR_BACK_LEFT"].begin(), rows["RADAR_BACK_LEFT"].begin() + 4),
-            std::vector<std::string>({"RADAR_BACK_LEFT", "125", "70", "42"}));
-  EXPECT_EQ(std::vector<std::string>(rows["RADAR_BACK_RIGHT"].begin(), rows["RADAR_BACK_RIGHT"].begin() + 4),
-            std::vector<std::string>({"RADAR_BACK_RIGHT", "125", "69", "25"}));
-  EXPECT_EQ(std::vector<std::string>(rows["RADAR_FRONT"].begin(), rows["RADAR_FRONT"].begin() + 4),
-            std::vector<std::string>({"RADAR_FRONT", "125", "56", "18"}));
-}
-
-TEST(CliDemo, MissingDataFolderIsAnError) {
-  const CommandResult r = RunParmg("demo --data /nonexistent/parmg");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_EQ(r.err, "parmg: error: /nonexistent/parmg: not a directory\n");
-}
-
 }  // namespace
 }  // namespace parmg::test

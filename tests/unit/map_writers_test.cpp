@@ -114,3 +114,47 @@ TEST_F(MapWriters, AtomicWritesLeaveNothingBehindOnFailure) {
 
 }  // namespace
 }  // namespace parmg
+
+#include <opencv2/videoio.hpp>
+
+namespace parmg {
+namespace {
+
+TEST_F(MapWriters, VideoHasEveryFrameAndAppearsOnlyWhenClosed) {
+  EgoGrid view;
+  view.size_cells = 101;
+  view.resolution_m = 0.5;
+  view.probability.assign(101 * 101, 0.5F);
+  {
+    MapVideo video(dir_ / "a.mp4", 10.0);
+    for (int k = 0; k < 12; ++k) {
+      for (int c = 0; c < 101; ++c)
+        view.probability[static_cast<std::size_t>(50 * 101 + c)] = c <= k * 8 ? 0.05F : 0.5F;
+      video.Add(view, "frame " + std::to_string(k));
+    }
+    EXPECT_FALSE(fs::exists(dir_ / "a.mp4"));  // still the temporary file
+    video.Close();
+    EXPECT_EQ(video.frames(), 12U);
+  }
+  cv::VideoCapture read((dir_ / "a.mp4").string());
+  ASSERT_TRUE(read.isOpened());
+  int frames = 0;
+  cv::Mat frame;
+  while (read.read(frame)) ++frames;
+  EXPECT_EQ(frames, 12);
+  EXPECT_EQ(frame.cols % 2, 0);
+  // Destroyed without Close: nothing is left in the folder.
+  {
+    MapVideo video(dir_ / "b.mp4", 10.0);
+    video.Add(view);
+  }
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) files += e.path().filename() != "a.mp4";
+  EXPECT_EQ(files, 0U);
+  MapVideo empty(dir_ / "c.mp4", 10.0);
+  EXPECT_THROW(empty.Close(), InputError);
+  EXPECT_THROW(MapVideo(dir_ / "missing" / "d.mp4", 10.0), InputError);
+}
+
+}  // namespace
+}  // namespace parmg

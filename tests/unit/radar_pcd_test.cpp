@@ -372,3 +372,31 @@ TEST_F(RadarPcdFiles, CorruptAsciiAndCompressedBlocks) {
 
 }  // namespace
 }  // namespace parmg
+
+namespace parmg {
+namespace {
+
+TEST_F(RadarPcdFiles, WriterReproducesTheRealFilesByteForByte) {
+  // Read each real sweep and write its detections: the same bytes (header, packed records, padding).
+  for (const char* channel : {"RADAR_FRONT", "RADAR_BACK_LEFT", "RADAR_BACK_RIGHT"}) {
+    for (const auto& e : fs::directory_iterator(fs::path(PARMG_FIXTURES_DIR) / "nuscenes_radar" / channel)) {
+      const RadarPcd real = ReadRadarPcd(e.path());
+      const fs::path copy = dir_ / e.path().filename();
+      WriteRadarPcd(copy, real.detections);
+      EXPECT_TRUE(Slurp(copy) == Slurp(e.path())) << channel;
+    }
+  }
+}
+
+TEST_F(RadarPcdFiles, WriterMarksAnEmptyCycleTheDevkitWay) {
+  WriteRadarPcd(dir_ / "empty.pcd", {});
+  const RadarPcd back = ReadRadarPcd(dir_ / "empty.pcd");
+  EXPECT_TRUE(back.empty_by_nan_marker);
+  EXPECT_TRUE(back.detections.empty());
+  EXPECT_EQ(back.header.points, 1U);
+  EXPECT_EQ(back.file_bytes, 4096U + 43U);
+  EXPECT_THROW(WriteRadarPcd(dir_ / "no" / "such" / "folder.pcd", {}), InputError);
+}
+
+}  // namespace
+}  // namespace parmg

@@ -35,8 +35,9 @@ double Ratio(std::size_t a, std::size_t b) {
 
 }  // namespace
 
-AccuracyMetrics ScoreAgainstGroundTruth(const std::vector<float>& probability, const std::vector<std::uint8_t>& occupied,
-                                        std::int64_t n, const CellStateThresholds& thresholds, int tolerance) {
+AccuracyMetrics ScoreAgainstGroundTruth(const std::vector<float>& probability,
+                                        const std::vector<std::uint8_t>& occupied, std::int64_t n,
+                                        const CellStateThresholds& thresholds, int tolerance) {
   const auto cells = static_cast<std::size_t>(n * n);
   if (n < 0 || probability.size() != cells || occupied.size() != cells)
     throw std::invalid_argument("ScoreAgainstGroundTruth: grid sizes differ");

@@ -25,7 +25,8 @@ bool GroundTruthRaster::OccupiedAt(double x_m, double y_m) const {
   return occupied[static_cast<std::size_t>(static_cast<std::int64_t>(r) * width + static_cast<std::int64_t>(c))] != 0;
 }
 
-void WriteGroundTruth(const fs::path& dir, const GroundTruthRaster& raster, const std::vector<GroundTruthObject>& objects) {
+void WriteGroundTruth(const fs::path& dir, const GroundTruthRaster& raster,
+                      const std::vector<GroundTruthObject>& objects) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw InputError(dir.string() + ": cannot create: " + ec.message());
@@ -60,8 +61,9 @@ void WriteGroundTruth(const fs::path& dir, const GroundTruthRaster& raster, cons
 
 GroundTruth::GroundTruth(const fs::path& dir) {
   const fs::path yaml_path = dir / "static.yaml";
-  const YAML::Node y = LoadYamlFile(yaml_path, "missing (a ground-truth folder holds static.yaml, static.pgm, "
-                                               "dynamic_objects.csv)");
+  const YAML::Node y = LoadYamlFile(yaml_path,
+                                    "missing (a ground-truth folder holds static.yaml, static.pgm, "
+                                    "dynamic_objects.csv)");
   try {
     raster_.resolution_m = y["resolution"].as<double>();
     const auto origin = y["origin"].as<std::vector<double>>();
@@ -69,8 +71,8 @@ GroundTruth::GroundTruth(const fs::path& dir) {
     raster_.origin_x_m = origin[0];
     raster_.origin_y_m = origin[1];
   } catch (const YAML::Exception& e) {
-    throw InputError(yaml_path.string() + ": keys 'resolution' and 'origin' must be a number and [x, y, yaw]: " +
-                     e.what());
+    throw InputError(yaml_path.string() +
+                     ": keys 'resolution' and 'origin' must be a number and [x, y, yaw]: " + e.what());
   }
   if (!(raster_.resolution_m > 0.0) || !std::isfinite(raster_.resolution_m))
     throw InputError(yaml_path.string() + ": key 'resolution' must be > 0");
@@ -92,13 +94,15 @@ GroundTruth::GroundTruth(const fs::path& dir) {
   std::string line;
   std::getline(in, line);
   if (line.rfind("timestamp_us,instance,category,x,y,yaw,length,width,height", 0) != 0)
-    throw InputError(csv.string() + ": line 1: expected the header timestamp_us,instance,category,x,y,yaw,length,width,height");
+    throw InputError(csv.string() +
+                     ": line 1: expected the header timestamp_us,instance,category,x,y,yaw,length,width,height");
   for (int number = 2; std::getline(in, line); ++number) {
     if (line.empty()) continue;
     std::vector<std::string> cells;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
-    if (cells.size() != 9) throw InputError(fmt::format("{}: line {}: expected 9 values, found {}", csv.string(), number, cells.size()));
+    if (cells.size() != 9)
+      throw InputError(fmt::format("{}: line {}: expected 9 values, found {}", csv.string(), number, cells.size()));
     GroundTruthObject o;
     try {
       std::size_t used = 0;
@@ -115,7 +119,8 @@ GroundTruth::GroundTruth(const fs::path& dir) {
     o.category = cells[2];
     auto& track = tracks_[o.instance];
     if (!track.empty() && o.stamp_us <= track.back().stamp_us)
-      throw InputError(fmt::format("{}: line {}: timestamps of instance {} must increase", csv.string(), number, o.instance));
+      throw InputError(
+          fmt::format("{}: line {}: timestamps of instance {} must increase", csv.string(), number, o.instance));
     track.push_back(o);
   }
 }

@@ -211,10 +211,12 @@ void MapVideo::Add(const EgoGrid& view, const std::string& caption, const CellSt
   if (impl_->frames == 0) {
     impl_->size = image.size();
     // H.264 where the FFmpeg backend has it, MPEG-4 part 2 otherwise.
-    for (const int fourcc : {cv::VideoWriter::fourcc('a', 'v', 'c', '1'), cv::VideoWriter::fourcc('m', 'p', '4', 'v')}) {
+    for (const int fourcc :
+         {cv::VideoWriter::fourcc('a', 'v', 'c', '1'), cv::VideoWriter::fourcc('m', 'p', '4', 'v')}) {
       if (impl_->writer.open(impl_->tmp.string(), cv::CAP_FFMPEG, fourcc, impl_->fps, impl_->size)) break;
     }
-    if (!impl_->writer.isOpened()) Fail(impl_->path, "OpenCV could not open a video writer (FFmpeg backend, H.264 or MPEG-4)");
+    if (!impl_->writer.isOpened())
+      Fail(impl_->path, "OpenCV could not open a video writer (FFmpeg backend, H.264 or MPEG-4)");
   } else if (image.size() != impl_->size) {
     Fail(impl_->path, "frames of a video must all have the same size");
   }

@@ -121,7 +121,8 @@ void SimulateLidarSweep(const LidarSimConfig& cfg, const std::vector<Box>& boxes
       const Eigen::Vector3d world(o.x() + horizontal * d.x(), o.y() + horizontal * d.y(), h + noisy * std::sin(elev));
       const Eigen::Vector3d p = sensor_from_world * world;
       const double base = which < 0 ? 12.0 : Intensity(boxes[static_cast<std::size_t>(which)].cls);
-      const double intensity = std::clamp(std::round(base * (0.7 + 0.6 * u01(rng)) * std::exp(-range / 80.0)), 0.0, 255.0);
+      const double intensity =
+          std::clamp(std::round(base * (0.7 + 0.6 * u01(rng)) * std::exp(-range / 80.0)), 0.0, 255.0);
       out.push_back(static_cast<float>(p.x()));
       out.push_back(static_cast<float>(p.y()));
       out.push_back(static_cast<float>(p.z()));

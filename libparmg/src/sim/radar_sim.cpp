@@ -11,12 +11,12 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 
 struct Candidate {
-  Eigen::Vector2d point;      // world
-  Eigen::Vector2d velocity;   // world, of the reflector
+  Eigen::Vector2d point;     // world
+  Eigen::Vector2d velocity;  // world, of the reflector
   double rcs_dbsm = 0.0;
   std::int32_t box = -1;
   ClusterSource source = ClusterSource::kObject;
-  bool secondary = false;     // not the strongest centre of its object
+  bool secondary = false;  // not the strongest centre of its object
   ObjectClass cls = ObjectClass::kBuilding;
   bool moving_class = false;
   double height_m = 0.0;
@@ -40,7 +40,8 @@ double NearRangeAt(const RadarSimConfig& c, double abs_az_deg) {
 }
 
 double SigmaAzimuthNearDeg(const RadarSimConfig& c, double abs_az_deg) {
-  if (abs_az_deg <= 45.0) return c.sigma_azimuth_near_0_deg + (c.sigma_azimuth_near_45_deg - c.sigma_azimuth_near_0_deg) * abs_az_deg / 45.0;
+  if (abs_az_deg <= 45.0)
+    return c.sigma_azimuth_near_0_deg + (c.sigma_azimuth_near_45_deg - c.sigma_azimuth_near_0_deg) * abs_az_deg / 45.0;
   const double w = std::min(1.0, (abs_az_deg - 45.0) / 15.0);
   return c.sigma_azimuth_near_45_deg + w * (c.sigma_azimuth_near_60_deg - c.sigma_azimuth_near_45_deg);
 }
@@ -141,8 +142,8 @@ void SimulateRadarCycle(const RadarSimConfig& cfg, const std::vector<Box>& boxes
         const Eigen::Vector2d p = p0 + edge * u01(rng);
         const double incidence = std::max(0.05, normal.dot((s - p).normalized()));
         const double rcs = b.rcs_dbsm + 20.0 * cfg.incidence_exponent * std::log10(incidence);
-        cand.push_back(Candidate{p, v, rcs, static_cast<std::int32_t>(i), ClusterSource::kObject, !first, b.cls,
-                                 moving_class});
+        cand.push_back(
+            Candidate{p, v, rcs, static_cast<std::int32_t>(i), ClusterSource::kObject, !first, b.cls, moving_class});
         first = false;
       }
     }
@@ -162,7 +163,8 @@ void SimulateRadarCycle(const RadarSimConfig& cfg, const std::vector<Box>& boxes
     if (r < cfg.min_range_m || (!in_near && !in_far)) return;
     const double rcs = rcs_true + cfg.rcs_fluctuation_db * gauss(rng);
     const double rolloff = cfg.antenna_rolloff_db * std::pow(abs_deg / cfg.near_half_fov_deg, 2);
-    const double snr = rcs + 40.0 * std::log10(cfg.snr_reference_range_m / r) - rolloff + (in_near ? 0.0 : cfg.far_gain_db);
+    const double snr =
+        rcs + 40.0 * std::log10(cfg.snr_reference_range_m / r) - rolloff + (in_near ? 0.0 : cfg.far_gain_db);
     const double pd = 1.0 / (1.0 + std::exp(-(snr - cfg.pd_snr_50_db) / cfg.pd_slope_db));
     if (source != ClusterSource::kClutter && u01(rng) >= pd) return;
     const double sr = in_near ? cfg.sigma_range_near_m : cfg.sigma_range_far_m;
@@ -228,7 +230,7 @@ void SimulateRadarCycle(const RadarSimConfig& cfg, const std::vector<Box>& boxes
     }
     d.invalid_state = static_cast<std::int8_t>(invalid);
     d.pdh0 = static_cast<std::int8_t>(clutter ? Pick<int>(rng, {{1, 0.2}, {3, 0.5}, {6, 0.3}})
-                                             : Pick<int>(rng, {{1, snr > 8.0 ? 0.8 : 0.5}, {3, 0.2}, {6, 0.02}}));
+                                              : Pick<int>(rng, {{1, snr > 8.0 ? 0.8 : 0.5}, {3, 0.2}, {6, 0.02}}));
     // Coded standard deviations (ARS 408 table indices): grow with range and azimuth.
     auto code = [&](double base, double grow, int max) {
       return static_cast<std::int8_t>(std::min<double>(max, base + std::floor(grow + 2.0 * u01(rng))));
@@ -307,10 +309,11 @@ void SimulateRadarCycle(const RadarSimConfig& cfg, const std::vector<Box>& boxes
     }
   }
   // Clutter: false alarms spread over the near field of view.
-  const int n_clutter = std::poisson_distribution<int>(cfg.clutter_per_cycle)(rng);
+  const int n_clutter = cfg.clutter_per_cycle > 0.0 ? std::poisson_distribution<int>(cfg.clutter_per_cycle)(rng) : 0;
   for (int k = 0; k < n_clutter; ++k) {
-    const double r = 1.0 + (cfg.clutter_max_range_m - 1.0) * std::sqrt(u01(rng));
     const double az = (2.0 * u01(rng) - 1.0) * cfg.near_half_fov_deg * kDeg;
+    const double r_max = std::min(cfg.clutter_max_range_m, NearRangeAt(cfg, std::abs(az) / kDeg)) - 0.5;
+    const double r = 1.0 + (r_max - 1.0) * std::sqrt(u01(rng));
     Candidate c;
     c.point = s + r * Eigen::Vector2d(std::cos(pose.yaw_rad + az), std::sin(pose.yaw_rad + az));
     c.velocity = Eigen::Vector2d::Zero();
@@ -323,7 +326,8 @@ void SimulateRadarCycle(const RadarSimConfig& cfg, const std::vector<Box>& boxes
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return clusters[a].snr_db > clusters[b].snr_db; });
-  if (order.size() > static_cast<std::size_t>(cfg.max_clusters)) order.resize(static_cast<std::size_t>(cfg.max_clusters));
+  if (order.size() > static_cast<std::size_t>(cfg.max_clusters))
+    order.resize(static_cast<std::size_t>(cfg.max_clusters));
   out.clear();
   if (truth) truth->clear();
   for (const std::size_t k : order) {

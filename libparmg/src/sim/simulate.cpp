@@ -66,7 +66,8 @@ void WriteJsonTable(const fs::path& path, const Json& rows) {
 
 void WriteLidarBin(const fs::path& path, const std::vector<float>& points) {
   WriteFileAtomically(path, [&](std::ostream& out) {
-    out.write(reinterpret_cast<const char*>(points.data()), static_cast<std::streamsize>(points.size() * sizeof(float)));
+    out.write(reinterpret_cast<const char*>(points.data()),
+              static_cast<std::streamsize>(points.size() * sizeof(float)));
   });
 }
 
@@ -111,6 +112,10 @@ SimulatedScene SimulateScene(const SimulateOptions& opt, int k, Tables& tables) 
   StreetConfig street = opt.street;
   street.duration_s = opt.duration_s;
   const World world = MakeStreetWorld(seed, street);
+  RadarSimConfig radar = opt.radar;
+  radar.scatter_spacing_deg /= world.radar_richness;
+  radar.scatter_min_spacing_m /= world.radar_richness;
+  radar.clutter_per_cycle *= world.radar_richness;
   const std::int64_t t0 = kEpochUs + k * kSceneSpacingUs;
   const auto duration_us = static_cast<std::int64_t>(std::llround(opt.duration_s * 1e6));
   const std::string scene_name = fmt::format("scene-{:04d}", k + 1);
@@ -150,7 +155,8 @@ SimulatedScene SimulateScene(const SimulateOptions& opt, int k, Tables& tables) 
   // Samples every 0.5 s (every 10th LiDAR sweep), timestamps of all sweeps.
   const auto lidar_period = static_cast<std::int64_t>(std::llround(1e6 / opt.lidar_config.rate_hz));
   std::vector<std::int64_t> sample_stamps;
-  for (std::int64_t t = 0; t < duration_us; t += 10 * lidar_period) sample_stamps.push_back(t0 + t);
+  // The first sample one LiDAR period in, so that every radar has a sweep within half a cycle of it.
+  for (std::int64_t t = lidar_period; t < duration_us; t += 10 * lidar_period) sample_stamps.push_back(t0 + t);
   std::vector<SweepRecord> sweeps;
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   const double radar_period_us = 1e6 / opt.radar.cycle_hz;
@@ -158,8 +164,8 @@ SimulatedScene SimulateScene(const SimulateOptions& opt, int k, Tables& tables) 
     const double phase = u01(rng) * radar_period_us;
     for (double t = phase; t < static_cast<double>(duration_us); t += radar_period_us) {
       const auto jitter = static_cast<std::int64_t>(std::llround((u01(rng) - 0.5) * 600.0));
-      sweeps.push_back(SweepRecord{r.channel, t0 + static_cast<std::int64_t>(t) + jitter, "", "", false, 0, {}, {}, {},
-                                   {}, {}, {}});
+      sweeps.push_back(
+          SweepRecord{r.channel, t0 + static_cast<std::int64_t>(t) + jitter, "", "", false, 0, {}, {}, {}, {}, {}, {}});
     }
   }
   if (opt.lidar) {
@@ -174,8 +180,10 @@ SimulatedScene SimulateScene(const SimulateOptions& opt, int k, Tables& tables) 
   for (std::size_t i = 0; i < sweeps.size(); ++i) by_channel[sweeps[i].channel].push_back(i);
   for (auto& s : sweeps) {
     const auto it = std::lower_bound(sample_stamps.begin(), sample_stamps.end(), s.stamp_us);
-    std::size_t best = it == sample_stamps.end() ? sample_stamps.size() - 1 : static_cast<std::size_t>(it - sample_stamps.begin());
-    if (best > 0 && (best == sample_stamps.size() || std::abs(sample_stamps[best - 1] - s.stamp_us) <= std::abs(sample_stamps[best] - s.stamp_us)))
+    std::size_t best =
+        it == sample_stamps.end() ? sample_stamps.size() - 1 : static_cast<std::size_t>(it - sample_stamps.begin());
+    if (best > 0 && (best == sample_stamps.size() ||
+                     std::abs(sample_stamps[best - 1] - s.stamp_us) <= std::abs(sample_stamps[best] - s.stamp_us)))
       --best;
     s.sample = best;
   }
@@ -183,7 +191,8 @@ SimulatedScene SimulateScene(const SimulateOptions& opt, int k, Tables& tables) 
     for (std::size_t j = 0; j < sample_stamps.size(); ++j) {
       std::size_t best = indices.front();
       for (const std::size_t i : indices)
-        if (std::abs(sweeps[i].stamp_us - sample_stamps[j]) < std::abs(sweeps[best].stamp_us - sample_stamps[j])) best = i;
+        if (std::abs(sweeps[i].stamp_us - sample_stamps[j]) < std::abs(sweeps[best].stamp_us - sample_stamps[j]))
+          best = i;
       if (std::abs(sweeps[best].stamp_us - sample_stamps[j]) <= 50000) {
         sweeps[best].key_frame = true;
         sweeps[best].sample = j;
@@ -214,18 +223,21 @@ SimulatedScene SimulateScene(const SimulateOptions& opt, int k, Tables& tables) 
     if (s.channel == "LIDAR_TOP") {
       Box ego_box;
       const Eigen::Vector2d heading(std::cos(ego.yaw_rad), std::sin(ego.yaw_rad));
-      ego_box.center = Eigen::Vector2d(ego.x_m, ego.y_m) + heading * (world.ego_length_m / 2 - world.ego_rear_overhang_m);
+      ego_box.center =
+          Eigen::Vector2d(ego.x_m, ego.y_m) + heading * (world.ego_length_m / 2 - world.ego_rear_overhang_m);
       ego_box.yaw_rad = ego.yaw_rad;
       ego_box.half_length_m = world.ego_length_m / 2 + 0.1;
       ego_box.half_width_m = world.ego_width_m / 2 + 0.1;
-      SimulateLidarSweep(opt.lidar_config, boxes, s.world_from_ego * ego_from_lidar, ego_box, rng, s.lidar, s.lidar_hits);
+      SimulateLidarSweep(opt.lidar_config, boxes, s.world_from_ego * ego_from_lidar, ego_box, rng, s.lidar,
+                         s.lidar_hits);
       s.filename = fmt::format("{}/LIDAR_TOP/{}__LIDAR_TOP__{}.pcd.bin", folder, log_name, s.stamp_us);
       WriteLidarBin(opt.out / s.filename, s.lidar);
       s.lidar.clear();
       s.lidar.shrink_to_fit();
       if (!s.key_frame) s.lidar_hits.clear();
     } else {
-      const auto mount = std::find_if(radars.begin(), radars.end(), [&](const SimRadar& r) { return r.channel == s.channel; });
+      const auto mount =
+          std::find_if(radars.begin(), radars.end(), [&](const SimRadar& r) { return r.channel == s.channel; });
       const Eigen::Isometry3d world_from_sensor = s.world_from_ego * mount->ego_from_sensor;
       RadarPose pose;
       pose.position = world_from_sensor.translation().head<2>();
@@ -239,7 +251,7 @@ SimulatedScene SimulateScene(const SimulateOptions& opt, int k, Tables& tables) 
         if (b.instance >= 0 && world.instances[static_cast<std::size_t>(b.instance)].moving)
           velocities[i] = world.instances[static_cast<std::size_t>(b.instance)].VelocityAt(t);
       }
-      SimulateRadarCycle(opt.radar, boxes, velocities, pose, rng, s.radar, &s.truth);
+      SimulateRadarCycle(radar, boxes, velocities, pose, rng, s.radar, &s.truth);
       s.filename = fmt::format("{}/{}/{}__{}__{}.pcd", folder, s.channel, log_name, s.channel, s.stamp_us);
       WriteRadarPcd(opt.out / s.filename, s.radar);
       // Statistics.
@@ -270,7 +282,8 @@ SimulatedScene SimulateScene(const SimulateOptions& opt, int k, Tables& tables) 
   result.fused_kept_sd = Sd(fused);
   result.fused_kept_50m_mean = Mean(fused_50);
   result.fused_kept_50m_sd = Sd(fused_50);
-  result.sweep_points_mean = result.radar_sweeps ? static_cast<double>(radar_points) / static_cast<double>(result.radar_sweeps) : 0.0;
+  result.sweep_points_mean =
+      result.radar_sweeps ? static_cast<double>(radar_points) / static_cast<double>(result.radar_sweeps) : 0.0;
   result.kept_fraction = radar_points ? static_cast<double>(radar_kept) / static_cast<double>(radar_points) : 0.0;
 
   // sample, scene.
@@ -284,13 +297,14 @@ SimulatedScene SimulateScene(const SimulateOptions& opt, int k, Tables& tables) 
                              {"scene_token", result.token}});
   }
   result.samples = sample_tokens.size();
-  tables.scene.push_back({{"token", result.token},
-                          {"log_token", log_token},
-                          {"nbr_samples", sample_tokens.size()},
-                          {"first_sample_token", sample_tokens.front()},
-                          {"last_sample_token", sample_tokens.back()},
-                          {"name", scene_name},
-                          {"description", fmt::format("PARMG simulated street, seed {}, {:.1f} s", opt.seed, opt.duration_s)}});
+  tables.scene.push_back(
+      {{"token", result.token},
+       {"log_token", log_token},
+       {"nbr_samples", sample_tokens.size()},
+       {"first_sample_token", sample_tokens.front()},
+       {"last_sample_token", sample_tokens.back()},
+       {"name", scene_name},
+       {"description", fmt::format("PARMG simulated street, seed {}, {:.1f} s", opt.seed, opt.duration_s)}});
   // sample_data and ego_pose (nuScenes: one ego pose per sample_data, same token).
   for (auto& [channel, indices] : by_channel) {
     for (std::size_t n = 0; n < indices.size(); ++n) {
@@ -387,10 +401,15 @@ SimulatedScene SimulateScene(const SimulateOptions& opt, int k, Tables& tables) 
   raster.occupied.assign(static_cast<std::size_t>(raster.width * raster.height), 0);
   for (const Box& b : world.statics) {
     const double radius = std::hypot(b.half_length_m, b.half_width_m);
-    const auto c0 = std::max<std::int64_t>(0, static_cast<std::int64_t>((b.center.x() - radius - raster.origin_x_m) / raster.resolution_m));
-    const auto c1 = std::min<std::int64_t>(raster.width - 1, static_cast<std::int64_t>((b.center.x() + radius - raster.origin_x_m) / raster.resolution_m));
-    const auto r0 = std::max<std::int64_t>(0, static_cast<std::int64_t>((b.center.y() - radius - raster.origin_y_m) / raster.resolution_m));
-    const auto r1 = std::min<std::int64_t>(raster.height - 1, static_cast<std::int64_t>((b.center.y() + radius - raster.origin_y_m) / raster.resolution_m));
+    const auto c0 = std::max<std::int64_t>(
+        0, static_cast<std::int64_t>((b.center.x() - radius - raster.origin_x_m) / raster.resolution_m));
+    const auto c1 = std::min<std::int64_t>(
+        raster.width - 1, static_cast<std::int64_t>((b.center.x() + radius - raster.origin_x_m) / raster.resolution_m));
+    const auto r0 = std::max<std::int64_t>(
+        0, static_cast<std::int64_t>((b.center.y() - radius - raster.origin_y_m) / raster.resolution_m));
+    const auto r1 = std::min<std::int64_t>(
+        raster.height - 1,
+        static_cast<std::int64_t>((b.center.y() + radius - raster.origin_y_m) / raster.resolution_m));
     for (std::int64_t r = r0; r <= r1; ++r)
       for (std::int64_t c = c0; c <= c1; ++c) {
         const Eigen::Vector2d p(raster.origin_x_m + (static_cast<double>(c) + 0.5) * raster.resolution_m,
@@ -409,9 +428,8 @@ SimulatedScene SimulateScene(const SimulateOptions& opt, int k, Tables& tables) 
                                           2 * b.half_width_m, b.z_max_m - b.z_min_m});
     }
   }
-  std::stable_sort(objects.begin(), objects.end(), [](const GroundTruthObject& a, const GroundTruthObject& b) {
-    return a.stamp_us < b.stamp_us;
-  });
+  std::stable_sort(objects.begin(), objects.end(),
+                   [](const GroundTruthObject& a, const GroundTruthObject& b) { return a.stamp_us < b.stamp_us; });
   WriteGroundTruth(opt.out / "parmg_ground_truth" / scene_name, raster, objects);
   return result;
 }
@@ -456,11 +474,13 @@ std::vector<SimulatedScene> SimulateDataset(const SimulateOptions& opt,
   Tables tables;
   auto add_category = [&](const std::string& name, const std::string& description, int index) {
     tables.category_token[name] = Token(0, "category/" + name);
-    tables.category.push_back({{"token", tables.category_token[name]}, {"name", name}, {"description", description}, {"index", index}});
+    tables.category.push_back(
+        {{"token", tables.category_token[name]}, {"name", name}, {"description", description}, {"index", index}});
   };
   add_category("vehicle.car", "Vehicle designed primarily for personal use.", 17);
   add_category("human.pedestrian.adult", "Adult subcategory.", 2);
-  for (const char* name : {"vehicle.moving", "vehicle.stopped", "vehicle.parked", "pedestrian.moving", "pedestrian.standing"}) {
+  for (const char* name :
+       {"vehicle.moving", "vehicle.stopped", "vehicle.parked", "pedestrian.moving", "pedestrian.standing"}) {
     tables.attribute_token[name] = Token(0, std::string("attribute/") + name);
     tables.attribute.push_back({{"token", tables.attribute_token[name]}, {"name", name}, {"description", name}});
   }
@@ -471,7 +491,8 @@ std::vector<SimulatedScene> SimulateDataset(const SimulateOptions& opt,
                                  {"level", levels[v]}});
   for (const std::string& c : channels) {
     tables.sensor_token[c] = Token(0, "sensor/" + c);
-    tables.sensor.push_back({{"token", tables.sensor_token[c]}, {"channel", c}, {"modality", c == "LIDAR_TOP" ? "lidar" : "radar"}});
+    tables.sensor.push_back(
+        {{"token", tables.sensor_token[c]}, {"channel", c}, {"modality", c == "LIDAR_TOP" ? "lidar" : "radar"}});
   }
   SimulateOptions options = opt;
   options.radars = radars;

@@ -11,7 +11,7 @@ namespace {
 // The road centre line, sampled every kStep metres of arc length.
 struct Path {
   static constexpr double kStep = 0.1;
-  std::vector<Eigen::Vector3d> points;  // x, y, yaw
+  std::vector<Eigen::Vector3d> points;          // x, y, yaw
   std::vector<std::pair<double, double>> arcs;  // [s0, s1] of the turns
   std::vector<std::pair<double, double>> straights;
 
@@ -23,7 +23,8 @@ struct Path {
     const double w = f - static_cast<double>(k);
     const Eigen::Vector3d& a = points[k];
     const Eigen::Vector3d& b = points[k + 1];
-    return {a.x() + w * (b.x() - a.x()), a.y() + w * (b.y() - a.y()), a.z() + w * std::remainder(b.z() - a.z(), 2 * M_PI)};
+    return {a.x() + w * (b.x() - a.x()), a.y() + w * (b.y() - a.y()),
+            a.z() + w * std::remainder(b.z() - a.z(), 2 * M_PI)};
   }
   // A point at lateral offset d (left positive) from the centre line at s, and the heading.
   [[nodiscard]] Eigen::Vector3d Offset(double s, double d) const {
@@ -130,8 +131,8 @@ World MakeStreetWorld(std::uint64_t seed, const StreetConfig& cfg) {
   const Path path = MakePath(rng, duration * cfg.cruise_speed_mps + 160.0, cfg.turn_radius_m);
   World world;
 
-  // The ego: starts 60 m in, so there is street behind it; stops before its first turn, maybe.
-  const double ego_s0 = 60.0;
+  // The ego: starts 25 m in (the street continues behind it); stops before its first turn, maybe.
+  const double ego_s0 = 25.0;
   const double stop_s = u01(rng) < cfg.stop_probability && !path.arcs.empty() ? path.arcs.front().first - 6.0 : -1.0;
   const double ego_lane = -cfg.lane_width_m / 2.0;
   const double ego_v0 = uniform(3.0, 6.0);
@@ -167,7 +168,8 @@ World MakeStreetWorld(std::uint64_t seed, const StreetConfig& cfg) {
     Eigen::Vector2d mine[4], theirs[4];
     b.Corners(mine);
     for (const Box& o : world.statics) {
-      if ((o.center - b.center).norm() > std::hypot(o.half_length_m, o.half_width_m) + std::hypot(b.half_length_m, b.half_width_m))
+      if ((o.center - b.center).norm() >
+          std::hypot(o.half_length_m, o.half_width_m) + std::hypot(b.half_length_m, b.half_width_m))
         continue;
       o.Corners(theirs);
       if (o.Contains(b.center) || b.Contains(o.center)) return true;
@@ -180,6 +182,7 @@ World MakeStreetWorld(std::uint64_t seed, const StreetConfig& cfg) {
   const double parked_density = uniform(0.35, 0.95);
   const double alley_max = uniform(4.0, 14.0);
   const double block_presence = uniform(0.55, 1.0);  // the rest are open lots
+  world.radar_richness = uniform(0.6, 1.7);
 
   // Building blocks with alleys on both sides of every street.
   for (const Street& st : streets) {
@@ -195,7 +198,7 @@ World MakeStreetWorld(std::uint64_t seed, const StreetConfig& cfg) {
         b.half_width_m = depth / 2.0;
         b.z_max_m = uniform(8.0, 25.0);
         b.cls = ObjectClass::kBuilding;
-        b.rcs_dbsm = 12.0;
+        b.rcs_dbsm = 14.0;
         Eigen::Vector2d corners[4];
         b.Corners(corners);
         bool clear = street_distance(b.center) > cfg.facade_offset_m;
@@ -335,6 +338,10 @@ World MakeStreetWorld(std::uint64_t seed, const StreetConfig& cfg) {
     }
     add_pedestrian(std::move(traj));
   }
+  // Surfaces differ: each object's RCS spreads around its class's.
+  std::normal_distribution<double> spread(0.0, 3.0);
+  for (Box& b : world.statics) b.rcs_dbsm += spread(rng);
+  for (Instance& inst : world.instances) inst.box.rcs_dbsm += spread(rng);
   return world;
 }
 

@@ -31,8 +31,8 @@ struct AccuracyMetrics {
 
 /// Scores 'probability' (size² cells, row-major, 0.5 = unknown) against 'occupied' (size² labels,
 /// non-zero = occupied). "Map-known" means p differs from 0.5.
-AccuracyMetrics ScoreAgainstGroundTruth(const std::vector<float>& probability, const std::vector<std::uint8_t>& occupied,
-                                        std::int64_t size_cells, const CellStateThresholds& thresholds = {},
-                                        int tolerance_cells = 1);
+AccuracyMetrics ScoreAgainstGroundTruth(const std::vector<float>& probability,
+                                        const std::vector<std::uint8_t>& occupied, std::int64_t size_cells,
+                                        const CellStateThresholds& thresholds = {}, int tolerance_cells = 1);
 
 }  // namespace parmg

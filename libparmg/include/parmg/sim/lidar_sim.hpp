@@ -12,15 +12,15 @@ namespace parmg::sim {
 
 /// A 32-beam spinning LiDAR like the Velodyne HDL-32E of nuScenes' LIDAR_TOP.
 struct LidarSimConfig {
-  double rate_hz = 20.0;               ///< nuScenes LIDAR_TOP
+  double rate_hz = 20.0;  ///< nuScenes LIDAR_TOP
   int beams = 32;
-  double elevation_min_deg = -30.67;   ///< HDL-32E: +10.67 ... -30.67°, 1.33° apart
+  double elevation_min_deg = -30.67;  ///< HDL-32E: +10.67 ... -30.67°, 1.33° apart
   double elevation_max_deg = 10.67;
-  double azimuth_step_deg = 0.33;      ///< ~1090 firings per turn at 20 Hz
+  double azimuth_step_deg = 0.33;  ///< ~1090 firings per turn at 20 Hz
   double min_range_m = 1.0;
   double max_range_m = 70.0;
   double range_noise_m = 0.02;
-  double dropout = 0.03;               ///< returns lost at random
+  double dropout = 0.03;  ///< returns lost at random
 };
 
 /// One sweep: points in the sensor frame as nuScenes stores them (float32 x, y, z, intensity,

@@ -29,9 +29,9 @@ struct SimulateOptions {
   std::uint64_t seed = 1;
   double duration_s = 20.0;
   bool lidar = true;
-  bool force = false;                ///< write into a folder that already holds a dataset
-  std::vector<SimRadar> radars;      ///< the five nuScenes radars when empty
-  StreetConfig street;               ///< duration_s is taken from above
+  bool force = false;            ///< write into a folder that already holds a dataset
+  std::vector<SimRadar> radars;  ///< the five nuScenes radars when empty
+  StreetConfig street;           ///< duration_s is taken from above
   RadarSimConfig radar;
   LidarSimConfig lidar_config;
   double ground_truth_resolution_m = 0.1;
@@ -49,12 +49,12 @@ struct SimulatedScene {
   std::size_t samples = 0;
   std::size_t annotations = 0;
   std::size_t fused_frames = 0;
-  double fused_kept_mean = 0.0;      ///< all ranges (up to 250 m)
+  double fused_kept_mean = 0.0;  ///< all ranges (up to 250 m)
   double fused_kept_sd = 0.0;
   double fused_kept_50m_mean = 0.0;  ///< within 50 m
   double fused_kept_50m_sd = 0.0;
-  double sweep_points_mean = 0.0;    ///< clusters per sweep before filtering
-  double kept_fraction = 0.0;        ///< over all sweeps
+  double sweep_points_mean = 0.0;  ///< clusters per sweep before filtering
+  double kept_fraction = 0.0;      ///< over all sweeps
 };
 
 /// The five nuScenes radars at their approximate calibrated mounts.

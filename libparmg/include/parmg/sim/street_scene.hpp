@@ -10,7 +10,7 @@ namespace parmg::sim {
 /// How a simulated street scene is laid out. Distances are from the road's centre line; the
 /// defaults are an urban street like the Boston Seaport and Singapore One-North logs of nuScenes.
 struct StreetConfig {
-  double duration_s = 20.0;      ///< nuScenes scenes are 20 s
+  double duration_s = 20.0;       ///< nuScenes scenes are 20 s
   double cruise_speed_mps = 8.0;  ///< ~30 km/h
   double turn_speed_mps = 4.5;
   double accel_mps2 = 1.5;
@@ -18,8 +18,8 @@ struct StreetConfig {
   double stop_probability = 0.6;  ///< that the ego stops (a red light) before its first turn
   double stop_duration_s = 2.5;
   double turn_radius_m = 9.0;
-  double lane_width_m = 3.5;      ///< two lanes, right-hand traffic; the ego in the right one
-  double parked_offset_m = 5.4;   ///< centre of the parking strip
+  double lane_width_m = 3.5;     ///< two lanes, right-hand traffic; the ego in the right one
+  double parked_offset_m = 5.4;  ///< centre of the parking strip
   double pole_offset_m = 6.8;
   double sidewalk_offset_m = 8.2;
   double facade_offset_m = 10.0;  ///< nearest facade (plus up to 2 m at random)

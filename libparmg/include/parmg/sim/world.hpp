@@ -63,9 +63,9 @@ struct Trajectory {
 /// A moving or parked object that nuScenes would annotate.
 struct Instance {
   ObjectClass cls = ObjectClass::kCar;
-  Box box;                  ///< Shape; its pose is replaced by the trajectory's when moving.
+  Box box;  ///< Shape; its pose is replaced by the trajectory's when moving.
   bool moving = false;
-  Trajectory trajectory;    ///< Only when moving.
+  Trajectory trajectory;  ///< Only when moving.
   [[nodiscard]] Box BoxAt(double t_s) const;
   /// World velocity at t (zero for parked ones).
   [[nodiscard]] Eigen::Vector2d VelocityAt(double t_s) const;
@@ -73,12 +73,15 @@ struct Instance {
 
 /// The simulated world of one scene.
 struct World {
-  std::vector<Box> statics;        ///< Buildings, parked cars, poles, guardrails (never move).
-  std::vector<Instance> instances; ///< Annotated objects; parked cars also appear in statics.
-  Trajectory ego;                  ///< The ego vehicle's rear axle.
-  double ego_length_m = 4.08;      ///< Renault Zoe; the box around the ego is left out of sensing.
+  std::vector<Box> statics;         ///< Buildings, parked cars, poles, guardrails (never move).
+  std::vector<Instance> instances;  ///< Annotated objects; parked cars also appear in statics.
+  Trajectory ego;                   ///< The ego vehicle's rear axle.
+  double ego_length_m = 4.08;       ///< Renault Zoe; the box around the ego is left out of sensing.
   double ego_width_m = 1.73;
   double ego_rear_overhang_m = 0.75;
+  /// How many scattering centres this scene's surfaces show a radar (1 = the radar config's
+  /// spacing): streets differ, and so do the point counts of their sweeps.
+  double radar_richness = 1.0;
 
   /// Every box at time t: statics, then the moving instances (with their instance index).
   void BoxesAt(double t_s, std::vector<Box>& out) const;

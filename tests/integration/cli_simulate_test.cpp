@@ -1,0 +1,151 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// `parmg simulate`, `parmg map` scored against the simulator's ground truth, and `parmg demo`.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli_support.hpp"
+
+namespace parmg::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class CliSimulate : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / fmt::format("parmg_cli_sim_{}_{}", ::getpid(),
+                                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Q(const fs::path& p) const { return ShellQuote(p.string()); }
+  fs::path dir_;
+};
+
+TEST_F(CliSimulate, WritesADatasetAndRefusesToOverwriteIt) {
+  const CommandResult r = RunParmg("simulate --out " + Q(dir_ / "d") + " --duration 2 --scenes 2 --no-lidar");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("wrote 2 scene(s)"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("scene-0002: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("kept per fused frame"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_regular_file(dir_ / "d" / "v1.0-mini" / "scene.json"));
+  EXPECT_TRUE(fs::is_regular_file(dir_ / "d" / "parmg_ground_truth" / "scene-0002" / "static.pgm"));
+  EXPECT_TRUE(fs::is_empty(dir_ / "d" / "samples" / "RADAR_FRONT") == false);
+  EXPECT_FALSE(fs::exists(dir_ / "d" / "samples" / "LIDAR_TOP"));
+
+  const CommandResult again = RunParmg("simulate --out " + Q(dir_ / "d") + " --duration 2");
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_NE(again.err.find("scene.json"), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("--force"), std::string::npos) << again.err;
+  EXPECT_EQ(RunParmg("simulate --out " + Q(dir_ / "d") + " --duration 2 --no-lidar --force").exit_code, 0);
+}
+
+TEST_F(CliSimulate, BadOptionsAreOneLineErrors) {
+  for (const auto& [args, needle] :
+       std::vector<std::pair<std::string, std::string>>{{"--duration -1", "--duration -1"},
+                                                        {"--duration nan", "--duration nan"},
+                                                        {"--scenes 0", "--scenes 0"},
+                                                        {"--scenes 5000", "--scenes 5000"}}) {
+    const CommandResult r = RunParmg("simulate --out " + Q(dir_ / "x") + " " + args);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << args << ": " << r.err;
+  }
+  std::ofstream(dir_ / "file") << "x";
+  const CommandResult file = RunParmg("simulate --out " + Q(dir_ / "file") + " --duration 1");
+  EXPECT_EQ(file.exit_code, 1);
+  EXPECT_NE(file.err.find("not a folder"), std::string::npos) << file.err;
+  const CommandResult config = RunParmg("simulate --out " + Q(dir_ / "y") + " --config " + Q(dir_ / "none.yaml"));
+  EXPECT_EQ(config.exit_code, 1);
+  EXPECT_NE(config.err.find("none.yaml"), std::string::npos) << config.err;
+}
+
+TEST_F(CliSimulate, MapScoresEveryKeyFrameAgainstTheGroundTruth) {
+  ASSERT_EQ(RunParmg("simulate --out " + Q(dir_ / "d") + " --duration 12 --no-lidar").exit_code, 0);
+  auto map = [&](const std::string& name, const std::string& extra) {
+    const CommandResult r = RunParmg("map " + Q(dir_ / "d") + " --out " + Q(dir_ / name) + " " + extra);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream in(dir_ / name / "scene-0001" / "summary.json");
+    return nlohmann::json::parse(in);
+  };
+  const auto pen = map("pen", "");
+  const auto los = map("los", "--set sensor_model.params.empty_area=line_of_sight");
+  ASSERT_TRUE(pen["accuracy"].is_object());
+  EXPECT_EQ(pen["accuracy"]["frames_scored"], 24);  // 2 Hz key frames over 12 s
+  for (const auto* s : {&pen, &los}) {
+    for (const char* key : {"occupied_precision", "occupied_recall", "free_precision", "roc_auc"}) {
+      const double v = (*s)["accuracy"]["final"][key].get<double>();
+      EXPECT_GT(v, 0.1) << key;
+      EXPECT_LE(v, 1.0) << key;
+    }
+    // Radar detections land on things: most occupied cells are within a cell of the truth.
+    EXPECT_GT((*s)["accuracy"]["final"]["occupied_precision"].get<double>(), 0.5);
+  }
+  // Free space behind targets (penetration) reaches into buildings; line of sight does not.
+  EXPECT_GT(los["accuracy"]["final"]["free_precision"].get<double>(),
+            pen["accuracy"]["final"]["free_precision"].get<double>() + 0.03);
+  EXPECT_GT(los["accuracy"]["final"]["occupied_recall"].get<double>(),
+            pen["accuracy"]["final"]["occupied_recall"].get<double>());
+  // metrics.csv: the four scores on emitted rows, empty elsewhere.
+  std::ifstream csv(dir_ / "pen" / "scene-0001" / "metrics.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_NE(line.find(",emitted,gt_occupied_precision,gt_occupied_recall,gt_free_precision,gt_roc_auc,update_ms"),
+            std::string::npos)
+      << line;
+  int emitted = 0, blank = 0;
+  while (std::getline(csv, line)) {
+    if (line.find(",0,,,,,") != std::string::npos) {
+      ++blank;
+    } else {
+      ++emitted;
+    }
+  }
+  EXPECT_EQ(emitted, 24);
+  EXPECT_GT(blank, 300);
+}
+
+TEST_F(CliSimulate, DemoWritesMapsAnimationMetricsAndExports) {
+  const CommandResult r = RunParmg("demo --out " + Q(dir_ / "demo") + " --duration 4 --no-lidar");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* row :
+       {"points per fused frame, kept (all ranges)", "sparsity (share of unknown cells)", "entropy [bit per cell]",
+        "occupied precision (within 1 cell)", "ROC AUC of the probabilities", "ms per fused five-radar frame"}) {
+    EXPECT_NE(r.out.find(row), std::string::npos) << row << "\n" << r.out;
+  }
+  const fs::path d = dir_ / "demo";
+  for (const char* f : {"metrics.csv", "summary.json", "final.png", "final.pcd", "final.bt", "final.ot", "demo.mp4",
+                        "line_of_sight/summary.json", "dataset/v1.0-mini/scene.json"}) {
+    EXPECT_TRUE(fs::is_regular_file(d / f)) << f;
+  }
+  std::size_t pngs = 0;
+  for (const auto& e : fs::directory_iterator(d / "frames")) pngs += e.path().extension() == ".png";
+  EXPECT_EQ(pngs, 8U);  // one per key frame: 2 Hz over 4 s
+  const std::string mp4 = Slurp(d / "demo.mp4");
+  ASSERT_GT(mp4.size(), 1000U);
+  EXPECT_EQ(mp4.substr(4, 4), "ftyp");  // an ISO base media (MP4) file
+  std::ifstream in(d / "summary.json");
+  const auto summary = nlohmann::json::parse(in);
+  EXPECT_DOUBLE_EQ(summary["grid"]["resolution_m"].get<double>(), 0.25);
+  EXPECT_TRUE(summary["accuracy"].is_object());
+  // A rerun replaces the demo's own dataset instead of refusing it.
+  EXPECT_EQ(RunParmg("demo --out " + Q(d) + " --duration 2 --no-lidar --resolution 0.5").exit_code, 0);
+  const CommandResult bad = RunParmg("demo --out " + Q(d) + " --resolution 0");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("--resolution 0"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace parmg::test

@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Ground-truth folders: written, read back, and labelling an ego view.
+#include "parmg/io/ground_truth.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "parmg/core/error.hpp"
+
+namespace parmg {
+namespace {
+
+namespace fs = std::filesystem;
+
+class GroundTruthFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           fmt::format("parmg_gt_{}_{}", ::getpid(), ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    // A 10 × 8 m raster at 0.5 m from (100, 200): one occupied block x in [104, 106), y in [203, 204).
+    raster_.resolution_m = 0.5;
+    raster_.origin_x_m = 100.0;
+    raster_.origin_y_m = 200.0;
+    raster_.width = 20;
+    raster_.height = 16;
+    raster_.occupied.assign(320, 0);
+    for (int r = 6; r < 8; ++r)
+      for (int c = 8; c < 12; ++c) raster_.occupied[r * 20 + c] = 1;
+    // A 2 × 1 m car moving +x at 1 m/s from (102, 206), sampled at 0 and 1 s.
+    objects_ = {{0, "car", "vehicle.car", 102.0, 206.0, 0.0, 2.0, 1.0, 1.5},
+                {1000000, "car", "vehicle.car", 103.0, 206.0, 0.0, 2.0, 1.0, 1.5}};
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+  GroundTruthRaster raster_;
+  std::vector<GroundTruthObject> objects_;
+};
+
+TEST_F(GroundTruthFiles, RoundTripAndRosConventions) {
+  WriteGroundTruth(dir_, raster_, objects_);
+  // ROS map_server: image row 0 is the top (largest y), black = occupied.
+  const cv::Mat image = cv::imread((dir_ / "static.pgm").string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_EQ(image.rows, 16);
+  ASSERT_EQ(image.cols, 20);
+  EXPECT_EQ(image.at<std::uint8_t>(15 - 6, 8), 0);
+  EXPECT_EQ(image.at<std::uint8_t>(6, 8), 254);
+  const GroundTruth gt(dir_);
+  EXPECT_EQ(gt.raster().occupied, raster_.occupied);
+  EXPECT_DOUBLE_EQ(gt.raster().origin_x_m, 100.0);
+  EXPECT_EQ(gt.tracks(), 1U);
+  EXPECT_TRUE(gt.raster().OccupiedAt(104.1, 203.1));
+  EXPECT_TRUE(gt.raster().OccupiedAt(105.9, 203.9));
+  EXPECT_FALSE(gt.raster().OccupiedAt(106.1, 203.5));
+  EXPECT_FALSE(gt.raster().OccupiedAt(50.0, 50.0));  // outside: free
+}
+
+TEST_F(GroundTruthFiles, LabelsAnEgoViewWithStaticAndInterpolatedMovingBoxes) {
+  WriteGroundTruth(dir_, raster_, objects_);
+  const GroundTruth gt(dir_);
+  // A 21 × 21 view at 0.5 m centred on (103, 204), heading +y (yaw 90°): row 0 is y = 209 and
+  // column 0 is x = 98 (the vehicle's left is -x).
+  EgoGrid view;
+  view.size_cells = 21;
+  view.resolution_m = 0.5;
+  view.reference_x_m = 103.0;
+  view.reference_y_m = 204.0;
+  view.yaw_rad = M_PI / 2;
+  view.stamp_us = 500000;  // the car's centre at (102.5, 206)
+  std::vector<std::uint8_t> labels;
+  gt.Label(view, labels);
+  auto at_world = [&](double x, double y) {
+    const double fwd = y - 204.0, left = -(x - 103.0);
+    const int row = static_cast<int>(std::lround(10 - fwd / 0.5)), col = static_cast<int>(std::lround(10 - left / 0.5));
+    return labels[row * 21 + col];
+  };
+  EXPECT_EQ(at_world(104.5, 203.5), 1);  // the block: cell centres at x in 104.5 .. 105.5, y 203.5
+  EXPECT_EQ(at_world(103.5, 203.5), 0);
+  EXPECT_EQ(at_world(102.0, 206.0), 1);  // the car at 0.5 s covers x 101.5 .. 103.5
+  EXPECT_EQ(at_world(103.5, 206.0), 1);
+  EXPECT_EQ(at_world(100.5, 206.0), 0);
+  view.stamp_us = 3000000;  // 2 s after the track ends: gone
+  gt.Label(view, labels);
+  EXPECT_EQ(at_world(103.0, 206.0), 0);
+}
+
+TEST_F(GroundTruthFiles, BadFoldersNameTheFile) {
+  EXPECT_THROW(GroundTruth(dir_ / "missing"), InputError);
+  WriteGroundTruth(dir_, raster_, objects_);
+  {
+    std::ofstream out(dir_ / "dynamic_objects.csv", std::ios::app);
+    out << "5,car,vehicle.car,1,2,nan,1,1,1\n";
+  }
+  try {
+    GroundTruth g(dir_);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("dynamic_objects.csv: line 4"), std::string::npos) << e.what();
+  }
+  WriteGroundTruth(dir_, raster_, {objects_[1], objects_[0]});
+  try {
+    GroundTruth g(dir_);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("must increase"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace parmg
