@@ -26,6 +26,7 @@ add_executable(parmg_unit_tests
   unit/radar_sim_test.cpp
   unit/sim_dataset_test.cpp
   unit/accuracy_test.cpp
+  unit/contract_kit_test.cpp
   unit/ground_truth_test.cpp
 )
 parmg_target_defaults(parmg_unit_tests)
@@ -35,7 +36,7 @@ target_link_libraries(parmg_unit_tests PRIVATE parmg::io parmg::sim GTest::gtest
 target_include_directories(parmg_unit_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(parmg_unit_tests PRIVATE PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
                                                     PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}")
-add_dependencies(parmg_unit_tests parmg_plugin_radar_ism parmg_plugin_bad_abi parmg_plugin_no_entry
+add_dependencies(parmg_unit_tests parmg_plugin_radar_ism parmg_plugin_umrr_ism parmg_plugin_bad_abi parmg_plugin_no_entry
                  parmg_plugin_throwing)
 gtest_discover_tests(parmg_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 

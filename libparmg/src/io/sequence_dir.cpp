@@ -185,23 +185,60 @@ Sequence LoadSequenceDir(const fs::path& dir) {
     path.insert(TimeOf(t), mrpt::poses::CPose3D(mrpt::poses::CPose3DQuat(v[0], v[1], v[2], q)).asTPose());
   }
 
-  // Detections: one cycle per (timestamp_us, sensor).
+  // Detections: one cycle per (timestamp_us, sensor). Cartesian (x, y, z, rcs in dBsm, compensated
+  // velocities) or polar (range, azimuth, elevation, relative radial speed, rcs in m²).
   const Csv det = ReadCsv(dir / "detections.csv");
-  const std::size_t c_t = det.Column("timestamp_us"), c_s = det.Column("sensor"), c_x = det.Column("x"),
-                    c_y = det.Column("y"), c_z = det.Column("z"), c_rcs = det.Column("rcs"),
-                    c_vx = det.Column("vx_comp"), c_vy = det.Column("vy_comp");
+  const bool polar = std::find(det.header.begin(), det.header.end(), "range_m") != det.header.end();
+  const std::size_t c_t = det.Column("timestamp_us"), c_s = det.Column("sensor");
+  std::size_t c_x = 0, c_y = 0, c_z = 0, c_rcs = 0, c_vx = 0, c_vy = 0;
+  std::size_t c_range = 0, c_az = 0, c_el = 0, c_vr = 0, c_rcs_m2 = 0;
+  if (polar) {
+    c_range = det.Column("range_m"), c_az = det.Column("azimuth_deg"), c_el = det.Column("elevation_deg");
+    c_vr = det.Column("radial_speed_mps"), c_rcs_m2 = det.Column("rcs_m2");
+  } else {
+    c_x = det.Column("x"), c_y = det.Column("y"), c_z = det.Column("z"), c_rcs = det.Column("rcs");
+    c_vx = det.Column("vx_comp"), c_vy = det.Column("vy_comp");
+  }
   auto optional = [&](const char* name) -> long {
     const auto it = std::find(det.header.begin(), det.header.end(), name);
     return it == det.header.end() ? -1 : static_cast<long>(it - det.header.begin());
   };
   const long c_dyn = optional("dyn_prop"), c_amb = optional("ambig_state"), c_inv = optional("invalid_state"),
              c_pdh0 = optional("pdh0"), c_id = optional("id");
-  const std::vector<std::string> known = {"timestamp_us",  "sensor",  "x",       "y",        "z",
-                                          "rcs",           "vx_comp", "vy_comp", "dyn_prop", "ambig_state",
-                                          "invalid_state", "pdh0",    "id"};
+  const std::vector<std::string> known = {"timestamp_us",
+                                          "sensor",
+                                          "x",
+                                          "y",
+                                          "z",
+                                          "rcs",
+                                          "vx_comp",
+                                          "vy_comp",
+                                          "dyn_prop",
+                                          "ambig_state",
+                                          "invalid_state",
+                                          "pdh0",
+                                          "id",
+                                          "range_m",
+                                          "azimuth_deg",
+                                          "elevation_deg",
+                                          "radial_speed_mps",
+                                          "rcs_m2"};
   for (const std::string& h : det.header) {
     if (std::find(known.begin(), known.end(), h) == known.end()) seq.extra_columns.push_back(h);
   }
+  // World pose of the ego at t (within the pose range), for the sensors' own velocity.
+  auto ego_at = [&](std::int64_t t) {
+    mrpt::poses::CPose3D pose;
+    bool valid = false;
+    path.interpolate(TimeOf(std::clamp(t, first, last)), pose, valid);
+    Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+    const auto r = pose.getRotationMatrix();
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) out.linear()(a, b) = r(a, b);
+    }
+    out.translation() = Eigen::Vector3d(pose.x(), pose.y(), pose.z());
+    return out;
+  };
   std::map<std::string, std::size_t> sensor_index;
   for (std::size_t i = 0; i < seq.sensors.size(); ++i) sensor_index[seq.sensors[i].name] = i;
   std::map<std::pair<std::int64_t, std::size_t>, std::size_t> cycle_of;  // (stamp, sensor) -> scan index
@@ -245,12 +282,48 @@ Sequence LoadSequenceDir(const fs::path& dir) {
       seq.scans.push_back(std::move(scan));
     }
     RadarDetection d;
-    d.x_m = static_cast<float>(Number(det, line, c_x, f[c_x]));
-    d.y_m = static_cast<float>(Number(det, line, c_y, f[c_y]));
-    d.z_m = static_cast<float>(Number(det, line, c_z, f[c_z]));
-    d.rcs_dbsm = static_cast<float>(Number(det, line, c_rcs, f[c_rcs]));
-    d.vx_comp_mps = static_cast<float>(Number(det, line, c_vx, f[c_vx]));
-    d.vy_comp_mps = static_cast<float>(Number(det, line, c_vy, f[c_vy]));
+    if (polar) {
+      const double range = Number(det, line, c_range, f[c_range]);
+      const double az = Number(det, line, c_az, f[c_az]) * M_PI / 180.0;
+      const double el = Number(det, line, c_el, f[c_el]) * M_PI / 180.0;
+      const double vr = Number(det, line, c_vr, f[c_vr]);
+      const double rcs_m2 = Number(det, line, c_rcs_m2, f[c_rcs_m2]);
+      if (!(range >= 0.0)) {
+        throw InputError(det.file.string() + ":" + std::to_string(line) + ": column 'range_m': " + f[c_range] +
+                         " is negative");
+      }
+      if (!(rcs_m2 > 0.0)) {
+        throw InputError(det.file.string() + ":" + std::to_string(line) + ": column 'rcs_m2': " + f[c_rcs_m2] +
+                         " must be positive (linear m², converted to dBsm)");
+      }
+      const Eigen::Vector3d u(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      d.x_m = static_cast<float>(range * u.x());
+      d.y_m = static_cast<float>(range * u.y());
+      d.z_m = static_cast<float>(range * u.z());
+      d.rcs_dbsm = static_cast<float>(10.0 * std::log10(rcs_m2));
+      // Ego-motion compensation: the object's radial speed = the measured (relative) one plus the
+      // sensor's own speed along the line of sight, the sensor's velocity from the poses ±20 ms.
+      const Eigen::Isometry3d& mount = seq.sensors[s->second].ego_from_sensor;
+      const std::int64_t t0 = std::max(first, t - 20000), t1 = std::min(last, t + 20000);
+      Eigen::Vector3d v_sensor = Eigen::Vector3d::Zero();
+      if (t1 > t0) {
+        v_sensor = ((ego_at(t1) * mount).translation() - (ego_at(t0) * mount).translation()) /
+                   (static_cast<double>(t1 - t0) * 1e-6);
+      }
+      const Eigen::Isometry3d world_from_sensor = seq.scans[it->second].world_from_ego * mount;
+      const double v_comp = vr + v_sensor.dot(world_from_sensor.linear() * u);
+      d.vx_mps = static_cast<float>(vr * u.x());
+      d.vy_mps = static_cast<float>(vr * u.y());
+      d.vx_comp_mps = static_cast<float>(v_comp * u.x());
+      d.vy_comp_mps = static_cast<float>(v_comp * u.y());
+    } else {
+      d.x_m = static_cast<float>(Number(det, line, c_x, f[c_x]));
+      d.y_m = static_cast<float>(Number(det, line, c_y, f[c_y]));
+      d.z_m = static_cast<float>(Number(det, line, c_z, f[c_z]));
+      d.rcs_dbsm = static_cast<float>(Number(det, line, c_rcs, f[c_rcs]));
+      d.vx_comp_mps = static_cast<float>(Number(det, line, c_vx, f[c_vx]));
+      d.vy_comp_mps = static_cast<float>(Number(det, line, c_vy, f[c_vy]));
+    }
     d.dyn_prop = int8_field(line, c_dyn, c_dyn < 0 ? "" : f[c_dyn], 1);
     d.ambig_state = int8_field(line, c_amb, c_amb < 0 ? "" : f[c_amb], 3);
     d.invalid_state = int8_field(line, c_inv, c_inv < 0 ? "" : f[c_inv], 0);
