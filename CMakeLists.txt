@@ -8,6 +8,7 @@ option(PARMG_BUILD_TESTS "Build the tests" ON)
 option(PARMG_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
 include(ParmgDefaults)
 
 # Everything that runs lands in build/bin, so the README can name one path.
@@ -29,7 +30,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt 9 REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(mrpt-poses REQUIRED)  # pose interpolation for sequence directories
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(Threads REQUIRED)
 find_package(octomap 1.9 REQUIRED)
 
 add_subdirectory(libparmg)
@@ -42,6 +44,24 @@ if(PARMG_BUILD_APPS)
   find_package(mrpt-obs REQUIRED)
   add_subdirectory(apps)
 endif()
+# The install tree: bin/parmg, the plugins in lib/parmg/plugins, the presets in share/parmg/config,
+# and the plugin SDK (headers, parmg::model_api, parmg::core, the CMake package).
+include(CMakePackageConfigHelpers)
+set(PARMG_INSTALL_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/parmg")
+set(PARMG_INSTALL_PLUGIN_DIR "${CMAKE_INSTALL_LIBDIR}/parmg/plugins")
+set(PARMG_INSTALL_BIN_DIR "${CMAKE_INSTALL_BINDIR}")
+install(DIRECTORY config/ DESTINATION "${CMAKE_INSTALL_DATADIR}/parmg/config")
+install(DIRECTORY DESTINATION "${PARMG_INSTALL_PLUGIN_DIR}")
+install(EXPORT parmgTargets NAMESPACE parmg:: DESTINATION "${PARMG_INSTALL_CMAKE_DIR}")
+configure_package_config_file(cmake/parmgConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/parmgConfig.cmake"
+  INSTALL_DESTINATION "${PARMG_INSTALL_CMAKE_DIR}"
+  PATH_VARS PARMG_INSTALL_PLUGIN_DIR PARMG_INSTALL_BIN_DIR)
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/parmgConfigVersion.cmake"
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/parmgConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/parmgConfigVersion.cmake"
+              cmake/ParmgSensorModel.cmake
+        DESTINATION "${PARMG_INSTALL_CMAKE_DIR}")
+
 if(PARMG_BUILD_TESTS)
   enable_testing()
   find_package(GTest 1.11 REQUIRED)

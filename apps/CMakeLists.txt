@@ -9,6 +9,7 @@ add_executable(parmg
   map_command.cpp
   map_scene.cpp
   simulate_command.cpp
+  plugins_command.cpp
   report.cpp
 )
 parmg_target_defaults(parmg)
@@ -16,7 +17,7 @@ target_link_libraries(parmg PRIVATE parmg::io parmg::sim CLI11::CLI11 nlohmann_j
                                     octomap mrpt::maps mrpt::obs mrpt::poses)
 target_include_directories(parmg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The bench loads the reference model as the application does.
-add_dependencies(parmg parmg_plugin_radar_ism)
+add_dependencies(parmg parmg_plugin_radar_ism parmg_plugin_umrr_ism)
 
 target_compile_definitions(parmg PRIVATE
   PARMG_VERSION="${PROJECT_VERSION}"
@@ -30,3 +31,5 @@ target_link_libraries(parmg_bench_engine PRIVATE parmg::io nlohmann_json::nlohma
 target_include_directories(parmg_bench_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bench)
 target_link_options(parmg_bench_engine PRIVATE -Wl,--as-needed)
 add_dependencies(parmg parmg_bench_engine)
+
+install(TARGETS parmg parmg_bench_engine RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")

@@ -112,7 +112,7 @@ Action RegisterBench(CLI::App& app) {
     double edge_m = 100.0;
     int frames = 100;
     bool no_peers = false;
-    std::string config = PARMG_CONFIG_DIR "/nuscenes.yaml";
+    std::string config = DefaultConfig();
     std::uint32_t seed = 1;
   };
   auto opt = std::make_shared<Options>();

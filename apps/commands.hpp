@@ -2,10 +2,17 @@
 #pragma once
 
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
 namespace parmg::cli {
+
+/// The folder of the config presets: `<prefix>/share/parmg/config` next to an installed
+/// executable, else the source tree's config/ (a build tree).
+std::string ConfigDir();
+/// ConfigDir() + "/nuscenes.yaml", the default config of every command.
+std::string DefaultConfig();
 
 /// A subcommand's action, run after parsing; returns the process exit code.
 using Action = std::function<int()>;
@@ -16,5 +23,6 @@ Action RegisterDemo(CLI::App& app);
 Action RegisterBench(CLI::App& app);
 Action RegisterMap(CLI::App& app);
 Action RegisterSimulate(CLI::App& app);
+Action RegisterPlugins(CLI::App& app);
 
 }  // namespace parmg::cli

@@ -34,7 +34,7 @@ struct DemoOptions {
   double resolution_m = 0.25;
   double duration_s = 20.0;
   std::uint64_t seed = 1;
-  std::string config = PARMG_CONFIG_DIR "/nuscenes.yaml";
+  std::string config = DefaultConfig();
   bool lidar = true;
 };
 

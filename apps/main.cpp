@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // parmg: the command line. Thin: parse, call the library, report.
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <map>
 
@@ -8,6 +9,24 @@
 
 #include "commands.hpp"
 #include "parmg/core/error.hpp"
+
+namespace parmg::cli {
+
+std::string ConfigDir() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "parmg" / "config";
+    if (std::filesystem::is_regular_file(installed / "nuscenes.yaml", ec)) return installed.string();
+  }
+  return PARMG_CONFIG_DIR;
+}
+
+std::string DefaultConfig() {
+  return ConfigDir() + "/nuscenes.yaml";
+}
+
+}  // namespace parmg::cli
 
 int main(int argc, char** argv) {
   CLI::App app{"PARMG: dense probabilistic occupancy grid maps from sparse automotive radar point clouds", "parmg"};
@@ -24,6 +43,7 @@ int main(int argc, char** argv) {
   add(&parmg::cli::RegisterMap);
   add(&parmg::cli::RegisterBench);
   add(&parmg::cli::RegisterSimulate);
+  add(&parmg::cli::RegisterPlugins);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

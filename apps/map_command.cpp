@@ -81,7 +81,7 @@ Action RegisterMap(CLI::App& app) {
     std::error_code ec;
     std::string config_path = opt->config;
     if (!fs::exists(config_path, ec) && config_path.find('/') == std::string::npos) {
-      const fs::path preset = fs::path(PARMG_CONFIG_DIR) / (config_path + ".yaml");
+      const fs::path preset = fs::path(ConfigDir()) / (config_path + ".yaml");
       if (fs::exists(preset, ec)) config_path = preset.string();
     }
     const ConfigFile config = LoadConfigFile(config_path, opt->sets);

@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "commands.hpp"
 #include "parmg/core/radar_scan.hpp"
 #include "parmg/io/config_file.hpp"
 #include "parmg/io/ground_truth.hpp"
@@ -26,7 +27,7 @@ namespace parmg::cli {
 struct MapOptions {
   std::string input;
   std::string out = "out/map";
-  std::string config = PARMG_CONFIG_DIR "/nuscenes.yaml";
+  std::string config = DefaultConfig();
   std::vector<std::string> sets;
   std::vector<std::string> scenes;
   std::string version = "v1.0-mini";

@@ -30,7 +30,7 @@ void PrintSimulatedScene(const sim::SimulatedScene& s) {
 Action RegisterSimulate(CLI::App& app) {
   auto opt = std::make_shared<sim::SimulateOptions>();
   auto out = std::make_shared<std::string>();
-  auto config = std::make_shared<std::string>(PARMG_CONFIG_DIR "/nuscenes.yaml");
+  auto config = std::make_shared<std::string>(DefaultConfig());
   CLI::App* sub = app.add_subcommand(
       "simulate",
       "Simulate street scenes (five ARS 408-21 radars, a 32-beam LiDAR, ground truth) and write them in "

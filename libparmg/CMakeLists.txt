@@ -8,7 +8,7 @@ add_library(parmg::model_api ALIAS parmg_model_api)
 target_include_directories(parmg_model_api INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(parmg_model_api INTERFACE Eigen3::Eigen)
+target_link_libraries(parmg_model_api INTERFACE Eigen3::Eigen Threads::Threads)  # threads: the contract kit
 target_compile_features(parmg_model_api INTERFACE cxx_std_17)
 
 add_library(parmg_core
@@ -64,3 +64,14 @@ add_library(parmg_sim
 add_library(parmg::sim ALIAS parmg_sim)
 parmg_target_defaults(parmg_sim)
 target_link_libraries(parmg_sim PUBLIC parmg_io PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+
+# The plugin SDK: the model and core headers, parmg::model_api and parmg::core (Eigen only).
+set_target_properties(parmg_core PROPERTIES EXPORT_NAME core)
+set_target_properties(parmg_model_api PROPERTIES EXPORT_NAME model_api)
+target_include_directories(parmg_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+install(TARGETS parmg_model_api parmg_core EXPORT parmgTargets
+        ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}"
+        INCLUDES DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+install(DIRECTORY include/parmg/core include/parmg/model DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/parmg"
+        PATTERN plugin_loader.hpp EXCLUDE)  # the loader is the host's, not part of the SDK

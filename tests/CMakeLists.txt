@@ -69,6 +69,13 @@ if(PARMG_BUILD_APPS)
   set_tests_properties(sim_devkit_crosscheck PROPERTIES LABELS crosscheck)
 endif()
 
+# The plugin SDK end to end: install, build a vendor plugin out of tree, map with it.
+if(PARMG_BUILD_APPS AND PARMG_BUILD_PLUGINS)
+  add_test(NAME sdk_out_of_tree_plugin
+           COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/sdk/run_sdk_test.sh" "${CMAKE_BINARY_DIR}" "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(sdk_out_of_tree_plugin PROPERTIES LABELS integration TIMEOUT 600)
+endif()
+
 # Formatting is part of the test run: a diff from clang-format fails it.
 add_test(NAME clang_format COMMAND "${PROJECT_SOURCE_DIR}/tools/check-format")
 set_tests_properties(clang_format PROPERTIES LABELS format)

@@ -1,3 +1,3 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # The reference radar ISM, built as any vendor's model: one MODULE against the public headers.
-parmg_add_sensor_model(radar_ism SOURCES radar_ism_model.cpp)
+parmg_add_sensor_model(radar_ism SOURCES radar_ism_model.cpp INSTALL)

@@ -119,6 +119,41 @@ std::vector<const LoadedPlugin*> DiscoverPlugins() {
   return out;
 }
 
+std::vector<PluginListing> ListPlugins() {
+  std::vector<PluginListing> out;
+  std::size_t from_env = 0;
+  if (const char* env = std::getenv("PARMG_PLUGIN_PATH")) {
+    std::stringstream ss(env);
+    for (std::string item; std::getline(ss, item, ':');) from_env += item.empty() ? 0 : 1;
+  }
+  const std::vector<fs::path> search = PluginSearchPath();
+  std::map<std::string, fs::path> first_of_name;
+  for (std::size_t d = 0; d < search.size(); ++d) {
+    std::error_code ec;
+    if (!fs::is_directory(search[d], ec)) continue;
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::directory_iterator(search[d], ec)) {
+      const std::string file = entry.path().filename().string();
+      if (file.rfind("libparmg_", 0) == 0 && entry.path().extension() == ".so") files.push_back(entry.path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const fs::path& file : files) {
+      PluginListing item;
+      item.path = file;
+      item.origin = d < from_env ? "$PARMG_PLUGIN_PATH" : "next to the executable";
+      try {
+        item.plugin = &LoadPlugin(file);
+        const auto [it, first] = first_of_name.emplace(item.plugin->entry->name, file);
+        if (!first) item.shadowed_by = it->second.string();
+      } catch (const InputError& e) {
+        item.error = e.what();
+      }
+      out.push_back(std::move(item));
+    }
+  }
+  return out;
+}
+
 std::unique_ptr<SensorModel> CreateModel(const LoadedPlugin& plugin, const ModelParams& params) {
   try {
     std::unique_ptr<SensorModel> model(plugin.entry->create(params));

@@ -27,8 +27,20 @@ const LoadedPlugin& LoadPlugin(const std::filesystem::path& path);
 /// Finds the library of model 'name' (file `libparmg_<name>.so`) on the search path and loads it.
 const LoadedPlugin& LoadPluginByName(const std::string& name);
 
-/// Every plugin library found on the search path (loaded), for `parmg plugins`.
+/// Every plugin library found on the search path (loaded). Throws on the first that fails.
 std::vector<const LoadedPlugin*> DiscoverPlugins();
+
+/// One `libparmg_*.so` on the search path, for `parmg plugins`: loaded, or why not.
+struct PluginListing {
+  std::filesystem::path path;
+  std::string origin;                  ///< "$PARMG_PLUGIN_PATH" or "next to the executable"
+  const LoadedPlugin* plugin = nullptr;  ///< null when it failed to load
+  std::string error;                   ///< the InputError message when it failed
+  std::string shadowed_by;             ///< path of an earlier library with the same model name
+};
+
+/// Every candidate library on the search path in search order, without stopping at a bad one.
+std::vector<PluginListing> ListPlugins();
 
 /// Creates a model from a loaded plugin; a throwing constructor becomes an InputError naming
 /// the plugin file and model.
