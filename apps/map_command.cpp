@@ -110,6 +110,13 @@ Action RegisterMap(CLI::App& app) {
 
     // Made here, in one thread: reading ModelParams is not thread-safe (it records used keys).
     const std::shared_ptr<const SensorModel> config_model = MakeSensorModel(config.model);
+    std::map<std::string, std::shared_ptr<const SensorModel>> sensor_models;
+    std::map<std::string, std::string> sensor_model_names;
+    for (const SensorMount& m : config.sensors) {
+      if (!m.has_model) continue;
+      sensor_models[m.name] = MakeSensorModel(m.model);
+      sensor_model_names[m.name] = m.model.name;
+    }
     Progress progress;
     progress.scenes = jobs.size();
     std::atomic<std::size_t> next{0};
@@ -124,6 +131,8 @@ Action RegisterMap(CLI::App& app) {
           } else {
             const SceneInput in = jobs[k].second();
             SceneExtras extras;
+            extras.sensor_models = sensor_models;
+            extras.sensor_model_names = sensor_model_names;
             if (opt->ground_truth && in.format == "nuscenes") {
               const fs::path gt = input / "parmg_ground_truth" / in.name;
               if (fs::is_regular_file(gt / "static.yaml")) {

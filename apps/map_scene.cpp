@@ -63,7 +63,12 @@ SceneInput FromNuScenes(const NuScenesDataset& data, const std::string& name) {
     c.pcd = s.file;
     in.cycles.push_back(std::move(c));
   }
-  for (const auto& [channel, pose] : mounts) in.mounts.push_back(SensorMount{channel, pose});
+  for (const auto& [channel, pose] : mounts) {
+    SensorMount m;
+    m.name = channel;
+    m.ego_from_sensor = pose;
+    in.mounts.push_back(m);
+  }
   if (in.cycles.empty()) throw InputError("scene " + name + ": no radar sweeps");
   return in;
 }
@@ -74,7 +79,10 @@ SceneInput FromSequence(const fs::path& dir) {
   in.name = seq.name;
   in.format = "sequence";
   for (const SequenceSensor& s : seq.sensors) {
-    in.mounts.push_back(SensorMount{s.name, s.ego_from_sensor});
+    SensorMount m;
+    m.name = s.name;
+    m.ego_from_sensor = s.ego_from_sensor;
+    in.mounts.push_back(m);
     if (!s.model.empty()) in.models[s.name] = s.model;
   }
   for (SequenceScan& scan : seq.scans) {
@@ -176,17 +184,29 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
   fs::create_directories(frames, ec);
   if (ec) throw InputError(frames.string() + ": cannot create: " + ec.message());
 
-  // Sensors: the config's model (made once, shared: models are stateless), or the one a sequence
-  // names for a sensor (with no params).
+  // Sensors: a sensor's own model from the config, else the one a sequence names for it (with no
+  // params), else the config's model (made once, shared: models are stateless).
   std::map<std::string, std::shared_ptr<const SensorModel>> models;
   models[""] = config_model;
   std::vector<SensorSetup> sensors;
+  Json sensors_json = Json::array();
   for (const SensorMount& m : in.mounts) {
     std::string name;
     if (const auto it = in.models.find(m.name); it != in.models.end() && it->second != config.model.name)
       name = it->second;
+    if (const auto own = extras.sensor_models.find(m.name); own != extras.sensor_models.end()) {
+      sensors.push_back(SensorSetup{m.name, m.ego_from_sensor, own->second});
+      const auto label = extras.sensor_model_names.find(m.name);
+      sensors_json.push_back({{"name", m.name},
+                              {"model", label == extras.sensor_model_names.end() ? "" : label->second},
+                              {"from", "config sensors[].sensor_model"}});
+      continue;
+    }
     if (models.count(name) == 0) models[name] = MakeSensorModel(SensorModelChoice{name, "", ModelParams("params")});
     sensors.push_back(SensorSetup{m.name, m.ego_from_sensor, models[name]});
+    sensors_json.push_back({{"name", m.name},
+                            {"model", name.empty() ? config.model.name : name},
+                            {"from", name.empty() ? "config sensor_model" : "sequence.yaml"}});
   }
   Mapper mapper(config.mapper, sensors);
   const RadarFilter filter(config.mapper.filter);
@@ -297,6 +317,7 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
   summary["input"] = {
       {"format", in.format}, {"path", input_identity}, {"version", in.format == "nuscenes" ? opt.version : ""}};
   summary["config"] = ConfigJson(config);
+  summary["sensors"] = sensors_json;
   summary["grid"] = {{"resolution_m", view.resolution_m},
                      {"size_cells", view.size_cells},
                      {"convention",

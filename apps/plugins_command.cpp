@@ -47,8 +47,8 @@ Action RegisterPlugins(CLI::App& app) {
       fmt::print("{:<14}{:>4}  {:<24}{}\n", "model", "ABI", "from", "library");
       for (const PluginListing& p : list) {
         if (p.plugin) {
-          fmt::print("{:<14}{:>4}  {:<24}{}{}\n    {}\n", p.plugin->entry->name, p.plugin->entry->abi_version,
-                     p.origin, p.path.string(), p.shadowed_by.empty() ? "" : " (shadowed by " + p.shadowed_by + ")",
+          fmt::print("{:<14}{:>4}  {:<24}{}{}\n    {}\n", p.plugin->entry->name, p.plugin->entry->abi_version, p.origin,
+                     p.path.string(), p.shadowed_by.empty() ? "" : " (shadowed by " + p.shadowed_by + ")",
                      p.plugin->entry->description);
         } else {
           fmt::print("{:<14}{:>4}  {:<24}{}\n", "(not loaded)", "-", p.origin, p.error);
@@ -59,7 +59,8 @@ Action RegisterPlugins(CLI::App& app) {
       for (const auto& dir : PluginSearchPath()) fmt::print(" {}", dir.string());
       fmt::print("\n");
     }
-    if (errors > 0) std::cerr << fmt::format("parmg: error: {} plugin librar{} failed to load\n", errors, errors == 1 ? "y" : "ies");
+    if (errors > 0)
+      std::cerr << fmt::format("parmg: error: {} plugin librar{} failed to load\n", errors, errors == 1 ? "y" : "ies");
     return errors == 0 ? 0 : 1;
   };
 }

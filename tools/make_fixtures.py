@@ -3,6 +3,8 @@
 """Writes the small input fixtures of the `parmg map` tests (deterministic; run from the repo root):
 
 tests/fixtures/sequence_street/   a plain sequence directory: two radars, 3 s of driving past a wall
+tests/fixtures/sequence_umrr/     a sequence directory of two UMRR-type corner radars reporting polar
+                                  detections (range, azimuth, elevation, radial speed, RCS in m²)
 tests/fixtures/nuscenes_mini/     a nuScenes-layout dataroot of two scenes whose sweeps are copies of
                                   the three real sweeps in tests/fixtures/nuscenes_radar (poses made up)
 Only the Python standard library is used.
@@ -113,6 +115,51 @@ def nuscenes_mini():
                 "(poses, calibration, tokens) are made up. Only the tables `parmg map` reads are present.\n")
 
 
+def sequence_umrr():
+    out = os.path.join(ROOT, "sequence_umrr")
+    os.makedirs(out, exist_ok=True)
+    mounts = {"CORNER_LEFT": (3.5, 0.8, 0.5, math.radians(45)), "CORNER_RIGHT": (3.5, -0.8, 0.5, math.radians(-45))}
+    with open(os.path.join(out, "sequence.yaml"), "w") as f:
+        f.write("# Two UMRR-type corner radars (model umrr_ism) on a vehicle driving 3 s at 5 m/s: a wall 6 m to\n"
+                "# the left, a parked car and a pole to the right, an overhead sign 5 m up across the road at x = 30.\n"
+                "name: umrr\n"
+                "sensors:\n")
+        for name, (x, y, z, yaw) in mounts.items():
+            f.write(f"  - {{name: {name}, translation: [{x}, {y}, {z}], "
+                    f"rotation: [{math.cos(yaw / 2):.16f}, 0, 0, {math.sin(yaw / 2):.16f}], model: umrr_ism}}\n")
+    with open(os.path.join(out, "ego_poses.csv"), "w") as f:
+        f.write("timestamp_us,x,y,z,qw,qx,qy,qz\n")
+        for k in range(0, 41):
+            f.write(f"{k * 100000},{0.5 * k:.3f},0,0,1,0,0,0\n")
+    # World points: (x, y, z, rcs in m²).
+    world = [(x * 0.5, 6.0, 0.8, 5.0) for x in range(0, 100)]  # wall
+    world += [(18.0 + dx, -4.0 + dy, 0.6, 10.0) for dx in (0.0, 2.0, 4.0) for dy in (0.0, -1.8)]  # parked car
+    world += [(40.0, -5.0, 1.0, 3.0)]  # pole
+    world += [(30.0, y * 1.0, 5.0, 20.0) for y in range(-5, 6)]  # overhead sign
+    rng = random.Random(5)
+    with open(os.path.join(out, "detections.csv"), "w") as f:
+        f.write("timestamp_us,sensor,range_m,azimuth_deg,elevation_deg,radial_speed_mps,rcs_m2\n")
+        for cycle in range(45):  # 15 Hz, 3 s
+            for s, (sensor, (mx, my, mz, myaw)) in enumerate(sorted(mounts.items())):
+                t = cycle * 66667 + s * 10000
+                ego_x = 5.0 * t / 1e6
+                sx, sy, sz = ego_x + mx, my, mz
+                for (wx, wy, wz, rcs) in world:
+                    dx, dy, dz = wx - sx, wy - sy, wz - sz
+                    u = math.cos(myaw) * dx + math.sin(myaw) * dy
+                    v = -math.sin(myaw) * dx + math.cos(myaw) * dy
+                    horizontal = math.hypot(u, v)
+                    r, az, el = math.sqrt(horizontal ** 2 + dz ** 2), math.atan2(v, u), math.atan2(dz, horizontal)
+                    if r < 0.5 or r > 50.0 or abs(az) > math.radians(48) or rng.random() < 0.3:
+                        continue
+                    # Radial speed relative to the sensor moving at +5 m/s along x: d(range)/dt.
+                    radial = -5.0 * dx / r
+                    f.write(f"{t},{sensor},{r + rng.gauss(0, 0.1):.3f},{math.degrees(az) + rng.gauss(0, 0.3):.3f},"
+                            f"{math.degrees(el) + rng.gauss(0, 0.5):.3f},{radial + rng.gauss(0, 0.05):.3f},"
+                            f"{rcs * math.exp(rng.gauss(0, 0.3)):.3f}\n")
+
+
 if __name__ == "__main__":
     sequence_street()
+    sequence_umrr()
     nuscenes_mini()

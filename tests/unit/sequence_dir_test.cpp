@@ -104,3 +104,65 @@ TEST_F(SequenceDir, BadInputNamesFileLineAndColumn) {
 
 }  // namespace
 }  // namespace parmg
+
+namespace parmg {
+namespace {
+
+TEST_F(SequenceDir, PolarDetectionsWithRcsInSquareMetresAndEgoCompensation) {
+  // The ego drives +x at 10 m/s (poses 0 .. 1 s); sensor F looks forward from (3.4, 0, 0.5).
+  Write("ego_poses.csv", "timestamp_us,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n1000000,10,0,0,1,0,0,0\n");
+  // A static target 20 m ahead, 30° left, 5.739° up: it closes at 10 m/s · cos 30° cos 5.739°.
+  const double closing = -10.0 * std::cos(M_PI / 6) * std::cos(5.739 * M_PI / 180);
+  Write("detections.csv",
+        "timestamp_us,sensor,range_m,azimuth_deg,elevation_deg,radial_speed_mps,rcs_m2\n"
+        "500000,F,20,30,5.739," +
+            std::to_string(closing) +
+            ",4\n"
+            "500000,F,10,0,0,0,0.01\n");
+  const Sequence seq = LoadSequenceDir(dir_);
+  ASSERT_EQ(seq.scans.size(), 1U);
+  const auto& d = seq.scans[0].scan.detections;
+  ASSERT_EQ(d.size(), 2U);
+  const double el = 5.739 * M_PI / 180;
+  EXPECT_NEAR(d[0].x_m, 20 * std::cos(el) * std::cos(M_PI / 6), 1e-5);
+  EXPECT_NEAR(d[0].y_m, 20 * std::cos(el) * std::sin(M_PI / 6), 1e-5);
+  EXPECT_NEAR(d[0].z_m, 20 * std::sin(el), 1e-5);
+  EXPECT_NEAR(d[0].rcs_dbsm, 10 * std::log10(4.0), 1e-5);  // 6.02 dBsm
+  EXPECT_NEAR(d[1].rcs_dbsm, -20.0, 1e-5);                 // 0.01 m²
+  // Relative radial speed split along the line of sight; compensated: the target does not move.
+  EXPECT_NEAR(d[0].vx_mps, closing * std::cos(el) * std::cos(M_PI / 6), 1e-4);
+  EXPECT_NEAR(d[0].vx_comp_mps, 0.0, 1e-4);
+  EXPECT_NEAR(d[0].vy_comp_mps, 0.0, 1e-4);
+  // A target dead ahead with zero relative speed moves with the ego: +10 m/s compensated.
+  EXPECT_NEAR(d[1].vx_comp_mps, 10.0, 1e-4);
+}
+
+TEST_F(SequenceDir, PolarBadValuesNameTheColumn) {
+  Write("detections.csv",
+        "timestamp_us,sensor,range_m,azimuth_deg,elevation_deg,radial_speed_mps,rcs_m2\n"
+        "500000,F,20,30,0,0,0\n");
+  ExpectError("detections.csv:2: column 'rcs_m2': 0 must be positive (linear m², converted to dBsm)");
+  Write("detections.csv",
+        "timestamp_us,sensor,range_m,azimuth_deg,elevation_deg,radial_speed_mps,rcs_m2\n"
+        "500000,F,-3,30,0,0,1\n");
+  ExpectError("detections.csv:2: column 'range_m': -3 is negative");
+  Write("detections.csv", "timestamp_us,sensor,range_m,azimuth_deg,radial_speed_mps,rcs_m2\n500000,F,20,30,0,1\n");
+  ExpectError("elevation_deg");
+}
+
+TEST(SequenceUmrrFixture, StaticWorldCompensatesToStandingStill) {
+  const Sequence seq = LoadSequenceDir(std::filesystem::path(PARMG_FIXTURES_DIR) / "sequence_umrr");
+  ASSERT_EQ(seq.sensors.size(), 2U);
+  EXPECT_EQ(seq.sensors[0].model, "umrr_ism");
+  std::size_t n = 0;
+  for (const SequenceScan& s : seq.scans) {
+    for (const RadarDetection& d : s.scan.detections) {
+      ++n;
+      EXPECT_LT(std::hypot(d.vx_comp_mps, d.vy_comp_mps), 0.3F);  // noise 0.05 m/s, angles noisy
+    }
+  }
+  EXPECT_GT(n, 2000U);
+}
+
+}  // namespace
+}  // namespace parmg

@@ -53,7 +53,7 @@ class Reader {
 };
 
 Eigen::Isometry3d Mount(const Reader& reader, const YAML::Node& node, const std::string& where) {
-  reader.Keys(node, where, {"name", "translation", "rotation", "yaw_deg"});
+  reader.Keys(node, where, {"name", "translation", "rotation", "yaw_deg", "sensor_model"});
   std::vector<double> t{0.0, 0.0, 0.0};
   reader.Get(node, where, "translation", t);
   if (t.size() != 3) reader.Fail(where + ".translation", "needs 3 numbers [x, y, z]");
@@ -229,6 +229,18 @@ ConfigFile LoadConfigFile(const fs::path& path, const std::vector<std::string>& 
       reader.Get(list[i], where, "name", mount.name);
       if (mount.name.empty()) reader.Fail(where + ".name", "is required");
       mount.ego_from_sensor = Mount(reader, list[i], where);
+      if (const YAML::Node sm = list[i]["sensor_model"]) {
+        const std::string at = where + ".sensor_model";
+        reader.Keys(sm, at, {"name", "plugin", "params"});
+        mount.has_model = true;
+        mount.model.params = ModelParams(at + ".params");
+        reader.Get(sm, at, "name", mount.model.name);
+        reader.Get(sm, at, "plugin", mount.model.plugin_path);
+        if (const YAML::Node p = sm["params"]) {
+          if (!p.IsMap()) reader.Fail(at + ".params", "must be a mapping");
+          FlattenParams(reader, p, "", mount.model.params);
+        }
+      }
       out.sensors.push_back(mount);
     }
   }

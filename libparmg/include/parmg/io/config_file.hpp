@@ -14,17 +14,21 @@
 
 namespace parmg {
 
-/// A radar mount from the config's `sensors:` list.
-struct SensorMount {
-  std::string name;
-  Eigen::Isometry3d ego_from_sensor = Eigen::Isometry3d::Identity();
-};
-
 /// Which sensor model, from where, with which params.
 struct SensorModelChoice {
   std::string name = "radar_ism";
   std::string plugin_path;  ///< Empty: find `name` on the plugin search path.
   ModelParams params;
+};
+
+/// A radar mount from the config's `sensors:` list.
+struct SensorMount {
+  std::string name;
+  Eigen::Isometry3d ego_from_sensor = Eigen::Isometry3d::Identity();
+  /// This sensor's own model (`sensors[i].sensor_model`), when it is not the config's
+  /// `sensor_model`: one vehicle can mix radars and models.
+  bool has_model = false;
+  SensorModelChoice model;
 };
 
 /// A parsed config file (config/*.yaml): mapper settings, the sensor model and optional mounts.

@@ -33,10 +33,10 @@ std::vector<const LoadedPlugin*> DiscoverPlugins();
 /// One `libparmg_*.so` on the search path, for `parmg plugins`: loaded, or why not.
 struct PluginListing {
   std::filesystem::path path;
-  std::string origin;                  ///< "$PARMG_PLUGIN_PATH" or "next to the executable"
+  std::string origin;                    ///< "$PARMG_PLUGIN_PATH" or "next to the executable"
   const LoadedPlugin* plugin = nullptr;  ///< null when it failed to load
-  std::string error;                   ///< the InputError message when it failed
-  std::string shadowed_by;             ///< path of an earlier library with the same model name
+  std::string error;                     ///< the InputError message when it failed
+  std::string shadowed_by;               ///< path of an earlier library with the same model name
 };
 
 /// Every candidate library on the search path in search order, without stopping at a bad one.
