@@ -187,7 +187,9 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
   // Sensors: a sensor's own model from the config, else the one a sequence names for it (with no
   // params), else the config's model (made once, shared: models are stateless).
   std::map<std::string, std::shared_ptr<const SensorModel>> models;
+  std::map<std::string, std::string> model_labels;
   models[""] = config_model;
+  model_labels[""] = SensorModelLabel(config.model);
   std::vector<SensorSetup> sensors;
   Json sensors_json = Json::array();
   for (const SensorMount& m : in.mounts) {
@@ -195,15 +197,20 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
     if (const auto it = in.models.find(m.name); it != in.models.end() && it->second != config.model.name)
       name = it->second;
     if (const auto own = extras.sensor_models.find(m.name); own != extras.sensor_models.end()) {
-      sensors.push_back(SensorSetup{m.name, m.ego_from_sensor, own->second});
       const auto label = extras.sensor_model_names.find(m.name);
+      sensors.push_back(SensorSetup{m.name, m.ego_from_sensor, own->second,
+                                    label == extras.sensor_model_names.end() ? "" : "model '" + label->second + "'"});
       sensors_json.push_back({{"name", m.name},
                               {"model", label == extras.sensor_model_names.end() ? "" : label->second},
                               {"from", "config sensors[].sensor_model"}});
       continue;
     }
-    if (models.count(name) == 0) models[name] = MakeSensorModel(SensorModelChoice{name, "", ModelParams("params")});
-    sensors.push_back(SensorSetup{m.name, m.ego_from_sensor, models[name]});
+    if (models.count(name) == 0) {
+      const SensorModelChoice choice{name, "", ModelParams("params")};
+      models[name] = MakeSensorModel(choice);
+      model_labels[name] = SensorModelLabel(choice);
+    }
+    sensors.push_back(SensorSetup{m.name, m.ego_from_sensor, models[name], model_labels[name]});
     sensors_json.push_back({{"name", m.name},
                             {"model", name.empty() ? config.model.name : name},
                             {"from", name.empty() ? "config sensor_model" : "sequence.yaml"}});

@@ -5,7 +5,7 @@ set(PARMG_FIXTURES_DIR "${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 
 # Plugins that misbehave, for the loader's tests; kept off the default search path.
 set(PARMG_TEST_PLUGIN_DIR "${CMAKE_BINARY_DIR}/lib/parmg/test-plugins")
-foreach(name bad_abi no_entry throwing)
+foreach(name bad_abi no_entry throwing nan_evidence)
   parmg_add_sensor_model(${name} SOURCES plugins/${name}_plugin.cpp OUTPUT_DIRECTORY "${PARMG_TEST_PLUGIN_DIR}")
 endforeach()
 
@@ -51,7 +51,7 @@ if(PARMG_BUILD_APPS)
     PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
     PARMG_EXE="$<TARGET_FILE:parmg>"
     PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}")
-  add_dependencies(parmg_cli_tests parmg parmg_plugin_bad_abi parmg_plugin_no_entry parmg_plugin_throwing)
+  add_dependencies(parmg_cli_tests parmg parmg_plugin_bad_abi parmg_plugin_no_entry parmg_plugin_throwing parmg_plugin_nan_evidence)
   gtest_discover_tests(parmg_cli_tests PROPERTIES LABELS integration DISCOVERY_TIMEOUT 60)
 
   # Cross-check against the official nuScenes devkit (PyPI, in the venv tools/setup.sh --test makes).

@@ -53,7 +53,7 @@ TEST(CliPlugins, BadLibrariesOnTheSearchPathAreListedAndFailTheCommand) {
     }
   }
   EXPECT_EQ(errors, 2);  // bad ABI, no entry symbol
-  EXPECT_EQ(loaded, 3);  // the throwing test model and the two in-tree ones
+  EXPECT_EQ(loaded, 4);  // the throwing and NaN test models and the two in-tree ones
 }
 
 class CliMix : public ::testing::Test {
@@ -105,6 +105,29 @@ TEST_F(CliMix, SequenceNamesAModelPerSensorAndTheConfigCanOverrideOne) {
       << err;
   Map("sensors:\n  - {name: CORNER_RIGHT, translation: [0, 0, 0], sensor_model: {name: nosuch}}\n", 1, &err);
   EXPECT_NE(err.find("nosuch"), std::string::npos) << err;
+}
+
+TEST_F(CliMix, AModelReturningNonFiniteEvidenceStopsItsSceneNamingSensorModelAndLibrary) {
+  const std::string lib = std::string(PARMG_TEST_PLUGIN_DIR) + "/libparmg_nan_evidence.so";
+  // The UMRR fixture's detections with a sequence.yaml that names no model: the config's is used.
+  const fs::path seq = dir_ / "seq";
+  fs::create_directories(seq);
+  for (const char* f : {"ego_poses.csv", "detections.csv"})
+    fs::copy_file(fs::path(PARMG_FIXTURES_DIR "/sequence_umrr") / f, seq / f);
+  std::ofstream(seq / "sequence.yaml")
+      << "name: plain\nsensors:\n"
+         "  - {name: CORNER_LEFT, translation: [3.5, 0.8, 0.5], rotation: [1, 0, 0, 0]}\n"
+         "  - {name: CORNER_RIGHT, translation: [3.5, -0.8, 0.5], rotation: [1, 0, 0, 0]}\n";
+  std::ofstream(dir_ / "nan.yaml") << "sensor_model: {name: nan_evidence, plugin: " << lib << "}\n";
+  const CommandResult r = RunParmg("map " + ShellQuote(seq.string()) + " --out " + ShellQuote((dir_ / "o").string()) +
+                                   " --config " + ShellQuote((dir_ / "nan.yaml").string()));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("(model 'nan_evidence' from " + lib +
+                       "): model evidence has a non-finite free log-odds at "
+                       "range bin 7"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o" / "plain" / "summary.json"));  // nothing half-written claims completeness
 }
 
 }  // namespace

@@ -348,12 +348,15 @@ class NanModel final : public SensorModel {
 };
 
 TEST(MapperBadInput, NonFiniteModelEvidenceIsAnError) {
-  Mapper mapper = OneSensor(TestConfig(0.25, 40.0), std::make_shared<NanModel>());
+  Mapper mapper(TestConfig(0.25, 40.0), {SensorSetup{"R", Eigen::Isometry3d::Identity(), std::make_shared<NanModel>(),
+                                                     "model 'nan' from /x/libparmg_nan.so"}});
   try {
     mapper.Integrate(Scan("R", 0, {Polar(5, 0)}), Eigen::Isometry3d::Identity());
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("sensor R: model evidence has a non-finite free log-odds"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("sensor R (model 'nan' from /x/libparmg_nan.so): model evidence has a "
+                                         "non-finite free log-odds at range bin 0"),
+              std::string::npos)
         << e.what();
   }
 }

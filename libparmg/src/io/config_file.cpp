@@ -268,6 +268,12 @@ std::shared_ptr<const SensorModel> MakeSensorModel(const SensorModelChoice& choi
   return CreateModel(plugin, choice.params);
 }
 
+std::string SensorModelLabel(const SensorModelChoice& choice) {
+  const LoadedPlugin& plugin =
+      choice.plugin_path.empty() ? LoadPluginByName(choice.name) : LoadPlugin(choice.plugin_path);
+  return "model '" + std::string(plugin.entry->name) + "' from " + plugin.path.string();
+}
+
 std::vector<SensorSetup> SensorsFromMounts(const std::vector<SensorMount>& mounts,
                                            const std::shared_ptr<const SensorModel>& model) {
   std::vector<SensorSetup> out;

@@ -121,7 +121,9 @@ void Mapper::Split(const std::vector<RadarDetection>& detections) {
 void Mapper::CheckEvidence(const Sensor& sensor) const {
   const PolarEvidence& e = evidence_;
   const PolarGrid& g = e.grid;
-  const std::string who = "sensor " + sensor.setup.name + ": model evidence ";
+  const std::string who = "sensor " + sensor.setup.name +
+                          (sensor.setup.model_label.empty() ? "" : " (" + sensor.setup.model_label + ")") +
+                          ": model evidence ";
   if (e.los_reach_m.size() != g.azimuth_bins || e.free_reach_m.size() != g.azimuth_bins ||
       e.free_los_log_odds.size() != g.range_bins || e.free_nlos_log_odds.size() != g.range_bins) {
     throw InputError(who + "arrays do not match its grid");

@@ -57,6 +57,9 @@ namespace parmg {
 /// Loads the plugin of 'choice' (by path, or by name on the search path) and creates its model.
 std::shared_ptr<const SensorModel> MakeSensorModel(const SensorModelChoice& choice);
 
+/// "model '<name>' from <library path>" for error messages (loads the plugin if it is not yet).
+std::string SensorModelLabel(const SensorModelChoice& choice);
+
 /// Sensors from the config's mounts, all with 'model'.
 std::vector<SensorSetup> SensorsFromMounts(const std::vector<SensorMount>& mounts,
                                            const std::shared_ptr<const SensorModel>& model);

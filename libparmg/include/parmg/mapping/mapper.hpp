@@ -45,6 +45,8 @@ struct SensorSetup {
   std::string name;
   Eigen::Isometry3d ego_from_sensor = Eigen::Isometry3d::Identity();
   std::shared_ptr<const SensorModel> model;
+  /// Says which model and library in error messages, e.g. "model 'radar_ism' from /…/libparmg_radar_ism.so".
+  std::string model_label{};
 };
 
 /// What one Integrate did.
