@@ -69,6 +69,11 @@ if(PARMG_BUILD_APPS)
            COMMAND "${PROJECT_SOURCE_DIR}/tools/run-python-test" "${CMAKE_CURRENT_SOURCE_DIR}/python/test_sim_devkit.py"
                    "$<TARGET_FILE:parmg>")
   set_tests_properties(sim_devkit_crosscheck PROPERTIES LABELS crosscheck)
+  # The demo's animation, PNGs and ground truth read by PyAV (FFmpeg) and Pillow.
+  add_test(NAME demo_outputs_crosscheck
+           COMMAND "${PROJECT_SOURCE_DIR}/tools/run-python-test" "${CMAKE_CURRENT_SOURCE_DIR}/python/test_demo_outputs.py"
+                   "$<TARGET_FILE:parmg>")
+  set_tests_properties(demo_outputs_crosscheck PROPERTIES LABELS crosscheck)
 endif()
 
 # The plugin SDK end to end: install, build a vendor plugin out of tree, map with it.
