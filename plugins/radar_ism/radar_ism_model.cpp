@@ -67,14 +67,9 @@ struct RadarIsmParams {
 class RadarIsmModel final : public SensorModel {
  public:
   explicit RadarIsmModel(const ModelParams& params) : p_(Read(params)) {
-    const double half = std::max(p_.near_half_fov_deg, p_.far_half_fov_deg) * kDegToRad;
-    const double step = p_.azimuth_step_deg * kDegToRad;
-    const auto bins = static_cast<std::uint32_t>(std::ceil(2.0 * half / step));
-    grid_.azimuth_bins = bins;
-    grid_.azimuth_step_rad = static_cast<float>(step);
-    grid_.azimuth_min_rad = static_cast<float>(-0.5 * bins * step);
-    grid_.range_step_m = static_cast<float>(p_.range_step_m);
-    grid_.range_bins = static_cast<std::uint32_t>(std::ceil(p_.max_range_m / p_.range_step_m));
+    grid_ = SymmetricPolarGrid(std::max(p_.near_half_fov_deg, p_.far_half_fov_deg) * kDegToRad,
+                               p_.azimuth_step_deg * kDegToRad, p_.max_range_m, p_.range_step_m);
+    const std::uint32_t bins = grid_.azimuth_bins;
     // Field of view per azimuth bin, and the free evidence per range bin: fixed for the model.
     coverage_m_.resize(bins);
     for (std::uint32_t k = 0; k < bins; ++k) coverage_m_[k] = static_cast<float>(Coverage(std::abs(BinCentre(k))));

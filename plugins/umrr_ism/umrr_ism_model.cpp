@@ -53,14 +53,8 @@ struct UmrrParams {
 class UmrrIsmModel final : public SensorModel {
  public:
   explicit UmrrIsmModel(const ModelParams& params) : p_(Read(params)) {
-    const double half = p_.half_fov_deg * kDegToRad;
-    const double step = p_.azimuth_step_deg * kDegToRad;
-    const auto bins = static_cast<std::uint32_t>(std::ceil(2.0 * half / step));
-    grid_.azimuth_bins = bins;
-    grid_.azimuth_step_rad = static_cast<float>(step);
-    grid_.azimuth_min_rad = static_cast<float>(-0.5 * bins * step);
-    grid_.range_step_m = static_cast<float>(p_.range_step_m);
-    grid_.range_bins = static_cast<std::uint32_t>(std::ceil(p_.max_range_m / p_.range_step_m));
+    grid_ = SymmetricPolarGrid(p_.half_fov_deg * kDegToRad, p_.azimuth_step_deg * kDegToRad, p_.max_range_m,
+                               p_.range_step_m);
     free_log_odds_ = static_cast<float>(LogitOf(p_.p_free));
     patch_bins_ = 2 * static_cast<std::uint32_t>(std::ceil(p_.k_sigma * p_.patch_bins_per_sigma)) + 1;
   }

@@ -60,16 +60,9 @@ void SimulateLidarSweep(const LidarSimConfig& cfg, const std::vector<Box>& boxes
       near.push_back(Near{i, -M_PI, 3 * M_PI});
       continue;
     }
-    Eigen::Vector2d corners[4];
-    b.Corners(corners);
-    const double ac = std::atan2(b.center.y() - o.y(), b.center.x() - o.x());
-    double lo = 0, hi = 0;
-    for (const auto& c : corners) {
-      const double a = std::remainder(std::atan2(c.y() - o.y(), c.x() - o.x()) - ac, 2 * M_PI);
-      lo = std::min(lo, a);
-      hi = std::max(hi, a);
-    }
-    near.push_back(Near{i, ac + lo, ac + hi});
+    double a0 = 0, a1 = 0;
+    AngularExtent(b, o, a0, a1);
+    near.push_back(Near{i, a0, a1});
   }
 
   const int columns = static_cast<int>(std::lround(360.0 / cfg.azimuth_step_deg));

@@ -84,16 +84,9 @@ void SimulateRadarCycle(const RadarSimConfig& cfg, const std::vector<Box>& boxes
     const double radius = std::hypot(b.half_length_m, b.half_width_m);
     const double dc = (b.center - s).norm();
     if (dc - radius > reach || b.Contains(s)) continue;
-    Eigen::Vector2d corners[4];
-    b.Corners(corners);
-    const double ac = std::atan2(b.center.y() - s.y(), b.center.x() - s.x());
-    double lo = 0, hi = 0;
-    for (const auto& c : corners) {
-      const double a = std::remainder(std::atan2(c.y() - s.y(), c.x() - s.x()) - ac, 2 * M_PI);
-      lo = std::min(lo, a);
-      hi = std::max(hi, a);
-    }
-    extent[i] = Extent{ac + lo, ac + hi, std::max(0.0, dc - radius)};
+    double a0 = 0, a1 = 0;
+    AngularExtent(b, s, a0, a1);
+    extent[i] = Extent{a0, a1, std::max(0.0, dc - radius)};
     near.push_back(i);
   }
 

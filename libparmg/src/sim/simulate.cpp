@@ -502,19 +502,21 @@ std::vector<SimulatedScene> SimulateDataset(const SimulateOptions& opt,
     if (progress) progress(scenes.back());
   }
   // Tables last: a dataset whose tables exist is complete.
-  WriteJsonTable(table_dir / "category.json", tables.category);
-  WriteJsonTable(table_dir / "attribute.json", tables.attribute);
-  WriteJsonTable(table_dir / "visibility.json", tables.visibility);
-  WriteJsonTable(table_dir / "instance.json", tables.instance);
-  WriteJsonTable(table_dir / "sensor.json", tables.sensor);
-  WriteJsonTable(table_dir / "calibrated_sensor.json", tables.calibrated_sensor);
-  WriteJsonTable(table_dir / "ego_pose.json", tables.ego_pose);
-  WriteJsonTable(table_dir / "log.json", tables.log);
-  WriteJsonTable(table_dir / "sample.json", tables.sample);
-  WriteJsonTable(table_dir / "sample_data.json", tables.sample_data);
-  WriteJsonTable(table_dir / "sample_annotation.json", tables.sample_annotation);
-  WriteJsonTable(table_dir / "map.json", tables.map);
-  WriteJsonTable(table_dir / "scene.json", tables.scene);
+  const std::pair<const char*, const Json*> files[] = {
+      {"category", &tables.category},
+      {"attribute", &tables.attribute},
+      {"visibility", &tables.visibility},
+      {"instance", &tables.instance},
+      {"sensor", &tables.sensor},
+      {"calibrated_sensor", &tables.calibrated_sensor},
+      {"ego_pose", &tables.ego_pose},
+      {"log", &tables.log},
+      {"sample", &tables.sample},
+      {"sample_data", &tables.sample_data},
+      {"sample_annotation", &tables.sample_annotation},
+      {"map", &tables.map},
+      {"scene", &tables.scene}};  // scene.json last: its presence marks a complete dataset
+  for (const auto& [name, rows] : files) WriteJsonTable(table_dir / (std::string(name) + ".json"), *rows);
   return scenes;
 }
 

@@ -69,6 +69,20 @@ bool RayFootprint(const Eigen::Vector2d& o, const Eigen::Vector2d& d, const Box&
   return true;
 }
 
+void AngularExtent(const Box& box, const Eigen::Vector2d& origin, double& a0, double& a1) {
+  Eigen::Vector2d corners[4];
+  box.Corners(corners);
+  const double ac = std::atan2(box.center.y() - origin.y(), box.center.x() - origin.x());
+  double lo = 0, hi = 0;
+  for (const auto& c : corners) {
+    const double a = std::remainder(std::atan2(c.y() - origin.y(), c.x() - origin.x()) - ac, 2 * M_PI);
+    lo = std::min(lo, a);
+    hi = std::max(hi, a);
+  }
+  a0 = ac + lo;
+  a1 = ac + hi;
+}
+
 PlanarState Trajectory::At(double t_s) const {
   if (states.empty()) return {};
   if (t_s <= 0.0) return states.front();

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -21,6 +22,19 @@ struct PolarGrid {
   }
   [[nodiscard]] float max_range_m() const { return range_step_m * static_cast<float>(range_bins); }
 };
+
+/// A raster symmetric about boresight: ceil(2·half_fov / azimuth_step) bins of azimuth_step centred
+/// on 0, and ceil(max_range / range_step) range bins (what most models' Grid() returns).
+inline PolarGrid SymmetricPolarGrid(double half_fov_rad, double azimuth_step_rad, double max_range_m,
+                                    double range_step_m) {
+  PolarGrid g;
+  g.azimuth_bins = static_cast<std::uint32_t>(std::ceil(2.0 * half_fov_rad / azimuth_step_rad));
+  g.azimuth_step_rad = static_cast<float>(azimuth_step_rad);
+  g.azimuth_min_rad = static_cast<float>(-0.5 * g.azimuth_bins * azimuth_step_rad);
+  g.range_step_m = static_cast<float>(range_step_m);
+  g.range_bins = static_cast<std::uint32_t>(std::ceil(max_range_m / range_step_m));
+  return g;
+}
 
 /// The occupied evidence of one detection: a small azimuth-range raster of log-odds around it.
 /// Bin (i, j) is centred at range0_m + (i + 0.5)·range_step_m, azimuth0_rad + (j + 0.5)·azimuth_step_rad;

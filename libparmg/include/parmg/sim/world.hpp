@@ -41,6 +41,10 @@ struct Box {
 /// [t_in, t_out]; false if it misses or the box lies behind. t_in is 0 when o is inside.
 bool RayFootprint(const Eigen::Vector2d& o, const Eigen::Vector2d& d, const Box& box, double& t_in, double& t_out);
 
+/// The azimuths [a0, a1] (radians, a0 <= a1, around the direction of the box's centre) between
+/// which the footprint's corners lie seen from 'origin' (outside the box): the box's angular extent.
+void AngularExtent(const Box& box, const Eigen::Vector2d& origin, double& a0, double& a1);
+
 /// A planar pose on a time line.
 struct PlanarState {
   double t_s = 0.0;
