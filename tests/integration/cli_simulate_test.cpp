@@ -54,11 +54,12 @@ TEST_F(CliSimulate, WritesADatasetAndRefusesToOverwriteIt) {
 }
 
 TEST_F(CliSimulate, BadOptionsAreOneLineErrors) {
-  for (const auto& [args, needle] :
-       std::vector<std::pair<std::string, std::string>>{{"--duration -1", "--duration -1"},
-                                                        {"--duration nan", "--duration nan"},
-                                                        {"--scenes 0", "--scenes 0"},
-                                                        {"--scenes 5000", "--scenes 5000"}}) {
+  for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"--duration -1", "--duration -1"},
+           {"--duration nan", "--duration nan"},
+           {"--duration 0.04", "--duration 0.04: must be a number of seconds in [1, 3600]"},
+           {"--scenes 0", "--scenes 0"},
+           {"--scenes 5000", "--scenes 5000"}}) {
     const CommandResult r = RunParmg("simulate --out " + Q(dir_ / "x") + " " + args);
     EXPECT_EQ(r.exit_code, 1) << args;
     EXPECT_NE(r.err.find(needle), std::string::npos) << args << ": " << r.err;
@@ -67,6 +68,12 @@ TEST_F(CliSimulate, BadOptionsAreOneLineErrors) {
   const CommandResult file = RunParmg("simulate --out " + Q(dir_ / "file") + " --duration 1");
   EXPECT_EQ(file.exit_code, 1);
   EXPECT_NE(file.err.find("not a folder"), std::string::npos) << file.err;
+  std::ofstream(dir_ / "foo.yaml") << "sensors:\n  - {name: FOO, translation: [1, 0, 0.5], yaw_deg: 0}\n";
+  const CommandResult foo = RunParmg("simulate --out " + Q(dir_ / "z") + " --config " + Q(dir_ / "foo.yaml"));
+  EXPECT_EQ(foo.exit_code, 1);
+  EXPECT_NE(foo.err.find("sensor 'FOO': a simulated radar needs a nuScenes channel name"), std::string::npos)
+      << foo.err;
+  EXPECT_FALSE(fs::exists(dir_ / "z" / "v1.0-mini" / "scene.json"));
   const CommandResult config = RunParmg("simulate --out " + Q(dir_ / "y") + " --config " + Q(dir_ / "none.yaml"));
   EXPECT_EQ(config.exit_code, 1);
   EXPECT_NE(config.err.find("none.yaml"), std::string::npos) << config.err;

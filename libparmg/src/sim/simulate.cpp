@@ -448,8 +448,9 @@ std::vector<SimulatedScene> SimulateDataset(const SimulateOptions& opt,
                                             const std::function<void(const SimulatedScene&)>& progress) {
   if (opt.scenes < 1 || opt.scenes > 1000)
     throw InputError(fmt::format("--scenes {}: must be between 1 and 1000", opt.scenes));
-  if (!(opt.duration_s > 0.0) || !(opt.duration_s <= 3600.0))
-    throw InputError(fmt::format("--duration {}: must be a number of seconds in (0, 3600]", opt.duration_s));
+  // At least one key frame (2 Hz) with a sweep of every radar (13 Hz) and a fused frame.
+  if (!(opt.duration_s >= 1.0) || !(opt.duration_s <= 3600.0))
+    throw InputError(fmt::format("--duration {}: must be a number of seconds in [1, 3600]", opt.duration_s));
   if (!(opt.ground_truth_resolution_m > 0.0)) throw InputError("ground truth resolution must be > 0");
   std::error_code ec;
   const fs::path table_dir = opt.out / opt.version;
@@ -460,7 +461,13 @@ std::vector<SimulatedScene> SimulateDataset(const SimulateOptions& opt,
     throw InputError(opt.out.string() + ": exists and is not a folder");
   std::vector<SimRadar> radars = opt.radars.empty() ? NuScenesRadars() : opt.radars;
   std::vector<std::string> channels;
-  for (const SimRadar& r : radars) channels.push_back(r.channel);
+  for (const SimRadar& r : radars) {
+    if (r.channel.rfind("RADAR_", 0) != 0 || r.channel.find('/') != std::string::npos)
+      throw InputError("sensor '" + r.channel + "': a simulated radar needs a nuScenes channel name (RADAR_…)");
+    if (std::count(channels.begin(), channels.end(), r.channel) > 0)
+      throw InputError("sensor '" + r.channel + "' is listed twice");
+    channels.push_back(r.channel);
+  }
   if (opt.lidar) channels.push_back("LIDAR_TOP");
   for (const std::string& folder : {std::string("samples"), std::string("sweeps")}) {
     for (const std::string& c : channels) {

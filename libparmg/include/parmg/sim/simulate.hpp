@@ -27,7 +27,7 @@ struct SimulateOptions {
   std::string version = "v1.0-mini";
   int scenes = 1;
   std::uint64_t seed = 1;
-  double duration_s = 20.0;
+  double duration_s = 20.0;  ///< [1, 3600] s
   bool lidar = true;
   bool force = false;            ///< write into a folder that already holds a dataset
   std::vector<SimRadar> radars;  ///< the five nuScenes radars when empty
