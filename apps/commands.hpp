@@ -3,8 +3,11 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
+
+#include "parmg/sim/simulate.hpp"
 
 namespace parmg::cli {
 
@@ -13,6 +16,9 @@ namespace parmg::cli {
 std::string ConfigDir();
 /// ConfigDir() + "/nuscenes.yaml", the default config of every command.
 std::string DefaultConfig();
+
+/// The radars of a config's `sensors:` list, as the simulator places them (simulate_command.cpp).
+std::vector<sim::SimRadar> RadarsFromConfig(const std::string& config_path);
 
 /// A subcommand's action, run after parsing; returns the process exit code.
 using Action = std::function<int()>;

@@ -21,9 +21,6 @@
 #include "parmg/sim/simulate.hpp"
 
 namespace parmg::cli {
-
-std::vector<sim::SimRadar> RadarsFromConfig(const std::string& config_path);
-
 namespace {
 
 namespace fs = std::filesystem;

@@ -110,12 +110,9 @@ Action RegisterMap(CLI::App& app) {
 
     // Made here, in one thread: reading ModelParams is not thread-safe (it records used keys).
     const std::shared_ptr<const SensorModel> config_model = MakeSensorModel(config.model);
-    std::map<std::string, std::shared_ptr<const SensorModel>> sensor_models;
-    std::map<std::string, std::string> sensor_model_names;
+    std::map<std::string, SceneExtras::OwnModel> sensor_models;
     for (const SensorMount& m : config.sensors) {
-      if (!m.has_model) continue;
-      sensor_models[m.name] = MakeSensorModel(m.model);
-      sensor_model_names[m.name] = m.model.name;
+      if (m.has_model) sensor_models[m.name] = {MakeSensorModel(m.model), m.model.name, SensorModelLabel(m.model)};
     }
     Progress progress;
     progress.scenes = jobs.size();
@@ -132,7 +129,6 @@ Action RegisterMap(CLI::App& app) {
             const SceneInput in = jobs[k].second();
             SceneExtras extras;
             extras.sensor_models = sensor_models;
-            extras.sensor_model_names = sensor_model_names;
             if (opt->ground_truth && in.format == "nuscenes") {
               const fs::path gt = input / "parmg_ground_truth" / in.name;
               if (fs::is_regular_file(gt / "static.yaml")) {

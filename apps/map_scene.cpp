@@ -197,12 +197,9 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
     if (const auto it = in.models.find(m.name); it != in.models.end() && it->second != config.model.name)
       name = it->second;
     if (const auto own = extras.sensor_models.find(m.name); own != extras.sensor_models.end()) {
-      const auto label = extras.sensor_model_names.find(m.name);
-      sensors.push_back(SensorSetup{m.name, m.ego_from_sensor, own->second,
-                                    label == extras.sensor_model_names.end() ? "" : "model '" + label->second + "'"});
-      sensors_json.push_back({{"name", m.name},
-                              {"model", label == extras.sensor_model_names.end() ? "" : label->second},
-                              {"from", "config sensors[].sensor_model"}});
+      sensors.push_back(SensorSetup{m.name, m.ego_from_sensor, own->second.model, own->second.label});
+      sensors_json.push_back(
+          {{"name", m.name}, {"model", own->second.name}, {"from", "config sensors[].sensor_model"}});
       continue;
     }
     if (models.count(name) == 0) {
@@ -226,6 +223,7 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
   std::vector<std::uint8_t> labels;
   AccuracyMetrics accuracy;
   std::size_t frames_scored = 0;
+  bool last_scored = false;  // the last scan's view was scored already: its scores are the final ones
   RateMean mean_precision, mean_recall, mean_free, mean_auc;
   std::map<std::string, std::vector<Eigen::Vector3d>> last_world_detections;  // the raw baseline
   std::vector<RadarDetection> kept;
@@ -286,6 +284,7 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
       ++frames_written;
     }
     const bool scored = emit && extras.ground_truth;
+    last_scored = scored;
     if (scored) {
       extras.ground_truth->Label(view, labels);
       accuracy = ScoreAgainstGroundTruth(view.probability, labels, view.size_cells);
@@ -345,11 +344,14 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
   summary["final_metrics"] = MetricsJson(map_metrics);
   summary["final_raw_metrics"] = MetricsJson(raw_metrics);
   if (extras.ground_truth) {
-    extras.ground_truth->Label(view, labels);
+    if (!last_scored) {
+      extras.ground_truth->Label(view, labels);
+      accuracy = ScoreAgainstGroundTruth(view.probability, labels, view.size_cells);
+    }
     summary["accuracy"] = {{"ground_truth", extras.ground_truth_path},
                            {"tolerance_cells", 1},
                            {"frames_scored", frames_scored},
-                           {"final", AccuracyJson(ScoreAgainstGroundTruth(view.probability, labels, view.size_cells))},
+                           {"final", AccuracyJson(accuracy)},
                            {"mean_over_frames",
                             {{"occupied_precision", mean_precision.Value()},
                              {"occupied_recall", mean_recall.Value()},

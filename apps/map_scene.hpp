@@ -77,8 +77,12 @@ struct SceneExtras {
   std::shared_ptr<const GroundTruth> ground_truth;  // score emitted frames against it
   std::string ground_truth_path;
   // Sensors with their own model (the config's sensors[i].sensor_model), made once by the caller.
-  std::map<std::string, std::shared_ptr<const SensorModel>> sensor_models;
-  std::map<std::string, std::string> sensor_model_names;  // for summary.json
+  struct OwnModel {
+    std::shared_ptr<const SensorModel> model;
+    std::string name;   // for summary.json
+    std::string label;  // for error messages: SensorModelLabel
+  };
+  std::map<std::string, OwnModel> sensor_models;
   // Called after every integrated scan with the ego view of the accumulated map.
   std::function<void(const EgoGrid& view, const Cycle& cycle)> on_view;
 };

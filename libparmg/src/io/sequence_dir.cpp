@@ -226,11 +226,13 @@ Sequence LoadSequenceDir(const fs::path& dir) {
   for (const std::string& h : det.header) {
     if (std::find(known.begin(), known.end(), h) == known.end()) seq.extra_columns.push_back(h);
   }
-  // World pose of the ego at t (within the pose range), for the sensors' own velocity.
+  // World pose of the ego at t (clamped to the pose range): for each cycle and, ±20 ms around it,
+  // for the sensors' own velocity.
   auto ego_at = [&](std::int64_t t) {
     mrpt::poses::CPose3D pose;
     bool valid = false;
     path.interpolate(TimeOf(std::clamp(t, first, last)), pose, valid);
+    if (!valid) throw InputError(poses.file.string() + ": cannot interpolate a pose at " + std::to_string(t) + " us");
     Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
     const auto r = pose.getRotationMatrix();
     for (int a = 0; a < 3; ++a) {
@@ -270,15 +272,7 @@ Sequence LoadSequenceDir(const fs::path& dir) {
       SequenceScan scan;
       scan.scan.sensor = f[c_s];
       scan.scan.stamp_us = t;
-      mrpt::poses::CPose3D pose;
-      bool valid = false;
-      path.interpolate(TimeOf(t), pose, valid);
-      if (!valid) throw InputError(poses.file.string() + ": cannot interpolate a pose at " + std::to_string(t) + " us");
-      const auto r = pose.getRotationMatrix();
-      for (int a = 0; a < 3; ++a) {
-        for (int b = 0; b < 3; ++b) scan.world_from_ego.linear()(a, b) = r(a, b);
-      }
-      scan.world_from_ego.translation() = Eigen::Vector3d(pose.x(), pose.y(), pose.z());
+      scan.world_from_ego = ego_at(t);  // t is within the pose range (checked above)
       seq.scans.push_back(std::move(scan));
     }
     RadarDetection d;

@@ -33,18 +33,29 @@ std::string LibraryFileName(const std::string& name) {
 
 }  // namespace
 
-std::vector<fs::path> PluginSearchPath() {
-  std::vector<fs::path> out;
+namespace {
+
+// The search path with where each folder came from: $PARMG_PLUGIN_PATH entries first.
+std::vector<std::pair<fs::path, const char*>> SearchPathWithOrigins() {
+  std::vector<std::pair<fs::path, const char*>> out;
   if (const char* env = std::getenv("PARMG_PLUGIN_PATH")) {
     std::stringstream ss(env);
     std::string item;
     while (std::getline(ss, item, ':')) {
-      if (!item.empty()) out.emplace_back(item);
+      if (!item.empty()) out.emplace_back(item, "$PARMG_PLUGIN_PATH");
     }
   }
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) out.push_back(exe.parent_path().parent_path() / "lib" / "parmg" / "plugins");
+  if (!ec) out.emplace_back(exe.parent_path().parent_path() / "lib" / "parmg" / "plugins", "next to the executable");
+  return out;
+}
+
+}  // namespace
+
+std::vector<fs::path> PluginSearchPath() {
+  std::vector<fs::path> out;
+  for (const auto& [dir, origin] : SearchPathWithOrigins()) out.push_back(dir);
   return out;
 }
 
@@ -105,7 +116,17 @@ const LoadedPlugin& LoadPluginByName(const std::string& name) {
 
 std::vector<const LoadedPlugin*> DiscoverPlugins() {
   std::vector<const LoadedPlugin*> out;
-  for (const fs::path& dir : PluginSearchPath()) {
+  for (const PluginListing& item : ListPlugins()) {
+    if (!item.plugin) throw InputError(item.error);
+    out.push_back(item.plugin);
+  }
+  return out;
+}
+
+std::vector<PluginListing> ListPlugins() {
+  std::vector<PluginListing> out;
+  std::map<std::string, fs::path> first_of_name;
+  for (const auto& [dir, origin] : SearchPathWithOrigins()) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;
     std::vector<fs::path> files;
@@ -114,33 +135,10 @@ std::vector<const LoadedPlugin*> DiscoverPlugins() {
       if (file.rfind("libparmg_", 0) == 0 && entry.path().extension() == ".so") files.push_back(entry.path());
     }
     std::sort(files.begin(), files.end());
-    for (const fs::path& file : files) out.push_back(&LoadPlugin(file));
-  }
-  return out;
-}
-
-std::vector<PluginListing> ListPlugins() {
-  std::vector<PluginListing> out;
-  std::size_t from_env = 0;
-  if (const char* env = std::getenv("PARMG_PLUGIN_PATH")) {
-    std::stringstream ss(env);
-    for (std::string item; std::getline(ss, item, ':');) from_env += item.empty() ? 0 : 1;
-  }
-  const std::vector<fs::path> search = PluginSearchPath();
-  std::map<std::string, fs::path> first_of_name;
-  for (std::size_t d = 0; d < search.size(); ++d) {
-    std::error_code ec;
-    if (!fs::is_directory(search[d], ec)) continue;
-    std::vector<fs::path> files;
-    for (const auto& entry : fs::directory_iterator(search[d], ec)) {
-      const std::string file = entry.path().filename().string();
-      if (file.rfind("libparmg_", 0) == 0 && entry.path().extension() == ".so") files.push_back(entry.path());
-    }
-    std::sort(files.begin(), files.end());
     for (const fs::path& file : files) {
       PluginListing item;
       item.path = file;
-      item.origin = d < from_env ? "$PARMG_PLUGIN_PATH" : "next to the executable";
+      item.origin = origin;
       try {
         item.plugin = &LoadPlugin(file);
         const auto [it, first] = first_of_name.emplace(item.plugin->entry->name, file);

@@ -330,13 +330,16 @@ SimulatedScene SimulateScene(const SimulateOptions& opt, int k, Tables& tables) 
   }
 
   // Annotations at the samples: every car and pedestrian within range of the ego.
+  std::vector<std::vector<std::size_t>> key_frames_of(sample_stamps.size());
+  for (std::size_t i = 0; i < sweeps.size(); ++i)
+    if (sweeps[i].key_frame) key_frames_of[sweeps[i].sample].push_back(i);
   std::vector<std::vector<Json>> per_instance(world.instances.size());
   for (std::size_t j = 0; j < sample_stamps.size(); ++j) {
     const double t = static_cast<double>(sample_stamps[j] - t0) * 1e-6;
     const PlanarState ego = world.ego.At(t);
     std::vector<std::size_t> lidar_pts(world.instances.size(), 0), radar_pts(world.instances.size(), 0);
-    for (const SweepRecord& s : sweeps) {
-      if (!s.key_frame || s.sample != j) continue;
+    for (const std::size_t i_sweep : key_frames_of[j]) {
+      const SweepRecord& s = sweeps[i_sweep];
       for (const std::int32_t h : s.lidar_hits)
         if (h >= 0 && s.boxes[static_cast<std::size_t>(h)].instance >= 0)
           ++lidar_pts[static_cast<std::size_t>(s.boxes[static_cast<std::size_t>(h)].instance)];
