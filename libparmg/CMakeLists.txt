@@ -16,6 +16,7 @@ add_library(parmg_core
   src/core/ego_view.cpp
   src/core/metrics.cpp
   src/core/polar_rasterizer.cpp
+  src/core/simd.cpp
   src/core/radar_filter.cpp
   src/core/scrolling_layers.cpp
 )

@@ -21,6 +21,7 @@ add_executable(parmg_unit_tests
   unit/plugin_loader_test.cpp
   unit/radar_filter_test.cpp
   unit/radar_ism_test.cpp
+  unit/rasterizer_test.cpp
   unit/radar_pcd_test.cpp
   unit/sequence_dir_test.cpp
   unit/radar_sim_test.cpp

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The ego view's orientation convention, the probability table and the two-slice height cells.
 #include "parmg/core/ego_view.hpp"
+#include "parmg/core/simd.hpp"
 
 #include <cmath>
 #include <cstring>
@@ -82,11 +83,11 @@ TEST(EgoView, VectorAndScalarRowsGiveTheSameBits) {
   }
   for (const double yaw : {0.0, 0.3, M_PI / 4, 2.0, -2.9}) {
     EgoGrid simd, scalar;
-    AllowSimdEgoView(true);
+    AllowSimd(true);
     RenderEgoView(layers, 123.43, -56.71, yaw, 251, simd);
-    AllowSimdEgoView(false);
+    AllowSimd(false);
     RenderEgoView(layers, 123.43, -56.71, yaw, 251, scalar);
-    AllowSimdEgoView(true);
+    AllowSimd(true);
     ASSERT_EQ(simd.probability.size(), scalar.probability.size());
     EXPECT_EQ(std::memcmp(simd.probability.data(), scalar.probability.data(), simd.probability.size() * sizeof(float)),
               0)

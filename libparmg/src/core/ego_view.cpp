@@ -6,10 +6,10 @@
 #include <immintrin.h>
 
 #include <algorithm>
-#include <atomic>
 
 #include "parmg/core/log_odds.hpp"
 #include "parmg/core/logistic.hpp"
+#include "parmg/core/simd.hpp"
 
 namespace parmg {
 namespace {
@@ -119,21 +119,7 @@ __attribute__((target("avx2"))) std::int64_t RowAvx2(const float* layer, const V
   return col;
 }
 
-std::atomic<bool>& SimdAllowed() {
-  static std::atomic<bool> allowed{true};
-  return allowed;
-}
-
-bool UseAvx2() {
-  static const bool has = __builtin_cpu_supports("avx2") != 0;
-  return has && SimdAllowed().load(std::memory_order_relaxed);
-}
-
 }  // namespace
-
-void AllowSimdEgoView(bool allowed) {
-  SimdAllowed().store(allowed, std::memory_order_relaxed);
-}
 
 void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double reference_y_m, double yaw_rad,
                    std::int64_t size_cells, EgoGrid& out) {

@@ -4,11 +4,16 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+
+#include <immintrin.h>
 #include <limits>
 #include <stdexcept>
+#include <tuple>
 #include <utility>
 
+#include "fast_atan.hpp"
 #include "parmg/core/log_odds.hpp"
+#include "parmg/core/simd.hpp"
 
 namespace parmg {
 namespace {
@@ -41,15 +46,10 @@ PolarRasterizer::PolarRasterizer(const PolarGrid& grid, std::shared_ptr<RangeTab
   for (std::uint32_t k = 0; k <= grid.azimuth_bins; ++k) {
     edge_rad_[k] = a0 + static_cast<double>(k) * static_cast<double>(grid.azimuth_step_rad);
   }
-  // Squared-range step: 1 m x the range bin keeps the table finer than a range bin beyond 0.5 m.
-  tables_->step_m2 = static_cast<double>(grid.range_step_m) * 1.0;
 }
 
 RasterStats PolarRasterizer::Apply(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers,
                                    float limit) {
-  const auto cells = static_cast<std::size_t>(layers.side_cells() * layers.side_cells());
-  if (slot_index_.size() != cells) slot_index_.assign(cells, 0);
-
   // 1. Occupied footprints: the maximum per cell and layer, and the static value before this scan.
   CollectOccupied(evidence, pose, layers);
   float* static_layer = layers.static_layer();
@@ -70,7 +70,37 @@ RasterStats PolarRasterizer::Apply(const PolarEvidence& evidence, const SensorPo
     }
   }
   stats.occupied_cells = touched_.size();
+  for (const Touched& t : touched_) slot_hash_[t.hash_bucket] = kEmptyBucket;  // ready for the next scan
   return stats;
+}
+
+PolarRasterizer::Touched& PolarRasterizer::TouchedCell(std::uint32_t slot) {
+  // Open addressing over a table at most half full: a footprint's cells stay in a few cache
+  // lines, where a map-sized index would miss the cache on every cell.
+  if (2 * (touched_.size() + 1) > slot_hash_.size()) {
+    slot_hash_.assign(std::max<std::size_t>(4096, 4 * slot_hash_.size()), kEmptyBucket);
+    for (std::uint32_t i = 0; i < touched_.size(); ++i) touched_[i].hash_bucket = Insert(touched_[i].slot, i);
+  }
+  const auto mask = static_cast<std::uint32_t>(slot_hash_.size() - 1);
+  std::uint32_t bucket = (slot * 0x9E3779B1U) & mask;
+  while (slot_hash_[bucket] != kEmptyBucket) {
+    Touched& t = touched_[slot_hash_[bucket]];
+    if (t.slot == slot) return t;
+    bucket = (bucket + 1) & mask;
+  }
+  slot_hash_[bucket] = static_cast<std::uint32_t>(touched_.size());
+  Touched& t = touched_.emplace_back();
+  t.slot = slot;
+  t.hash_bucket = bucket;
+  return t;
+}
+
+std::uint32_t PolarRasterizer::Insert(std::uint32_t slot, std::uint32_t index) {
+  const auto mask = static_cast<std::uint32_t>(slot_hash_.size() - 1);
+  std::uint32_t bucket = (slot * 0x9E3779B1U) & mask;
+  while (slot_hash_[bucket] != kEmptyBucket) bucket = (bucket + 1) & mask;
+  slot_hash_[bucket] = index;
+  return bucket;
 }
 
 void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const SensorPose2D& pose,
@@ -131,20 +161,14 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
         const float u = cf * dx + sf * dy;
         const float v = -sf * dx + cf * dy;
         r = std::sqrt(u * u + v * v);
-        a = std::atan2(v, u);
+        a = detail::FastAtan2(v, u);
       }
       const float fi = (r - patch.range0_m) * inv_range_step;
       const float fj = (a - patch.azimuth0_rad) * inv_azimuth_step;
       if (!(fi >= 0.0F && fj >= 0.0F && fi < range_bins && fj < azimuth_bins)) return;
       const float value = values[static_cast<std::size_t>(fi) * patch.azimuth_bins + static_cast<std::size_t>(fj)];
       if (value == 0.0F) return;
-      const std::size_t slot = layers.Slot(gx, gy);
-      std::uint32_t& index = slot_index_[slot];
-      if (index >= touched_.size() || touched_[index].slot != slot) {
-        index = static_cast<std::uint32_t>(touched_.size());
-        touched_.push_back(Touched{static_cast<std::uint32_t>(slot), 0.0F, 0.0F, 0.0F, false, false});
-      }
-      Touched& t = touched_[index];
+      Touched& t = TouchedCell(static_cast<std::uint32_t>(layers.Slot(gx, gy)));
       if (patch.dynamic) {
         t.dynamic_max = t.has_dynamic ? std::max(t.dynamic_max, value) : value;
         t.has_dynamic = true;
@@ -185,13 +209,16 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
 void PolarRasterizer::BuildRuns(const PolarEvidence& evidence) {
   runs_.clear();
   const std::uint32_t bins = grid_.azimuth_bins;
+  const bool los_only = tables_->nlos_is_zero;
   std::uint32_t k = 0;
   while (k < bins) {
     const float los = evidence.los_reach_m[k];
     const float fr = evidence.free_reach_m[k];
     std::uint32_t end = k + 1;
     while (end < bins && evidence.los_reach_m[end] == los && evidence.free_reach_m[end] == fr) ++end;
-    if (fr > 0.0F) runs_.push_back(Run{k, end, los, fr, 0, 0});
+    // A LiDAR-style model gives nothing past line of sight: those cells are left alone, not added 0.
+    const float reach = los_only ? std::min(los, fr) : fr;
+    if (reach > 0.0F) runs_.push_back(Run{k, end, los, reach});
     k = end;
   }
 }
@@ -201,55 +228,108 @@ void PolarRasterizer::RefreshRangeTables(const PolarEvidence& evidence) {
   if (t.source_los == evidence.free_los_log_odds && t.source_nlos == evidence.free_nlos_log_odds) return;
   t.source_los = evidence.free_los_log_odds;
   t.source_nlos = evidence.free_nlos_log_odds;
-  const double max_range = grid_.max_range_m();
-  const auto n = static_cast<std::size_t>(std::ceil(max_range * max_range / t.step_m2)) + 1;
-  t.los.resize(n);
-  t.nlos.resize(n);
-  const auto last = static_cast<std::size_t>(grid_.range_bins - 1);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double r = std::sqrt((static_cast<double>(i) + 0.5) * t.step_m2);
-    const auto rb = std::min(static_cast<std::size_t>(r / grid_.range_step_m), last);
-    t.los[i] = t.source_los[rb];
-    t.nlos[i] = t.source_nlos[rb];
+  t.by_range.resize(2 * static_cast<std::size_t>(grid_.range_bins));
+  for (std::size_t i = 0; i < grid_.range_bins; ++i) {
+    t.by_range[2 * i] = t.source_los[i];
+    t.by_range[2 * i + 1] = t.source_nlos[i];
   }
-  t.inv_step = static_cast<float>(1.0 / t.step_m2);
-  // A LiDAR-style model gives nothing past line of sight: skip those cells rather than add 0.
+  t.inv_step = 1.0F / grid_.range_step_m;
+  t.last_index = static_cast<std::int32_t>(grid_.range_bins - 1);
   t.nlos_is_zero = std::all_of(t.source_nlos.begin(), t.source_nlos.end(), [](float v) { return v == 0.0F; });
 }
 
-std::size_t PolarRasterizer::FillInterval(float* row, std::int64_t side, std::int64_t col0, std::int64_t count,
-                                          double qx0, double qy2, const float* table, float limit) const {
-  if (count <= 0) return 0;
-  const float inv_step = tables_->inv_step;
-  const auto last = static_cast<std::int32_t>(tables_->los.size() - 1);
-  const std::int64_t first_run = std::min(count, side - col0);
-  double qx = qx0;
-  const double step = row_resolution_m_;
+namespace {
+
+// One row of the free area: window columns [c0, c1) with their squared reaches in 'free2'/'los2'
+// (indexed by window column), the layer cell of column c at row[c + offset].
+struct FreeRow {
+  float* row;
+  std::int64_t offset;
+  const float* free2;
+  const float* los2;
+  const float* table;  // (line of sight, past it) pairs by range bin
+  std::int32_t last_index;
+  float inv_step;
+  float resolution;
+  float qx_origin;  // x of window column 0's centre relative to the sensor
+  float qy2;
+  float limit;
+};
+
+// Per cell: r² from the cell centre, inside the free reach or left alone, the table value of its
+// range bin (line of sight or past it), add and clamp.
+std::size_t FreeCellsScalar(const FreeRow& a, std::int64_t c0, std::int64_t c1) {
   std::size_t filled = 0;
-  for (const auto& [begin, n] : {std::pair<std::int64_t, std::int64_t>{col0, first_run},
-                                 std::pair<std::int64_t, std::int64_t>{0, count - first_run}}) {
-    float* __restrict cell = row + begin;
-    for (std::int64_t i = 0; i < n; ++i, qx += step) {
-      const auto r2 = static_cast<float>(qx * qx + qy2);
-      const std::int32_t idx = std::min(static_cast<std::int32_t>(r2 * inv_step), last);
-      cell[i] = ClampLogOdds(cell[i] + table[idx], limit);
-    }
-    filled += static_cast<std::size_t>(n);
+  for (std::int64_t c = c0; c < c1; ++c) {
+    const float qx = static_cast<float>(c) * a.resolution + a.qx_origin;
+    const float r2 = qx * qx + a.qy2;
+    if (!(r2 <= a.free2[c])) continue;
+    const std::int32_t idx = std::min(static_cast<std::int32_t>(std::sqrt(r2) * a.inv_step), a.last_index);
+    const float v = a.table[2 * idx + (r2 > a.los2[c] ? 1 : 0)];
+    float& cell = a.row[c + a.offset];
+    cell = ClampLogOdds(cell + v, a.limit);
+    ++filled;
   }
   return filled;
 }
 
+// The same operations eight lanes at a time; lanes past c1 or outside the free reach are masked.
+// 'free2' and 'los2' must be readable up to c1 + 7.
+__attribute__((target("avx2"))) std::size_t FreeCellsAvx2(const FreeRow& a, std::int64_t c0, std::int64_t c1) {
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256 res = _mm256_set1_ps(a.resolution);
+  const __m256 origin = _mm256_set1_ps(a.qx_origin);
+  const __m256 qy2 = _mm256_set1_ps(a.qy2);
+  const __m256 inv_step = _mm256_set1_ps(a.inv_step);
+  const __m256i last = _mm256_set1_epi32(a.last_index);
+  const __m256i one = _mm256_set1_epi32(1);
+  const __m256 lo = _mm256_set1_ps(-a.limit), hi = _mm256_set1_ps(a.limit);
+  std::size_t filled = 0;
+  for (std::int64_t c = c0; c < c1; c += 8) {
+    const __m256i col = _mm256_add_epi32(_mm256_set1_epi32(static_cast<std::int32_t>(c)), lanes);
+    const __m256i in_range = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<std::int32_t>(c1)), col);
+    const __m256 qx = _mm256_add_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(col), res), origin);
+    const __m256 r2 = _mm256_add_ps(_mm256_mul_ps(qx, qx), qy2);
+    const __m256 free =
+        _mm256_and_ps(_mm256_cmp_ps(r2, _mm256_loadu_ps(a.free2 + c), _CMP_LE_OQ), _mm256_castsi256_ps(in_range));
+    const int bits = _mm256_movemask_ps(free);
+    if (bits == 0) continue;
+    const __m256 past = _mm256_cmp_ps(r2, _mm256_loadu_ps(a.los2 + c), _CMP_GT_OQ);
+    const __m256i idx = _mm256_min_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(_mm256_sqrt_ps(r2), inv_step)), last);
+    const __m256i pair = _mm256_add_epi32(_mm256_add_epi32(idx, idx), _mm256_and_si256(_mm256_castps_si256(past), one));
+    const __m256 v = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), a.table, pair, free, 4);
+    float* cells = a.row + c + a.offset;
+    const __m256i store = _mm256_castps_si256(free);
+    const __m256 updated = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(_mm256_maskload_ps(cells, store), v), lo), hi);
+    _mm256_maskstore_ps(cells, store, updated);
+    filled += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(bits)));
+  }
+  return filled;
+}
+
+// A wedge's reaches into the row's per-column arrays: [c0, c1), short and many per row.
+__attribute__((target("avx2"))) void SetReachesAvx2(float* free2, float* los2, std::int64_t c0, std::int64_t c1,
+                                                    float free2_value, float los2_value) {
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256 f = _mm256_set1_ps(free2_value), l = _mm256_set1_ps(los2_value);
+  for (std::int64_t c = c0; c < c1; c += 8) {
+    const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<std::int32_t>(c1 - c)), lanes);
+    _mm256_maskstore_ps(free2 + c, mask, f);
+    _mm256_maskstore_ps(los2 + c, mask, l);
+  }
+}
+
+}  // namespace
+
 std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers,
                                        float limit) {
+  RefreshRangeTables(evidence);
   BuildRuns(evidence);
   if (runs_.empty()) return 0;
-  RefreshRangeTables(evidence);
 
   const double res = layers.resolution_m();
-  row_resolution_m_ = res;
   const std::int64_t side = layers.side_cells();
   const std::int64_t wx0 = layers.origin_x(), wy0 = layers.origin_y();
-  float* layer = layers.static_layer();
   const double sx = pose.x_m, sy = pose.y_m;
   // World direction of every bin edge: computed once, shared by the two wedges it separates.
   edge_dx_.resize(edge_rad_.size());
@@ -286,86 +366,132 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     rows_begin = std::min(rows_begin, run.gy_begin);
     rows_end = std::max(rows_end, run.gy_end);
   }
+  // Wedges enter the active list at their first row and leave after their last; the list stays
+  // in azimuth order, which is the order of their intervals along a row (either direction).
+  by_first_row_.resize(runs_.size());
+  for (std::uint32_t i = 0; i < runs_.size(); ++i) by_first_row_[i] = i;
+  std::sort(by_first_row_.begin(), by_first_row_.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return runs_[a].gy_begin < runs_[b].gy_begin; });
+  active_.clear();
+  active_.reserve(runs_.size());
+  row_free2_.resize(static_cast<std::size_t>(side) + 8);
+  row_los2_.resize(static_cast<std::size_t>(side) + 8);
 
-  // Row by row, the wedges in azimuth order: each row's cells are filled left to right or right
-  // to left in one sweep, so the layer streams through the cache once per scan.
+  FreeRow args{};
+  args.free2 = row_free2_.data();
+  args.los2 = row_los2_.data();
+  args.table = tables_->by_range.data();
+  args.last_index = tables_->last_index;
+  args.inv_step = tables_->inv_step;
+  args.resolution = static_cast<float>(res);
+  args.qx_origin = static_cast<float>((static_cast<double>(wx0) + 0.5) * res - sx);
+  args.limit = limit;
+  const bool avx2 = UseAvx2();
+  const std::int64_t wrap = side - col_base;  // window columns from here on sit at the ring's start
   std::size_t touched = 0;
-  for (std::int64_t gy = rows_begin; gy < rows_end; ++gy) {
-    for (const Run& run : runs_) {
-      if (gy < run.gy_begin || gy >= run.gy_end) continue;
-      const double r_free = run.free_m, r_los = run.los_m;
-      const double d0x = edge_dx_[run.first_edge], d0y = edge_dy_[run.first_edge], cot0 = edge_cot_[run.first_edge];
-      const double d1x = edge_dx_[run.last_edge], d1y = edge_dy_[run.last_edge], cot1 = edge_cot_[run.last_edge];
-      const double qy = (static_cast<double>(gy) + 0.5) * res - sy;
-      const double qy2 = qy * qy;
-      if (qy2 > r_free * r_free) continue;
-      // Cells with centre in: cross(d0, q) >= 0 (start edge, inclusive), cross(q, d1) > 0 (end
-      // edge, exclusive), |q| <= r_free. Each edge bound is the same expression for both wedges.
-      // Where both edges cross the row inside the disc, the disc bounds nothing: no sqrt.
-      constexpr double kNone = std::numeric_limits<double>::infinity();
-      double x_lo = -kNone, x_hi = kNone;  // edge crossings bounding qx, if any
-      bool lo_inclusive = true, hi_inclusive = true;
-      if (d0y > 0.0) {
-        x_hi = cot0 * qy;  // qx <= crossing
-      } else if (d0y < 0.0) {
-        x_lo = cot0 * qy;  // qx >= crossing
-      } else if (d0x * qy < 0.0) {
-        continue;
-      }
-      if (d1y > 0.0) {
-        x_lo = std::max(x_lo, cot1 * qy);  // qx > crossing
-        lo_inclusive = x_lo != cot1 * qy ? lo_inclusive : false;
-      } else if (d1y < 0.0) {
-        if (cot1 * qy <= x_hi) {
-          x_hi = cot1 * qy;  // qx < crossing
-          hi_inclusive = false;
+  // A span of adjacent wedges' intervals in one row, window columns [c0, c1): one pass over it.
+  auto flush = [&](std::int64_t c0, std::int64_t c1, float* row) {
+    if (c0 >= c1) return;
+    args.row = row;
+    for (const auto& [b, e, offset] :
+         {std::tuple<std::int64_t, std::int64_t, std::int64_t>{c0, std::min(c1, wrap), col_base},
+          {std::max(c0, wrap), c1, col_base - side}}) {
+      if (b >= e) continue;
+      args.offset = offset;
+      touched += avx2 ? FreeCellsAvx2(args, b, e) : FreeCellsScalar(args, b, e);
+    }
+  };
+
+  // Per wedge, how its two edges bound a row (cross(d0, q) >= 0 at the start edge, inclusive;
+  // cross(q, d1) > 0 at the end edge, exclusive) and its reaches squared.
+  for (Run& run : runs_) {
+    const double d0y = edge_dy_[run.first_edge], d1y = edge_dy_[run.last_edge];
+    run.start_bounds_hi = d0y > 0.0;  // start edge pointing up: qx <= crossing; down: qx >= crossing
+    run.end_bounds_lo = d1y > 0.0;    // end edge pointing up: qx > crossing; down: qx < crossing
+    run.level_edge = d0y == 0.0 || d1y == 0.0;
+    run.start_slope = edge_cot_[run.first_edge] * inv_res;  // crossing, in cells, per metre of qy
+    run.end_slope = edge_cot_[run.last_edge] * inv_res;
+    run.free2 = run.free_m * run.free_m;
+    run.los2 = run.los_m * run.los_m;
+  }
+  // The wedge's interval in a row qy, [lo, hi) in world columns clipped to the window; each edge
+  // bound is the same expression for both wedges that share the edge, so no cell is counted twice.
+  const std::int64_t win_lo = wx0, win_hi = wx0 + side;
+  auto interval = [&](const Run& run, double qy, std::int64_t& lo, std::int64_t& hi) {
+    if (run.level_edge) {  // an edge along the row: the general test (rare)
+      lo = win_lo, hi = win_hi;
+      for (const auto& [edge, start] : {std::pair<std::uint32_t, bool>{run.first_edge, true}, {run.last_edge, false}}) {
+        const double dy = edge_dy_[edge], x = edge_cot_[edge] * qy;
+        if (dy > 0.0) {
+          start ? hi = std::min(hi, first_after(x)) : lo = std::max(lo, first_after(x));
+        } else if (dy < 0.0) {
+          start ? lo = std::max(lo, first_at_or_after(x)) : hi = std::min(hi, first_at_or_after(x));
+        } else if (start ? edge_dx_[edge] * qy < 0.0 : -qy * edge_dx_[edge] <= 0.0) {
+          lo = hi;
         }
-      } else if (-qy * d1x <= 0.0) {
-        continue;
       }
-      const double r_free2 = r_free * r_free;
-      const bool inside_disc = x_lo * x_lo + qy2 <= r_free2 && x_hi * x_hi + qy2 <= r_free2;
-      std::int64_t lo = 0, hi = 0;  // [lo, hi)
-      if (inside_disc) {
-        lo = lo_inclusive ? first_at_or_after(x_lo) : first_after(x_lo);
-        hi = hi_inclusive ? first_after(x_hi) : first_at_or_after(x_hi);
-      } else {
-        const double half = std::sqrt(r_free2 - qy2);
-        lo = first_at_or_after(-half);
-        hi = first_after(half);
-        if (x_lo > -kNone) lo = std::max(lo, lo_inclusive ? first_at_or_after(x_lo) : first_after(x_lo));
-        if (x_hi < kNone) hi = std::min(hi, hi_inclusive ? first_after(x_hi) : first_at_or_after(x_hi));
+      return;
+    }
+    const double y0 = run.start_slope * qy + sx_cells, y1 = run.end_slope * qy + sx_cells;
+    const std::int64_t f0 = FastFloor(y0), f1 = FastFloor(y1);
+    const std::int64_t after0 = f0 + 1, at_or_after0 = f0 + (static_cast<double>(f0) != y0 ? 1 : 0);
+    const std::int64_t after1 = f1 + 1, at_or_after1 = f1 + (static_cast<double>(f1) != y1 ? 1 : 0);
+    lo = std::max(win_lo, run.start_bounds_hi ? win_lo : at_or_after0);
+    hi = std::min(win_hi, run.start_bounds_hi ? after0 : win_hi);
+    lo = std::max(lo, run.end_bounds_lo ? after1 : win_lo);
+    hi = std::min(hi, run.end_bounds_lo ? win_hi : at_or_after1);
+  };
+
+  std::size_t next = 0;
+  for (std::int64_t gy = rows_begin; gy < rows_end; ++gy) {
+    while (next < by_first_row_.size() && runs_[by_first_row_[next]].gy_begin <= gy) {
+      const std::uint32_t r = by_first_row_[next++];
+      active_.insert(std::upper_bound(active_.begin(), active_.end(), r), r);
+    }
+    if (active_.empty()) continue;
+    const double qy = (static_cast<double>(gy) + 0.5) * res - sy;
+    const double qy2 = qy * qy;
+    const auto qyf = static_cast<float>(qy);
+    args.qy2 = qyf * qyf;
+    const auto qy2_low = static_cast<float>(qy2 * 0.999999);
+    const std::int64_t ring_row = row_base + (gy - wy0);
+    float* row =
+        layers.static_layer() + static_cast<std::size_t>((ring_row >= side ? ring_row - side : ring_row) * side);
+    std::int64_t span0 = -1, span1 = -1;  // window columns; none yet
+    std::size_t kept = 0;                 // active wedges that reach past this row
+    for (const std::uint32_t r : active_) {
+      const Run& run = runs_[r];
+      if (run.gy_end <= gy) continue;
+      active_[kept++] = r;
+      if (qy2_low > run.free2) continue;
+      std::int64_t lo = 0, hi = 0;
+      interval(run, qy, lo, hi);
+      if (hi - lo > 24) {
+        // A long interval: the disc bounds it, with some slack; the per-cell r² test decides.
+        const double half =
+            std::sqrt(std::max(0.0, static_cast<double>(run.free2) - qy2) + 1e-6 * run.free2) + 1e-3 * res;
+        lo = std::max(lo, first_at_or_after(-half));
+        hi = std::min(hi, first_after(half));
       }
-      lo = std::max(lo, wx0);
-      hi = std::min(hi, wx0 + side);
       if (lo >= hi) continue;
-      const std::int64_t ring_row = row_base + (gy - wy0);
-      float* row = layer + static_cast<std::size_t>((ring_row >= side ? ring_row - side : ring_row) * side);
-      auto qx_of = [&](std::int64_t gx) { return (static_cast<double>(gx) + 0.5) * res - sx; };
-      auto col_of = [&](std::int64_t gx) {  // ring column of a window cell, no division
-        const std::int64_t c = col_base + (gx - wx0);
-        return c >= side ? c - side : c;
-      };
-      // Line of sight where |q| <= r_los: the middle of [lo, hi); the rest is past a nearer target.
-      std::int64_t los_lo = hi, los_hi = hi;
-      const double r_los2 = r_los * r_los;
-      if (inside_disc && r_los >= r_free) {
-        los_lo = lo;  // the whole interval is in line of sight
-      } else if (x_lo * x_lo + qy2 <= r_los2 && x_hi * x_hi + qy2 <= r_los2) {
-        los_lo = lo;
-      } else if (r_los2 >= qy2) {
-        const double half_los = std::sqrt(r_los * r_los - qy2);
-        los_lo = std::clamp(first_at_or_after(-half_los), lo, hi);
-        los_hi = std::clamp(first_after(half_los), los_lo, hi);
+      const std::int64_t c0 = lo - wx0, c1 = hi - wx0;
+      if (avx2) {
+        SetReachesAvx2(row_free2_.data(), row_los2_.data(), c0, c1, run.free2, run.los2);
+      } else {
+        std::fill(row_free2_.begin() + c0, row_free2_.begin() + c1, run.free2);
+        std::fill(row_los2_.begin() + c0, row_los2_.begin() + c1, run.los2);
       }
-      touched +=
-          FillInterval(row, side, col_of(los_lo), los_hi - los_lo, qx_of(los_lo), qy2, tables_->los.data(), limit);
-      if (!tables_->nlos_is_zero) {
-        touched += FillInterval(row, side, col_of(lo), los_lo - lo, qx_of(lo), qy2, tables_->nlos.data(), limit);
-        touched +=
-            FillInterval(row, side, col_of(los_hi), hi - los_hi, qx_of(los_hi), qy2, tables_->nlos.data(), limit);
+      if (c0 == span1) {
+        span1 = c1;
+      } else if (c1 == span0) {
+        span0 = c0;
+      } else {
+        flush(span0, span1, row);
+        span0 = c0, span1 = c1;
       }
     }
+    active_.resize(kept);
+    flush(span0, span1, row);
   }
   return touched;
 }

@@ -26,9 +26,6 @@ struct EgoGrid {
   }
 };
 
-/// Lets RenderEgoView use AVX2 where the CPU has it (the default) or not; for tests and benchmarks.
-void AllowSimdEgoView(bool allowed);
-
 /// Samples the layers at every ego-view cell centre (nearest world cell; a dynamic mark shows where
 /// it exceeds the static value) and writes probabilities; cells outside the window are 0.5.
 /// Resizes 'out' only if its size changed. This is the one re-sampling of the accumulated state,

@@ -36,9 +36,9 @@ class PolarRasterizer {
   /// Free evidence by squared range, built from a model's free-evidence tables. Sensors whose
   /// models give the same tables can share one, which keeps it in cache.
   struct RangeTables {
-    double step_m2 = 0.0;
-    float inv_step = 0.0F;
-    std::vector<float> los, nlos;                // by squared range
+    float inv_step = 0.0F;  // 1 / range bin
+    std::int32_t last_index = 0;
+    std::vector<float> by_range;                 // (line of sight, past it) pairs by range bin
     std::vector<float> source_los, source_nlos;  // the per-range-bin tables they were built from
     bool nlos_is_zero = false;
   };
@@ -54,13 +54,17 @@ class PolarRasterizer {
 
  private:
   struct Touched {
-    std::uint32_t slot;
-    float saved_static;
-    float static_max;
-    float dynamic_max;
-    bool has_static;
-    bool has_dynamic;
+    std::uint32_t slot = 0;
+    std::uint32_t hash_bucket = 0;  // where slot_hash_ points at it
+    float saved_static = 0.0F;
+    float static_max = 0.0F;
+    float dynamic_max = 0.0F;
+    bool has_static = false;
+    bool has_dynamic = false;
   };
+  static constexpr std::uint32_t kEmptyBucket = 0xFFFFFFFFU;
+  Touched& TouchedCell(std::uint32_t slot);  // the entry of 'slot', added if new
+  std::uint32_t Insert(std::uint32_t slot, std::uint32_t index);
 
   void CollectOccupied(const PolarEvidence& evidence, const SensorPose2D& pose, const ScrollingLayers& layers);
   std::size_t ApplyFree(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers, float limit);
@@ -73,11 +77,13 @@ class PolarRasterizer {
     float free_m;
     std::int64_t gy_begin = 0;  // rows the wedge can reach, [begin, end)
     std::int64_t gy_end = 0;
+    // Set per scan, for the row loop:
+    bool start_bounds_hi = false, end_bounds_lo = false, level_edge = false;
+    double start_slope = 0.0, end_slope = 0.0;  // edge crossing in cells per metre of qy
+    float free2 = 0.0F, los2 = 0.0F;            // reaches squared
   };
   void BuildRuns(const PolarEvidence& evidence);
   void RefreshRangeTables(const PolarEvidence& evidence);
-  std::size_t FillInterval(float* row, std::int64_t side, std::int64_t col0, std::int64_t count, double qx0, double qy2,
-                           const float* table, float limit) const;
 
   PolarGrid grid_;
   std::vector<double> edge_rad_;  // azimuth of every bin edge, sensor frame
@@ -86,9 +92,10 @@ class PolarRasterizer {
   // Scratch, reused across scans.
   std::vector<Run> runs_;
   std::vector<double> edge_dx_, edge_dy_;  // world direction of every bin edge for this scan
-  double row_resolution_m_ = 0.0;
   std::vector<double> edge_cot_;
-  std::vector<std::uint32_t> slot_index_;  // sparse set over layer slots -> index into touched_
+  std::vector<std::uint32_t> by_first_row_, active_;  // wedges by first row; those that reach this row
+  std::vector<float> row_free2_, row_los2_;           // per window column of the row being filled
+  std::vector<std::uint32_t> slot_hash_;  // open-addressed: slot -> index into touched_ (kEmptyBucket: none)
   std::vector<Touched> touched_;
 };
 

@@ -1,0 +1,198 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The free-area rasteriser against a per-cell reference: every window cell's azimuth bin by
+// atan2, its range by hypot, its value by the documented PolarEvidence rule, in double precision.
+#include "parmg/core/polar_rasterizer.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "parmg/core/log_odds.hpp"
+#include "parmg/core/simd.hpp"
+
+namespace parmg {
+namespace {
+
+// A 114.6° field of view in 0.01 rad bins out to 40 m, like a corner radar at a coarse step.
+PolarGrid TestGrid() {
+  PolarGrid g;
+  g.azimuth_min_rad = -1.0F;
+  g.azimuth_step_rad = 0.01F;
+  g.azimuth_bins = 200;
+  g.range_step_m = 0.1F;
+  g.range_bins = 400;
+  return g;
+}
+
+// Reaches in runs of equal bins (as a radar model gives them: beams, cones, gaps with none),
+// and free log-odds that differ in every range bin, so a wrong bin shows.
+PolarEvidence RandomEvidence(std::uint32_t seed, bool past_line_of_sight) {
+  std::mt19937 rng(seed);
+  PolarEvidence e;
+  e.Reset(TestGrid());
+  std::uniform_int_distribution<std::uint32_t> length(1, 25);
+  std::uniform_real_distribution<float> reach(0.0F, 39.0F);
+  std::uniform_real_distribution<float> share(0.0F, 1.0F);
+  for (std::uint32_t k = 0; k < e.grid.azimuth_bins;) {
+    const std::uint32_t end = std::min(e.grid.azimuth_bins, k + length(rng));
+    const float free = share(rng) < 0.15F ? 0.0F : reach(rng);
+    const float los = share(rng) < 0.3F ? free : free * share(rng);
+    for (; k < end; ++k) e.free_reach_m[k] = free, e.los_reach_m[k] = los;
+  }
+  for (std::uint32_t i = 0; i < e.grid.range_bins; ++i) {
+    e.free_los_log_odds[i] = -0.4F - 0.001F * static_cast<float>(i);
+    e.free_nlos_log_odds[i] = past_line_of_sight ? -0.1F - 0.0005F * static_cast<float>(i) : 0.0F;
+  }
+  return e;
+}
+
+struct Reference {
+  float value = 0.0F;
+  bool near_boundary = false;  // within rounding of a bin edge, a reach or a range bin
+};
+
+// What a cell centre gets from one scan, computed directly from the definition.
+Reference Expected(const PolarEvidence& e, const SensorPose2D& pose, double x, double y) {
+  const double dx = x - pose.x_m, dy = y - pose.y_m;
+  const double u = std::cos(pose.yaw_rad) * dx + std::sin(pose.yaw_rad) * dy;
+  const double v = -std::sin(pose.yaw_rad) * dx + std::cos(pose.yaw_rad) * dy;
+  const double r = std::hypot(u, v);
+  const double bin_f = (std::atan2(v, u) - e.grid.azimuth_min_rad) / e.grid.azimuth_step_rad;
+  Reference ref;
+  const double eps_angle = 2e-5 / std::max(r, 1e-3) / e.grid.azimuth_step_rad;  // 20 µm across, in bins
+  ref.near_boundary = std::abs(bin_f - std::round(bin_f)) < eps_angle + 1e-5;
+  if (r == 0.0 || bin_f < 0.0 || bin_f >= e.grid.azimuth_bins) return ref;
+  const auto bin = static_cast<std::size_t>(bin_f);
+  const double free = e.free_reach_m[bin], los = e.los_reach_m[bin];
+  const double range_bin_f = r / e.grid.range_step_m;
+  ref.near_boundary = ref.near_boundary || std::abs(r - free) < 1e-4 * (1.0 + r) ||
+                      std::abs(r - los) < 1e-4 * (1.0 + r) || std::abs(range_bin_f - std::round(range_bin_f)) < 1e-4;
+  if (r > free) return ref;
+  const auto rb = std::min<std::size_t>(static_cast<std::size_t>(range_bin_f), e.grid.range_bins - 1);
+  ref.value = r <= los ? e.free_los_log_odds[rb] : e.free_nlos_log_odds[rb];
+  return ref;
+}
+
+struct Comparison {
+  std::size_t expected_cells = 0;  // cells the reference gives free evidence
+  std::size_t mismatches = 0;
+  std::size_t unexplained = 0;  // mismatches away from every boundary
+};
+
+Comparison Compare(const PolarEvidence& e, const SensorPose2D& pose, const ScrollingLayers& layers) {
+  Comparison c;
+  const double res = layers.resolution_m();
+  for (std::int64_t gy = layers.origin_y(); gy < layers.origin_y() + layers.side_cells(); ++gy) {
+    for (std::int64_t gx = layers.origin_x(); gx < layers.origin_x() + layers.side_cells(); ++gx) {
+      const Reference ref = Expected(e, pose, (gx + 0.5) * res, (gy + 0.5) * res);
+      const float got = layers.static_layer()[layers.Slot(gx, gy)];
+      c.expected_cells += ref.value != 0.0F ? 1 : 0;
+      if (got == ref.value) continue;
+      ++c.mismatches;
+      if (!ref.near_boundary) {
+        if (++c.unexplained <= 5) {
+          ADD_FAILURE() << "cell (" << gx << ", " << gy << "): got " << got << ", expected " << ref.value;
+        }
+      }
+    }
+  }
+  return c;
+}
+
+// Sensor poses that exercise every case: all headings (the field of view straddling ±π, an edge
+// exactly along a row), sensors off the cell grid, and a window whose ring buffer wraps inside
+// the scan.
+std::vector<SensorPose2D> Poses(const PolarGrid& g) {
+  std::vector<SensorPose2D> poses = {{0.0, 0.0, 0.0},           {3.3, -2.7, M_PI / 2.0}, {-1.1, 0.6, M_PI},
+                                     {0.06, 0.31, -M_PI / 2.0}, {2.0, 1.0, 2.9},         {-4.2, 3.3, -2.4}};
+  // Edge 37 exactly along +x in the world (its direction has a zero y component).
+  const double edge37 = static_cast<double>(g.azimuth_min_rad) + 37.0 * static_cast<double>(g.azimuth_step_rad);
+  poses.push_back({0.7, -0.4, -edge37});
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> pos(-5.0, 5.0), yaw(-M_PI, M_PI);
+  for (int i = 0; i < 6; ++i) poses.push_back({pos(rng), pos(rng), yaw(rng)});
+  return poses;
+}
+
+ScrollingLayers WrappedWindow() {
+  ScrollingLayers layers(0.25, 361);  // 90 m: holds every 40 m reach from sensors near the centre
+  layers.CenterOnCell(37, -53);       // origin off a multiple of the side: rows and columns wrap
+  return layers;
+}
+
+TEST(PolarRasterizer, FreeAreaMatchesThePerCellDefinition) {
+  const PolarGrid grid = TestGrid();
+  std::size_t total_expected = 0, total_mismatches = 0;
+  std::uint32_t seed = 1;
+  for (const SensorPose2D& pose : Poses(grid)) {
+    for (const bool penetration : {true, false}) {
+      const PolarEvidence e = RandomEvidence(seed++, penetration);
+      ScrollingLayers layers = WrappedWindow();
+      PolarRasterizer rasterizer(grid);
+      const RasterStats stats = rasterizer.Apply(e, pose, layers, 7.0F);
+      const Comparison c = Compare(e, pose, layers);
+      SCOPED_TRACE("pose (" + std::to_string(pose.x_m) + ", " + std::to_string(pose.y_m) + ", " +
+                   std::to_string(pose.yaw_rad) + ")");
+      EXPECT_EQ(c.unexplained, 0U);
+      EXPECT_GT(c.expected_cells, 1000U);
+      // Every filled cell counted once: the count is the cells that changed, give or take the
+      // boundary cells the reference cannot decide.
+      EXPECT_LE(static_cast<double>(std::max(stats.free_cells, c.expected_cells) -
+                                    std::min(stats.free_cells, c.expected_cells)),
+                static_cast<double>(c.mismatches));
+      total_expected += c.expected_cells;
+      total_mismatches += c.mismatches;
+    }
+  }
+  // Boundary cells are rare: under 0.1 % of the filled ones.
+  EXPECT_LT(static_cast<double>(total_mismatches), 1e-3 * static_cast<double>(total_expected));
+  std::printf("free area: %zu cells filled by the reference, %zu on a boundary decided otherwise\n", total_expected,
+              total_mismatches);
+}
+
+TEST(PolarRasterizer, RepeatedScansAddAndClamp) {
+  const PolarGrid grid = TestGrid();
+  const PolarEvidence e = RandomEvidence(99, true);
+  const SensorPose2D pose{1.3, -0.8, 0.4};
+  ScrollingLayers once = WrappedWindow(), many = WrappedWindow();
+  PolarRasterizer rasterizer(grid);
+  rasterizer.Apply(e, pose, once, 7.0F);
+  for (int i = 0; i < 12; ++i) rasterizer.Apply(e, pose, many, 1.0F);
+  const auto n = static_cast<std::size_t>(once.side_cells() * once.side_cells());
+  std::size_t clamped = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    // 12 updates of v <= -0.4 reach the clamp -1 and stay there; untouched cells stay 0.
+    ASSERT_EQ(many.static_layer()[i], once.static_layer()[i] == 0.0F ? 0.0F : -1.0F) << i;
+    clamped += many.static_layer()[i] == -1.0F ? 1 : 0;
+  }
+  EXPECT_GT(clamped, 1000U);
+}
+
+TEST(PolarRasterizer, VectorAndScalarCodeGiveTheSameBits) {
+  const PolarGrid grid = TestGrid();
+  std::uint32_t seed = 50;
+  for (const SensorPose2D& pose : Poses(grid)) {
+    ++seed;
+    const PolarEvidence e = RandomEvidence(seed, seed % 2 == 0);
+    ScrollingLayers simd = WrappedWindow(), scalar = WrappedWindow();
+    // Start from a busy layer so the clamp and the add both matter.
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> start(-7.0F, 7.0F);
+    const auto n = static_cast<std::size_t>(simd.side_cells() * simd.side_cells());
+    for (std::size_t i = 0; i < n; ++i) simd.static_layer()[i] = scalar.static_layer()[i] = start(rng);
+    PolarRasterizer a(grid), b(grid);
+    AllowSimd(true);
+    const RasterStats sa = a.Apply(e, pose, simd, 7.0F);
+    AllowSimd(false);
+    const RasterStats sb = b.Apply(e, pose, scalar, 7.0F);
+    AllowSimd(true);
+    EXPECT_EQ(sa.free_cells, sb.free_cells);
+    EXPECT_EQ(std::memcmp(simd.static_layer(), scalar.static_layer(), n * sizeof(float)), 0);
+  }
+}
+
+}  // namespace
+}  // namespace parmg
