@@ -23,6 +23,10 @@ add_library(parmg_core
 add_library(parmg::core ALIAS parmg_core)
 parmg_target_defaults(parmg_core)
 target_link_libraries(parmg_core PUBLIC parmg_model_api)
+# The vector and scalar versions of the hot loops must round alike: no fused multiply-adds where a
+# loop's target (AVX-512) would allow them.
+set_source_files_properties(src/core/ego_view.cpp src/core/polar_rasterizer.cpp PROPERTIES COMPILE_OPTIONS
+                            -ffp-contract=off)
 
 add_library(parmg_model
   src/model/plugin_loader.cpp

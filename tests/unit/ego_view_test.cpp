@@ -82,16 +82,19 @@ TEST(EgoView, VectorAndScalarRowsGiveTheSameBits) {
     layers.static_layer()[i] = (state >> 8) % 3 == 0 ? 0.0F : static_cast<float>((state >> 8) % 14001) / 1000.0F - 7.0F;
   }
   for (const double yaw : {0.0, 0.3, M_PI / 4, 2.0, -2.9}) {
-    EgoGrid simd, scalar;
-    AllowSimd(true);
-    RenderEgoView(layers, 123.43, -56.71, yaw, 251, simd);
-    AllowSimd(false);
+    EgoGrid scalar;
+    LimitSimd(SimdLevel::kScalar);
     RenderEgoView(layers, 123.43, -56.71, yaw, 251, scalar);
-    AllowSimd(true);
-    ASSERT_EQ(simd.probability.size(), scalar.probability.size());
-    EXPECT_EQ(std::memcmp(simd.probability.data(), scalar.probability.data(), simd.probability.size() * sizeof(float)),
-              0)
-        << yaw;
+    for (const SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kAvx512}) {  // each where the CPU has it
+      EgoGrid simd;
+      LimitSimd(level);
+      RenderEgoView(layers, 123.43, -56.71, yaw, 251, simd);
+      ASSERT_EQ(simd.probability.size(), scalar.probability.size());
+      EXPECT_EQ(
+          std::memcmp(simd.probability.data(), scalar.probability.data(), simd.probability.size() * sizeof(float)), 0)
+          << yaw << " at level " << static_cast<int>(level);
+    }
+    LimitSimd(SimdLevel::kAvx512);
   }
 }
 

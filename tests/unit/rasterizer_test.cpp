@@ -184,11 +184,11 @@ TEST(PolarRasterizer, VectorAndScalarCodeGiveTheSameBits) {
     const auto n = static_cast<std::size_t>(simd.side_cells() * simd.side_cells());
     for (std::size_t i = 0; i < n; ++i) simd.static_layer()[i] = scalar.static_layer()[i] = start(rng);
     PolarRasterizer a(grid), b(grid);
-    AllowSimd(true);
+    LimitSimd(SimdLevel::kAvx2);  // the widest this loop has
     const RasterStats sa = a.Apply(e, pose, simd, 7.0F);
-    AllowSimd(false);
+    LimitSimd(SimdLevel::kScalar);
     const RasterStats sb = b.Apply(e, pose, scalar, 7.0F);
-    AllowSimd(true);
+    LimitSimd(SimdLevel::kAvx512);
     EXPECT_EQ(sa.free_cells, sb.free_cells);
     EXPECT_EQ(std::memcmp(simd.static_layer(), scalar.static_layer(), n * sizeof(float)), 0);
   }

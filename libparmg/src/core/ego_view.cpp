@@ -119,6 +119,75 @@ __attribute__((target("avx2"))) std::int64_t RowAvx2(const float* layer, const V
   return col;
 }
 
+// GCC 12's AVX-512 headers pass an "undefined" vector to every unmasked intrinsic, which its own
+// -Wmaybe-uninitialized then reports (GCC bug 105593); the warning says nothing about this code.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+// The same again sixteen cells per block, for CPUs with AVX-512 (the op sequence of the scalar
+// code lane by lane; this file is built with -ffp-contract=off so no multiply-add is fused).
+__attribute__((target("avx512f"), always_inline)) inline __m512 GatherBlock512(const float* layer,
+                                                                               const ViewGeometry& g, __m512i x,
+                                                                               __m512i y, __mmask16& inside) {
+  const __m512i side = _mm512_set1_epi32(g.side);
+  const __m512i gx = _mm512_srai_epi32(x, 16);
+  const __m512i gy = _mm512_srai_epi32(y, 16);
+  inside = _mm512_cmplt_epu32_mask(gx, side) & _mm512_cmplt_epu32_mask(gy, side);
+  __m512i cx = _mm512_add_epi32(_mm512_set1_epi32(g.col_base), gx);
+  cx = _mm512_mask_sub_epi32(cx, _mm512_cmpge_epi32_mask(cx, side), cx, side);
+  __m512i cy = _mm512_add_epi32(_mm512_set1_epi32(g.row_base), gy);
+  cy = _mm512_mask_sub_epi32(cy, _mm512_cmpge_epi32_mask(cy, side), cy, side);
+  const __m512i slot = _mm512_add_epi32(_mm512_mullo_epi32(cy, side), cx);
+  return _mm512_mask_i32gather_ps(_mm512_setzero_ps(), inside, slot, layer, 4);
+}
+
+__attribute__((target("avx512f"), always_inline)) inline __m512 LogisticBlock512(__m512 l, __mmask16 inside) {
+  const __m512 one = _mm512_set1_ps(1.0F);
+  const __m512 round = _mm512_set1_ps(12582912.0F);
+  __m512 t = _mm512_mul_ps(l, _mm512_set1_ps(-1.44269504F));
+  t = _mm512_min_ps(_mm512_max_ps(t, _mm512_set1_ps(-120.0F)), _mm512_set1_ps(120.0F));
+  const __m512 n = _mm512_sub_ps(_mm512_add_ps(t, round), round);
+  const __m512 f = _mm512_sub_ps(t, n);
+  __m512 p = _mm512_set1_ps(1.5403530e-4F);
+  p = _mm512_add_ps(_mm512_mul_ps(p, f), _mm512_set1_ps(1.3333558e-3F));
+  p = _mm512_add_ps(_mm512_mul_ps(p, f), _mm512_set1_ps(9.6181291e-3F));
+  p = _mm512_add_ps(_mm512_mul_ps(p, f), _mm512_set1_ps(5.5504109e-2F));
+  p = _mm512_add_ps(_mm512_mul_ps(p, f), _mm512_set1_ps(2.4022651e-1F));
+  p = _mm512_add_ps(_mm512_mul_ps(p, f), _mm512_set1_ps(6.9314718e-1F));
+  p = _mm512_add_ps(_mm512_mul_ps(p, f), one);
+  const __m512i bits = _mm512_add_epi32(_mm512_castps_si512(p), _mm512_slli_epi32(_mm512_cvtps_epi32(n), 23));
+  const __m512 prob = _mm512_div_ps(one, _mm512_add_ps(one, _mm512_castsi512_ps(bits)));
+  return _mm512_mask_blend_ps(inside, _mm512_set1_ps(0.5F), prob);
+}
+
+__attribute__((target("avx512f"))) std::int64_t RowAvx512(const float* layer, const ViewGeometry& g, std::int32_t fx,
+                                                          std::int32_t fy, std::int64_t size, float* dst) {
+  const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512i step_x16 = _mm512_set1_epi32(16 * g.step_x);
+  const __m512i step_y16 = _mm512_set1_epi32(16 * g.step_y);
+  __m512i vx = _mm512_add_epi32(_mm512_set1_epi32(fx), _mm512_mullo_epi32(lanes, _mm512_set1_epi32(g.step_x)));
+  __m512i vy = _mm512_add_epi32(_mm512_set1_epi32(fy), _mm512_mullo_epi32(lanes, _mm512_set1_epi32(g.step_y)));
+  std::int64_t col = 0;
+  for (; col + 32 <= size; col += 32) {
+    const __m512i vx2 = _mm512_add_epi32(vx, step_x16), vy2 = _mm512_add_epi32(vy, step_y16);
+    __mmask16 in_a, in_b;
+    const __m512 la = GatherBlock512(layer, g, vx, vy, in_a);
+    const __m512 lb = GatherBlock512(layer, g, vx2, vy2, in_b);
+    _mm512_storeu_ps(dst + col, LogisticBlock512(la, in_a));
+    _mm512_storeu_ps(dst + col + 16, LogisticBlock512(lb, in_b));
+    vx = _mm512_add_epi32(vx2, step_x16);
+    vy = _mm512_add_epi32(vy2, step_y16);
+  }
+  for (; col + 16 <= size; col += 16, vx = _mm512_add_epi32(vx, step_x16), vy = _mm512_add_epi32(vy, step_y16)) {
+    __mmask16 in_a;
+    const __m512 la = GatherBlock512(layer, g, vx, vy, in_a);
+    _mm512_storeu_ps(dst + col, LogisticBlock512(la, in_a));
+  }
+  return col;
+}
+
+#pragma GCC diagnostic pop
+
 }  // namespace
 
 void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double reference_y_m, double yaw_rad,
@@ -153,6 +222,7 @@ void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double r
   };
   // 1. The static layer, the bulk of the work: one read per output cell.
   const bool avx2 = UseAvx2();
+  const bool avx512 = UseAvx512();
   thread_local std::vector<std::int32_t> row_fx, row_fy;  // row starts, reused by the overlay
   row_fx.resize(static_cast<std::size_t>(size_cells));
   row_fy.resize(static_cast<std::size_t>(size_cells));
@@ -161,7 +231,9 @@ void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double r
     std::int32_t& fy = row_fy[static_cast<std::size_t>(row)];
     row_start(row, fx, fy);
     float* dst = out.probability.data() + row * size_cells;
-    const std::int64_t done = avx2 ? RowAvx2(st, g, fx, fy, size_cells, dst) : 0;
+    const std::int64_t done = avx512 ? RowAvx512(st, g, fx, fy, size_cells, dst)
+                              : avx2 ? RowAvx2(st, g, fx, fy, size_cells, dst)
+                                     : 0;
     RowScalar(st, g, fx, fy, done, size_cells, dst);
   }
   // 2. Dynamic marks over it: few cells, each mapped back to the output cells that sample it.
@@ -169,17 +241,20 @@ void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double r
   for (const std::uint32_t slot : layers.active_dynamic_slots()) {
     const float d = dy_layer[slot];
     if (!(d > 0.0F) || !(d > st[slot])) continue;
-    auto gx = static_cast<std::int32_t>(slot % static_cast<std::uint32_t>(side)) - g.col_base;
-    auto gy = static_cast<std::int32_t>(slot / static_cast<std::uint32_t>(side)) - g.row_base;
+    const std::uint32_t ring_y = slot / static_cast<std::uint32_t>(side);
+    auto gx = static_cast<std::int32_t>(slot - ring_y * static_cast<std::uint32_t>(side)) - g.col_base;
+    auto gy = static_cast<std::int32_t>(ring_y) - g.row_base;
     gx += gx < 0 ? g.side : 0;
     gy += gy < 0 ? g.side : 0;
     const double dxw = static_cast<double>(gx) + 0.5 - rx, dyw = static_cast<double>(gy) + 0.5 - ry;
     const double row_c = centre - (c * dxw + s * dyw);  // output cell of the world cell's centre
     const double col_c = centre - (-s * dxw + c * dyw);
-    const auto r0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(row_c - 0.75)));
-    const auto r1 = std::min<std::int64_t>(size_cells - 1, static_cast<std::int64_t>(std::ceil(row_c + 0.75)));
-    const auto c0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(col_c - 0.75)));
-    const auto c1 = std::min<std::int64_t>(size_cells - 1, static_cast<std::int64_t>(std::ceil(col_c + 0.75)));
+    // The output cells within 0.75 cells of it (a superset of those that sample it; the test
+    // below decides). Truncation is floor here: the bounds are clamped at 0 anyway.
+    const std::int64_t r0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(row_c - 0.75));
+    const std::int64_t r1 = std::min<std::int64_t>(size_cells - 1, static_cast<std::int64_t>(row_c + 1.75));
+    const std::int64_t c0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(col_c - 0.75));
+    const std::int64_t c1 = std::min<std::int64_t>(size_cells - 1, static_cast<std::int64_t>(col_c + 1.75));
     for (std::int64_t row = r0; row <= r1; ++row) {
       const std::int32_t fx0 = row_fx[static_cast<std::size_t>(row)], fy0 = row_fy[static_cast<std::size_t>(row)];
       for (std::int64_t col = c0; col <= c1; ++col) {

@@ -6,20 +6,25 @@
 namespace parmg {
 namespace {
 
-std::atomic<bool>& SimdAllowed() {
-  static std::atomic<bool> allowed{true};
-  return allowed;
+std::atomic<SimdLevel>& Limit() {
+  static std::atomic<SimdLevel> limit{SimdLevel::kAvx512};
+  return limit;
 }
 
 }  // namespace
 
-void AllowSimd(bool allowed) {
-  SimdAllowed().store(allowed, std::memory_order_relaxed);
+void LimitSimd(SimdLevel level) {
+  Limit().store(level, std::memory_order_relaxed);
 }
 
 bool UseAvx2() {
   static const bool has = __builtin_cpu_supports("avx2") != 0;
-  return has && SimdAllowed().load(std::memory_order_relaxed);
+  return has && Limit().load(std::memory_order_relaxed) >= SimdLevel::kAvx2;
+}
+
+bool UseAvx512() {
+  static const bool has = __builtin_cpu_supports("avx512f") != 0;
+  return has && Limit().load(std::memory_order_relaxed) >= SimdLevel::kAvx512;
 }
 
 }  // namespace parmg

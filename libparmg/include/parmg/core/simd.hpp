@@ -3,12 +3,16 @@
 
 namespace parmg {
 
-/// Lets the hot loops (ego view, free-area rasteriser) use AVX2 where the CPU has it (the
-/// default) or not. The vector and scalar code run the same float operations, so results are
-/// bit-identical either way; the switch is for tests and benchmarks.
-void AllowSimd(bool allowed);
+/// The widest vector code the hot loops (ego view, free-area rasteriser) may use.
+enum class SimdLevel { kScalar, kAvx2, kAvx512 };
 
-/// Whether the hot loops use AVX2 now: the CPU has it and AllowSimd has not turned it off.
+/// Caps the vector code at 'level' (default: the widest, kAvx512); each loop still picks only what
+/// the CPU has. The vector and scalar versions run the same float operations in the same order,
+/// so results are bit-identical at every level; the switch is for tests and benchmarks.
+void LimitSimd(SimdLevel level);
+
+/// Whether the hot loops use AVX2 / AVX-512F now: the CPU has it and LimitSimd allows it.
 [[nodiscard]] bool UseAvx2();
+[[nodiscard]] bool UseAvx512();
 
 }  // namespace parmg
