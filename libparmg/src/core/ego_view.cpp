@@ -238,7 +238,13 @@ void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double r
   }
   // 2. Dynamic marks over it: few cells, each mapped back to the output cells that sample it.
   //    A dynamic mark shows where it exceeds the static value; unmarked cells (0) hide nothing.
-  for (const std::uint32_t slot : layers.active_dynamic_slots()) {
+  const auto& slots = layers.active_dynamic_slots();
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    const std::uint32_t slot = slots[i];
+    if (i + 16 < slots.size()) {  // scattered over both layers: ask for them well ahead
+      __builtin_prefetch(dy_layer + slots[i + 16]);
+      __builtin_prefetch(st + slots[i + 16]);
+    }
     const float d = dy_layer[slot];
     if (!(d > 0.0F) || !(d > st[slot])) continue;
     const std::uint32_t ring_y = slot / static_cast<std::uint32_t>(side);
@@ -249,20 +255,27 @@ void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double r
     const double dxw = static_cast<double>(gx) + 0.5 - rx, dyw = static_cast<double>(gy) + 0.5 - ry;
     const double row_c = centre - (c * dxw + s * dyw);  // output cell of the world cell's centre
     const double col_c = centre - (-s * dxw + c * dyw);
-    // The output cells within 0.75 cells of it (a superset of those that sample it; the test
-    // below decides). Truncation is floor here: the bounds are clamped at 0 anyway.
-    const std::int64_t r0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(row_c - 0.75));
-    const std::int64_t r1 = std::min<std::int64_t>(size_cells - 1, static_cast<std::int64_t>(row_c + 1.75));
-    const std::int64_t c0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(col_c - 0.75));
-    const std::int64_t c1 = std::min<std::int64_t>(size_cells - 1, static_cast<std::int64_t>(col_c + 1.75));
+    // Output cells sample points on a unit lattice; those inside the world cell lie within
+    // √2/2 of its centre (a unit square turned any way fits in that disc): at most 2 x 2 cells.
+    // The 1 << 20 offset makes truncation a floor for the clamped range.
+    constexpr double kReach = 0.70711;
+    constexpr std::int64_t kOffset = 1 << 20;
+    auto ceil_of = [](double x) { return kOffset - static_cast<std::int64_t>(kOffset - x); };
+    auto floor_of = [](double x) { return static_cast<std::int64_t>(x + kOffset) - kOffset; };
+    const std::int64_t r0 = std::max<std::int64_t>(0, ceil_of(row_c - kReach));
+    const std::int64_t r1 = std::min<std::int64_t>(size_cells - 1, floor_of(row_c + kReach));
+    const std::int64_t c0 = std::max<std::int64_t>(0, ceil_of(col_c - kReach));
+    const std::int64_t c1 = std::min<std::int64_t>(size_cells - 1, floor_of(col_c + kReach));
+    const float shown = Logistic(d);
     for (std::int64_t row = r0; row <= r1; ++row) {
       const std::int32_t fx0 = row_fx[static_cast<std::size_t>(row)], fy0 = row_fy[static_cast<std::size_t>(row)];
-      for (std::int64_t col = c0; col <= c1; ++col) {
-        const std::int32_t fx = fx0 + static_cast<std::int32_t>(col) * g.step_x;
-        const std::int32_t fy = fy0 + static_cast<std::int32_t>(col) * g.step_y;
-        if ((fx >> 16) == gx && (fy >> 16) == gy) {
-          out.probability[static_cast<std::size_t>(row * size_cells + col)] = Logistic(d);
-        }
+      float* out_row = out.probability.data() + row * size_cells;
+      std::int32_t fx = fx0 + static_cast<std::int32_t>(c0) * g.step_x;
+      std::int32_t fy = fy0 + static_cast<std::int32_t>(c0) * g.step_y;
+      for (std::int64_t col = c0; col <= c1; ++col, fx += g.step_x, fy += g.step_y) {
+        // Written either way (its own value or the mark): hits are unpredictable, a branch costs more.
+        const bool hit = (fx >> 16) == gx && (fy >> 16) == gy;
+        out_row[col] = hit ? shown : out_row[col];
       }
     }
   }
