@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The free-area rasteriser against a per-cell reference: every window cell's azimuth bin by
+// The rasteriser: the free area against a per-cell reference: every window cell's azimuth bin by
 // atan2, its range by hypot, its value by the documented PolarEvidence rule, in double precision.
 #include "parmg/core/polar_rasterizer.hpp"
 
@@ -47,6 +47,29 @@ PolarEvidence RandomEvidence(std::uint32_t seed, bool past_line_of_sight) {
     e.free_nlos_log_odds[i] = past_line_of_sight ? -0.1F - 0.0005F * static_cast<float>(i) : 0.0F;
   }
   return e;
+}
+
+// Occupied patches of a few bins around random detections, some of them dynamic.
+void AddRandomPatches(PolarEvidence& e, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> range(1.0F, 38.0F), azimuth(-0.95F, 0.9F), value(0.05F, 2.0F);
+  for (int k = 0; k < 40; ++k) {
+    OccupiedPatch p;
+    p.range_bins = 9;
+    p.azimuth_bins = 7;
+    p.range_step_m = 0.07F;
+    p.azimuth_step_rad = 0.004F;
+    p.peak_range_m = range(rng);
+    p.peak_azimuth_rad = azimuth(rng);
+    p.range0_m = p.peak_range_m - 4.5F * p.range_step_m;
+    p.azimuth0_rad = p.peak_azimuth_rad - 3.5F * p.azimuth_step_rad;
+    p.dynamic = k % 3 == 0;
+    p.values_offset = e.patch_values.size();
+    for (std::uint32_t i = 0; i < p.range_bins * p.azimuth_bins; ++i) {
+      e.patch_values.push_back(i % 5 == 0 ? 0.0F : value(rng));  // some bins without evidence
+    }
+    e.patches.push_back(p);
+  }
 }
 
 struct Reference {
@@ -176,7 +199,8 @@ TEST(PolarRasterizer, VectorAndScalarCodeGiveTheSameBits) {
   std::uint32_t seed = 50;
   for (const SensorPose2D& pose : Poses(grid)) {
     ++seed;
-    const PolarEvidence e = RandomEvidence(seed, seed % 2 == 0);
+    PolarEvidence e = RandomEvidence(seed, seed % 2 == 0);
+    AddRandomPatches(e, seed);
     ScrollingLayers simd = WrappedWindow(), scalar = WrappedWindow();
     // Start from a busy layer so the clamp and the add both matter.
     std::mt19937 rng(seed);
@@ -190,7 +214,10 @@ TEST(PolarRasterizer, VectorAndScalarCodeGiveTheSameBits) {
     const RasterStats sb = b.Apply(e, pose, scalar, 7.0F);
     LimitSimd(SimdLevel::kAvx512);
     EXPECT_EQ(sa.free_cells, sb.free_cells);
+    EXPECT_EQ(sa.occupied_cells, sb.occupied_cells);
+    EXPECT_GT(sa.occupied_cells, 100U);
     EXPECT_EQ(std::memcmp(simd.static_layer(), scalar.static_layer(), n * sizeof(float)), 0);
+    EXPECT_EQ(std::memcmp(simd.dynamic_layer(), scalar.dynamic_layer(), n * sizeof(float)), 0);
   }
 }
 

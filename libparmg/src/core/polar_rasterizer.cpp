@@ -103,6 +103,101 @@ std::uint32_t PolarRasterizer::Insert(std::uint32_t slot, std::uint32_t index) {
   return bucket;
 }
 
+namespace {
+
+// One patch seen from one row of cells: where the cells fall in the patch's raster.
+struct PatchRow {
+  float qx0;  // x of the span's first cell centre relative to the sensor; then one cell per step
+  float resolution;
+  float qy;
+  float cos_yaw, sin_yaw;
+  float range0, inv_range_step, range_bins;
+  float azimuth0, inv_azimuth_step, azimuth_bins;
+  std::uint32_t azimuth_bins_u;
+  const float* values;
+};
+
+// Cells [0, n) of a span: each one's patch value where it is not 0, as (cell, value) pairs.
+std::size_t SamplePatchScalar(const PatchRow& p, std::int64_t n, std::int32_t* cells, float* values) {
+  std::size_t hits = 0;
+  for (std::int64_t i = 0; i < n; ++i) {
+    const float qx = p.qx0 + static_cast<float>(i) * p.resolution;
+    const float u = p.cos_yaw * qx + p.sin_yaw * p.qy;
+    const float v = -p.sin_yaw * qx + p.cos_yaw * p.qy;
+    const float r = std::sqrt(u * u + v * v);
+    const float a = detail::FastAtan2(v, u);
+    const float fi = (r - p.range0) * p.inv_range_step;
+    const float fj = (a - p.azimuth0) * p.inv_azimuth_step;
+    if (!(fi >= 0.0F && fj >= 0.0F && fi < p.range_bins && fj < p.azimuth_bins)) continue;
+    const float value = p.values[static_cast<std::size_t>(fi) * p.azimuth_bins_u + static_cast<std::size_t>(fj)];
+    if (value == 0.0F) continue;
+    cells[hits] = static_cast<std::int32_t>(i);
+    values[hits++] = value;
+  }
+  return hits;
+}
+
+// The same, eight cells at a time: FastAtan2's operations lane by lane (its branches as blends),
+// so the hits and values are bit for bit those of the scalar code.
+__attribute__((target("avx2"))) std::size_t SamplePatchAvx2(const PatchRow& p, std::int64_t n, std::int32_t* cells,
+                                                            float* values) {
+  const __m256 lanes = _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256 res = _mm256_set1_ps(p.resolution), qx0 = _mm256_set1_ps(p.qx0);
+  const __m256 c = _mm256_set1_ps(p.cos_yaw), ns = _mm256_set1_ps(-p.sin_yaw);
+  const __m256 s_qy = _mm256_set1_ps(p.sin_yaw * p.qy), c_qy = _mm256_set1_ps(p.cos_yaw * p.qy);
+  const __m256 sign = _mm256_set1_ps(-0.0F), zero = _mm256_setzero_ps();
+  std::size_t hits = 0;
+  for (std::int64_t i0 = 0; i0 < n; i0 += 8) {
+    const __m256 idx = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(i0)), lanes);
+    const __m256 qx = _mm256_add_ps(qx0, _mm256_mul_ps(idx, res));
+    const __m256 u = _mm256_add_ps(_mm256_mul_ps(c, qx), s_qy);
+    const __m256 v = _mm256_add_ps(_mm256_mul_ps(ns, qx), c_qy);
+    const __m256 r = _mm256_sqrt_ps(_mm256_add_ps(_mm256_mul_ps(u, u), _mm256_mul_ps(v, v)));
+    // FastAtan2(v, u)
+    const __m256 ax = _mm256_andnot_ps(sign, u), ay = _mm256_andnot_ps(sign, v);
+    const __m256 x_wider = _mm256_cmp_ps(ax, ay, _CMP_GT_OQ);
+    const __m256 hi = _mm256_blendv_ps(ay, ax, x_wider), lo = _mm256_blendv_ps(ax, ay, x_wider);
+    const __m256 t = _mm256_div_ps(lo, hi);
+    const __m256 t2 = _mm256_mul_ps(t, t);
+    __m256 q = _mm256_set1_ps(0.00681171341F);
+    q = _mm256_sub_ps(_mm256_mul_ps(q, t2), _mm256_set1_ps(0.0336040036F));
+    q = _mm256_add_ps(_mm256_mul_ps(q, t2), _mm256_set1_ps(0.0796234662F));
+    q = _mm256_sub_ps(_mm256_mul_ps(q, t2), _mm256_set1_ps(0.132333347F));
+    q = _mm256_add_ps(_mm256_mul_ps(q, t2), _mm256_set1_ps(0.198078154F));
+    q = _mm256_sub_ps(_mm256_mul_ps(q, t2), _mm256_set1_ps(0.333173684F));
+    q = _mm256_add_ps(_mm256_mul_ps(q, t2), _mm256_set1_ps(0.999996112F));
+    __m256 a = _mm256_mul_ps(q, t);
+    a = _mm256_blendv_ps(a, _mm256_sub_ps(_mm256_set1_ps(1.57079633F), a), _mm256_cmp_ps(ay, ax, _CMP_GT_OQ));
+    a = _mm256_blendv_ps(a, _mm256_sub_ps(_mm256_set1_ps(3.14159265F), a), _mm256_cmp_ps(u, zero, _CMP_LT_OQ));
+    a = _mm256_blendv_ps(a, _mm256_xor_ps(a, sign), _mm256_cmp_ps(v, zero, _CMP_LT_OQ));
+    a = _mm256_blendv_ps(a, zero, _mm256_cmp_ps(hi, zero, _CMP_EQ_OQ));
+    const __m256 fi = _mm256_mul_ps(_mm256_sub_ps(r, _mm256_set1_ps(p.range0)), _mm256_set1_ps(p.inv_range_step));
+    const __m256 fj = _mm256_mul_ps(_mm256_sub_ps(a, _mm256_set1_ps(p.azimuth0)), _mm256_set1_ps(p.inv_azimuth_step));
+    __m256 inside = _mm256_and_ps(_mm256_cmp_ps(fi, zero, _CMP_GE_OQ), _mm256_cmp_ps(fj, zero, _CMP_GE_OQ));
+    inside = _mm256_and_ps(inside, _mm256_cmp_ps(fi, _mm256_set1_ps(p.range_bins), _CMP_LT_OQ));
+    inside = _mm256_and_ps(inside, _mm256_cmp_ps(fj, _mm256_set1_ps(p.azimuth_bins), _CMP_LT_OQ));
+    inside = _mm256_and_ps(inside, _mm256_cmp_ps(idx, _mm256_set1_ps(static_cast<float>(n)), _CMP_LT_OQ));
+    if (_mm256_movemask_ps(inside) == 0) continue;
+    const __m256i bin = _mm256_add_epi32(
+        _mm256_mullo_epi32(_mm256_cvttps_epi32(fi), _mm256_set1_epi32(static_cast<std::int32_t>(p.azimuth_bins_u))),
+        _mm256_cvttps_epi32(fj));
+    const __m256 value = _mm256_mask_i32gather_ps(zero, p.values, bin, inside, 4);
+    auto bits =
+        static_cast<unsigned>(_mm256_movemask_ps(_mm256_andnot_ps(_mm256_cmp_ps(value, zero, _CMP_EQ_OQ), inside)));
+    alignas(32) float lane_values[8];
+    _mm256_store_ps(lane_values, value);
+    while (bits != 0) {
+      const int lane = __builtin_ctz(bits);
+      bits &= bits - 1;
+      cells[hits] = static_cast<std::int32_t>(i0) + lane;
+      values[hits++] = lane_values[lane];
+    }
+  }
+  return hits;
+}
+
+}  // namespace
+
 void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const SensorPose2D& pose,
                                       const ScrollingLayers& layers) {
   touched_.clear();
@@ -111,6 +206,7 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
   const double s = std::sin(pose.yaw_rad);
   const auto cf = static_cast<float>(c);
   const auto sf = static_cast<float>(s);
+  const bool avx2 = UseAvx2();
   for (const OccupiedPatch& patch : evidence.patches) {
     const double r0 = patch.range0_m, a0 = patch.azimuth0_rad;
     const double peak_r = patch.peak_range_m, peak_a = patch.peak_azimuth_rad;
@@ -148,26 +244,7 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
     const double e0 = a0 + pose.yaw_rad, e1 = a_end + pose.yaw_rad;
     const double d0x = std::cos(e0), d0y = std::sin(e0), d1x = std::cos(e1), d1y = std::sin(e1);
     const double inv_res = 1.0 / res;
-    auto visit = [&](std::int64_t gx, std::int64_t gy, bool at_peak) {
-      if (!layers.Contains(gx, gy)) return;
-      float r = 0.0F;
-      float a = 0.0F;
-      if (at_peak) {
-        r = patch.peak_range_m;  // the detection's own cell is sampled at the detection
-        a = patch.peak_azimuth_rad;
-      } else {
-        const auto dx = static_cast<float>((static_cast<double>(gx) + 0.5) * res - pose.x_m);
-        const auto dy = static_cast<float>((static_cast<double>(gy) + 0.5) * res - pose.y_m);
-        const float u = cf * dx + sf * dy;
-        const float v = -sf * dx + cf * dy;
-        r = std::sqrt(u * u + v * v);
-        a = detail::FastAtan2(v, u);
-      }
-      const float fi = (r - patch.range0_m) * inv_range_step;
-      const float fj = (a - patch.azimuth0_rad) * inv_azimuth_step;
-      if (!(fi >= 0.0F && fj >= 0.0F && fi < range_bins && fj < azimuth_bins)) return;
-      const float value = values[static_cast<std::size_t>(fi) * patch.azimuth_bins + static_cast<std::size_t>(fj)];
-      if (value == 0.0F) return;
+    auto add = [&](std::int64_t gx, std::int64_t gy, float value) {
       Touched& t = TouchedCell(static_cast<std::uint32_t>(layers.Slot(gx, gy)));
       if (patch.dynamic) {
         t.dynamic_max = t.has_dynamic ? std::max(t.dynamic_max, value) : value;
@@ -177,8 +254,25 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
         t.has_static = true;
       }
     };
-    visit(peak_gx, peak_gy, true);
-    for (std::int64_t gy = gy0; gy <= gy1; ++gy) {
+    // The detection's own cell is sampled at the detection.
+    if (layers.Contains(peak_gx, peak_gy)) {
+      const float fi = (patch.peak_range_m - patch.range0_m) * inv_range_step;
+      const float fj = (patch.peak_azimuth_rad - patch.azimuth0_rad) * inv_azimuth_step;
+      if (fi >= 0.0F && fj >= 0.0F && fi < range_bins && fj < azimuth_bins) {
+        const float value = values[static_cast<std::size_t>(fi) * patch.azimuth_bins + static_cast<std::size_t>(fj)];
+        if (value != 0.0F) add(peak_gx, peak_gy, value);
+      }
+    }
+    PatchRow row{};
+    row.resolution = static_cast<float>(res);
+    row.cos_yaw = cf, row.sin_yaw = sf;
+    row.range0 = patch.range0_m, row.inv_range_step = inv_range_step, row.range_bins = range_bins;
+    row.azimuth0 = patch.azimuth0_rad, row.inv_azimuth_step = inv_azimuth_step, row.azimuth_bins = azimuth_bins;
+    row.azimuth_bins_u = patch.azimuth_bins;
+    row.values = values;
+    const std::int64_t win_x0 = layers.origin_x(), win_x1 = layers.origin_x() + layers.side_cells();
+    for (std::int64_t gy = std::max(gy0, layers.origin_y());
+         gy <= std::min(gy1, layers.origin_y() + layers.side_cells() - 1); ++gy) {
       const double qy = (static_cast<double>(gy) + 0.5) * res - pose.y_m;
       const double qy2 = qy * qy;
       if (qy2 > r_end * r_end + 2.0 * res * r_end + res * res) continue;
@@ -196,10 +290,19 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
           {{lo, inner < 0.0 ? hi : std::min(hi, -inner)}, {inner < 0.0 ? hi + 1.0 : std::max(lo, inner), hi}}};
       for (const auto& [span_lo, span_hi] : spans) {
         if (span_lo > span_hi) continue;
-        const auto gx_begin = static_cast<std::int64_t>(std::floor((span_lo + pose.x_m) * inv_res));
-        const auto gx_end = static_cast<std::int64_t>(std::floor((span_hi + pose.x_m) * inv_res));
-        for (std::int64_t gx = gx_begin; gx <= gx_end; ++gx) {
-          if (gx != peak_gx || gy != peak_gy) visit(gx, gy, false);
+        const auto gx_begin = std::max(win_x0, static_cast<std::int64_t>(std::floor((span_lo + pose.x_m) * inv_res)));
+        const auto gx_end = std::min(win_x1 - 1, static_cast<std::int64_t>(std::floor((span_hi + pose.x_m) * inv_res)));
+        if (gx_begin > gx_end) continue;
+        const std::int64_t n = gx_end - gx_begin + 1;
+        if (hit_cells_.size() < static_cast<std::size_t>(n))
+          hit_cells_.resize(static_cast<std::size_t>(n)), hit_values_.resize(static_cast<std::size_t>(n));
+        row.qx0 = static_cast<float>((static_cast<double>(gx_begin) + 0.5) * res - pose.x_m);
+        row.qy = static_cast<float>(qy);
+        const std::size_t hits = avx2 ? SamplePatchAvx2(row, n, hit_cells_.data(), hit_values_.data())
+                                      : SamplePatchScalar(row, n, hit_cells_.data(), hit_values_.data());
+        for (std::size_t h = 0; h < hits; ++h) {
+          const std::int64_t gx = gx_begin + hit_cells_[h];
+          if (gx != peak_gx || gy != peak_gy) add(gx, gy, hit_values_[h]);
         }
       }
     }

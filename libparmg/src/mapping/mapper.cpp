@@ -2,12 +2,26 @@
 #include "parmg/mapping/mapper.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <string>
 
 #include "parmg/core/error.hpp"
 
 namespace parmg {
 namespace {
+
+// Whether no value is infinite or NaN (exponent bits all set): an integer test that vectorises,
+// where std::isfinite per value does not.
+bool AllFinite(const float* values, std::size_t n) {
+  std::uint32_t bad = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t bits = 0;
+    std::memcpy(&bits, values + i, sizeof bits);
+    bad |= (bits & 0x7F800000U) == 0x7F800000U ? 1U : 0U;
+  }
+  return bad == 0;
+}
 
 std::int64_t EgoSize(const MapperConfig& c) {
   return static_cast<std::int64_t>(std::llround(c.edge_m / c.resolution_m)) + 1;
@@ -121,24 +135,28 @@ void Mapper::Split(const std::vector<RadarDetection>& detections) {
 void Mapper::CheckEvidence(const Sensor& sensor) const {
   const PolarEvidence& e = evidence_;
   const PolarGrid& g = e.grid;
-  const std::string who = "sensor " + sensor.setup.name +
-                          (sensor.setup.model_label.empty() ? "" : " (" + sensor.setup.model_label + ")") +
-                          ": model evidence ";
+  // Built only for a message: this runs for every scan.
+  auto who = [&]() {
+    return "sensor " + sensor.setup.name +
+           (sensor.setup.model_label.empty() ? "" : " (" + sensor.setup.model_label + ")") + ": model evidence ";
+  };
   if (e.los_reach_m.size() != g.azimuth_bins || e.free_reach_m.size() != g.azimuth_bins ||
       e.free_los_log_odds.size() != g.range_bins || e.free_nlos_log_odds.size() != g.range_bins) {
-    throw InputError(who + "arrays do not match its grid");
+    throw InputError(who() + "arrays do not match its grid");
   }
   const float max_range = g.max_range_m();
   for (std::size_t k = 0; k < g.azimuth_bins; ++k) {
     const float los = e.los_reach_m[k], fr = e.free_reach_m[k];
     if (!(std::isfinite(los) && std::isfinite(fr) && los >= 0.0F && fr >= los && fr <= max_range)) {
-      throw InputError(who + "has reach (" + std::to_string(los) + ", " + std::to_string(fr) + ") m at azimuth bin " +
+      throw InputError(who() + "has reach (" + std::to_string(los) + ", " + std::to_string(fr) + ") m at azimuth bin " +
                        std::to_string(k) + "; needs 0 <= line of sight <= free <= " + std::to_string(max_range));
     }
   }
-  for (std::size_t k = 0; k < g.range_bins; ++k) {
-    if (!std::isfinite(e.free_los_log_odds[k]) || !std::isfinite(e.free_nlos_log_odds[k])) {
-      throw InputError(who + "has a non-finite free log-odds at range bin " + std::to_string(k));
+  if (!AllFinite(e.free_los_log_odds.data(), g.range_bins) || !AllFinite(e.free_nlos_log_odds.data(), g.range_bins)) {
+    for (std::size_t k = 0; k < g.range_bins; ++k) {
+      if (!std::isfinite(e.free_los_log_odds[k]) || !std::isfinite(e.free_nlos_log_odds[k])) {
+        throw InputError(who() + "has a non-finite free log-odds at range bin " + std::to_string(k));
+      }
     }
   }
   for (const OccupiedPatch& p : e.patches) {
@@ -146,11 +164,10 @@ void Mapper::CheckEvidence(const Sensor& sensor) const {
     if (p.values_offset + n > e.patch_values.size() || !(p.range_step_m > 0.0F) || !(p.azimuth_step_rad > 0.0F) ||
         !std::isfinite(p.range0_m) || !std::isfinite(p.azimuth0_rad) || !std::isfinite(p.peak_range_m) ||
         !std::isfinite(p.peak_azimuth_rad)) {
-      throw InputError(who + "has a malformed occupied patch");
+      throw InputError(who() + "has a malformed occupied patch");
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(e.patch_values[p.values_offset + i]))
-        throw InputError(who + "has a non-finite occupied value");
+    if (!AllFinite(e.patch_values.data() + p.values_offset, n)) {
+      throw InputError(who() + "has a non-finite occupied value");
     }
   }
 }

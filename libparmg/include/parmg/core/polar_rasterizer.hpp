@@ -97,6 +97,8 @@ class PolarRasterizer {
   std::vector<float> row_free2_, row_los2_;           // per window column of the row being filled
   std::vector<std::uint32_t> slot_hash_;  // open-addressed: slot -> index into touched_ (kEmptyBucket: none)
   std::vector<Touched> touched_;
+  std::vector<std::int32_t> hit_cells_;  // one patch row's cells with evidence, and their values
+  std::vector<float> hit_values_;
 };
 
 }  // namespace parmg
