@@ -43,8 +43,12 @@ PolarRasterizer::PolarRasterizer(const PolarGrid& grid, std::shared_ptr<RangeTab
     throw std::invalid_argument("sensor model grid: azimuth range must lie within (-89°, 89°)");
   }
   edge_rad_.resize(grid.azimuth_bins + 1);
+  edge_cos_.resize(grid.azimuth_bins + 1);
+  edge_sin_.resize(grid.azimuth_bins + 1);
   for (std::uint32_t k = 0; k <= grid.azimuth_bins; ++k) {
     edge_rad_[k] = a0 + static_cast<double>(k) * static_cast<double>(grid.azimuth_step_rad);
+    edge_cos_[k] = std::cos(edge_rad_[k]);
+    edge_sin_[k] = std::sin(edge_rad_[k]);
   }
 }
 
@@ -438,9 +442,11 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
   edge_dx_.resize(edge_rad_.size());
   edge_dy_.resize(edge_rad_.size());
   edge_cot_.resize(edge_rad_.size());
+  // Rotated by the sensor's heading: four products per edge instead of a cos and a sin.
+  const double cy = std::cos(pose.yaw_rad), sy_ = std::sin(pose.yaw_rad);
   for (std::size_t k = 0; k < edge_rad_.size(); ++k) {
-    edge_dx_[k] = std::cos(edge_rad_[k] + pose.yaw_rad);
-    edge_dy_[k] = std::sin(edge_rad_[k] + pose.yaw_rad);
+    edge_dx_[k] = cy * edge_cos_[k] - sy_ * edge_sin_[k];
+    edge_dy_[k] = sy_ * edge_cos_[k] + cy * edge_sin_[k];
     edge_cot_[k] = edge_dy_[k] != 0.0 ? edge_dx_[k] / edge_dy_[k] : 0.0;  // edge crosses row qy at qx = cot·qy
   }
   // Cell gx has its centre at qx = (gx + 0.5)·res - sx: these map qx bounds to cell indices.

@@ -86,7 +86,8 @@ class PolarRasterizer {
   void RefreshRangeTables(const PolarEvidence& evidence);
 
   PolarGrid grid_;
-  std::vector<double> edge_rad_;  // azimuth of every bin edge, sensor frame
+  std::vector<double> edge_rad_;             // azimuth of every bin edge, sensor frame
+  std::vector<double> edge_cos_, edge_sin_;  // and its direction
   // Rebuilt only when a model's free-evidence tables change.
   std::shared_ptr<RangeTables> tables_;
   // Scratch, reused across scans.
