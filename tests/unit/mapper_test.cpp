@@ -299,6 +299,31 @@ TEST(MapperBadInput, NonFiniteDetectionsAreDroppedAndEmptyScansChangeNothing) {
   EXPECT_THROW(mapper.Integrate(Scan("R", 2, {}), bad), InputError);
 }
 
+TEST(MotionCompensation, TheWindowScrollsInStepsAndKeepsTheViewInside) {
+  // 0.25 m cells, 16-cell steps: driving 3.9 m (15.6 cells) scrolls nothing, 4 m scrolls 16
+  // columns at once; the window is 2 x 16 cells larger than the rotated ego view needs.
+  MapperConfig config = TestConfig(0.25, 40.0);
+  ASSERT_EQ(config.scroll_step_cells, 16);
+  Mapper mapper = OneSensor(config, SimpleIsm(0.5, 1.0));
+  const std::int64_t side = mapper.layers().side_cells();
+  EXPECT_EQ(side, static_cast<std::int64_t>(std::ceil(161 * std::sqrt(2.0))) + 2 * 2 + 2 * 16);
+  mapper.Integrate(Scan("R", 0, {Polar(10.0, 0)}), Pose2D(0.1, 0.1, 0.0));
+  const std::int64_t x0 = mapper.layers().origin_x();
+  std::size_t scrolled = 0;
+  for (int i = 1; i <= 38; ++i) {  // 0.1 m per scan up to 3.9 m (cell 15)
+    scrolled +=
+        mapper.Integrate(Scan("R", i, {Polar(10.0 - 0.1 * i, 0)}), Pose2D(0.1 + 0.1 * i, 0.1, 0.0)).cells_scrolled;
+  }
+  EXPECT_EQ(scrolled, 0U);
+  EXPECT_EQ(mapper.layers().origin_x(), x0);
+  const ScanStats step = mapper.Integrate(Scan("R", 39, {Polar(6.0, 0)}), Pose2D(4.1, 0.1, 0.0));  // cell 16
+  EXPECT_EQ(step.cells_scrolled, static_cast<std::size_t>(16 * side));
+  EXPECT_EQ(mapper.layers().origin_x(), x0 + 16);
+  // The target, seen from all 40 poses at x = 10.1 m, keeps its place across the step.
+  EXPECT_GT(LogOddsAt(mapper, 10.1, 0.1), 1.0F);
+  EXPECT_EQ(LogOddsAt(mapper, 12.1, 0.1), 0.0F);
+}
+
 TEST(MapperBadInput, APoseJumpLargerThanTheGridRestartsTheMap) {
   Mapper mapper = OneSensor(TestConfig(0.25, 40.0), SimpleIsm(0.5, 1.0));
   mapper.Integrate(Scan("R", 0, {Polar(10, 0)}), Eigen::Isometry3d::Identity());

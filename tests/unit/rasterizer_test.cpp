@@ -201,23 +201,30 @@ TEST(PolarRasterizer, VectorAndScalarCodeGiveTheSameBits) {
     ++seed;
     PolarEvidence e = RandomEvidence(seed, seed % 2 == 0);
     AddRandomPatches(e, seed);
-    ScrollingLayers simd = WrappedWindow(), scalar = WrappedWindow();
+    ScrollingLayers scalar = WrappedWindow();
     // Start from a busy layer so the clamp and the add both matter.
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> start(-7.0F, 7.0F);
-    const auto n = static_cast<std::size_t>(simd.side_cells() * simd.side_cells());
-    for (std::size_t i = 0; i < n; ++i) simd.static_layer()[i] = scalar.static_layer()[i] = start(rng);
-    PolarRasterizer a(grid), b(grid);
-    LimitSimd(SimdLevel::kAvx2);  // the widest this loop has
-    const RasterStats sa = a.Apply(e, pose, simd, 7.0F);
+    const auto n = static_cast<std::size_t>(scalar.side_cells() * scalar.side_cells());
+    for (std::size_t i = 0; i < n; ++i) scalar.static_layer()[i] = start(rng);
+    const std::vector<float> initial(scalar.static_layer(), scalar.static_layer() + n);
+    PolarRasterizer reference(grid);
     LimitSimd(SimdLevel::kScalar);
-    const RasterStats sb = b.Apply(e, pose, scalar, 7.0F);
+    const RasterStats sb = reference.Apply(e, pose, scalar, 7.0F);
+    for (const SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kAvx512}) {  // each where the CPU has it
+      ScrollingLayers simd = WrappedWindow();
+      std::copy(initial.begin(), initial.end(), simd.static_layer());
+      PolarRasterizer a(grid);
+      LimitSimd(level);
+      const RasterStats sa = a.Apply(e, pose, simd, 7.0F);
+      SCOPED_TRACE("level " + std::to_string(static_cast<int>(level)));
+      EXPECT_EQ(sa.free_cells, sb.free_cells);
+      EXPECT_EQ(sa.occupied_cells, sb.occupied_cells);
+      EXPECT_GT(sa.occupied_cells, 100U);
+      EXPECT_EQ(std::memcmp(simd.static_layer(), scalar.static_layer(), n * sizeof(float)), 0);
+      EXPECT_EQ(std::memcmp(simd.dynamic_layer(), scalar.dynamic_layer(), n * sizeof(float)), 0);
+    }
     LimitSimd(SimdLevel::kAvx512);
-    EXPECT_EQ(sa.free_cells, sb.free_cells);
-    EXPECT_EQ(sa.occupied_cells, sb.occupied_cells);
-    EXPECT_GT(sa.occupied_cells, 100U);
-    EXPECT_EQ(std::memcmp(simd.static_layer(), scalar.static_layer(), n * sizeof(float)), 0);
-    EXPECT_EQ(std::memcmp(simd.dynamic_layer(), scalar.dynamic_layer(), n * sizeof(float)), 0);
   }
 }
 

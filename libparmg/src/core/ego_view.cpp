@@ -7,6 +7,7 @@
 
 #include <algorithm>
 
+#include "avx512_diagnostics.hpp"
 #include "parmg/core/log_odds.hpp"
 #include "parmg/core/logistic.hpp"
 #include "parmg/core/simd.hpp"
@@ -119,10 +120,7 @@ __attribute__((target("avx2"))) std::int64_t RowAvx2(const float* layer, const V
   return col;
 }
 
-// GCC 12's AVX-512 headers pass an "undefined" vector to every unmasked intrinsic, which its own
-// -Wmaybe-uninitialized then reports (GCC bug 105593); the warning says nothing about this code.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+PARMG_AVX512_BEGIN
 
 // The same again sixteen cells per block, for CPUs with AVX-512 (the op sequence of the scalar
 // code lane by lane; this file is built with -ffp-contract=off so no multiply-add is fused).
@@ -186,7 +184,7 @@ __attribute__((target("avx512f"))) std::int64_t RowAvx512(const float* layer, co
   return col;
 }
 
-#pragma GCC diagnostic pop
+PARMG_AVX512_END
 
 }  // namespace
 

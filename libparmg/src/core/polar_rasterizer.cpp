@@ -11,6 +11,7 @@
 #include <tuple>
 #include <utility>
 
+#include "avx512_diagnostics.hpp"
 #include "fast_atan.hpp"
 #include "parmg/core/log_odds.hpp"
 #include "parmg/core/simd.hpp"
@@ -426,6 +427,71 @@ __attribute__((target("avx2"))) void SetReachesAvx2(float* free2, float* los2, s
   }
 }
 
+// The wedges' intervals in one row, eight wedges at a time: the scalar interval's double
+// operations lane by lane (floor and ceil are exact either way), so the same integers come out.
+struct WedgeRowConstants {
+  double sx_cells, inv_res, res, win_lo, win_hi;
+};
+
+PARMG_AVX512_BEGIN
+
+__attribute__((target("avx512f,avx512dq"))) std::size_t RowIntervalsAvx512(const PolarRasterizer::WedgeSoA& w,
+                                                                           std::int64_t gy, double qy, double qy2,
+                                                                           double qy2_low, const WedgeRowConstants& k,
+                                                                           std::int64_t* lo_out, std::int64_t* hi_out,
+                                                                           std::int64_t* wedge_out) {
+  const __m512i gyv = _mm512_set1_epi64(gy);
+  const __m512d qyv = _mm512_set1_pd(qy), sxc = _mm512_set1_pd(k.sx_cells), one = _mm512_set1_pd(1.0);
+  const __m512d win_lo = _mm512_set1_pd(k.win_lo), win_hi = _mm512_set1_pd(k.win_hi);
+  const __m512i lanes = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7);
+  constexpr int kFloor = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
+  constexpr int kCeil = _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC;
+  std::size_t n = 0;
+  for (std::size_t b = 0; b < w.valid.size(); ++b) {
+    const std::size_t i = 8 * b;
+    __mmask8 m = w.valid[b];
+    if (m == 0) continue;
+    m &= _mm512_cmpge_epi64_mask(gyv, _mm512_loadu_si512(w.gy_begin.data() + i));
+    m &= _mm512_cmplt_epi64_mask(gyv, _mm512_loadu_si512(w.gy_end.data() + i));
+    const __m512d free2 = _mm512_loadu_pd(w.free2.data() + i);
+    m &= _mm512_cmp_pd_mask(_mm512_set1_pd(qy2_low), free2, _CMP_LE_OQ);
+    if (m == 0) continue;
+    const __m512d y0 = _mm512_add_pd(_mm512_mul_pd(_mm512_loadu_pd(w.start_slope.data() + i), qyv), sxc);
+    const __m512d y1 = _mm512_add_pd(_mm512_mul_pd(_mm512_loadu_pd(w.end_slope.data() + i), qyv), sxc);
+    const __m512d after0 = _mm512_add_pd(_mm512_roundscale_pd(y0, kFloor), one);
+    const __m512d after1 = _mm512_add_pd(_mm512_roundscale_pd(y1, kFloor), one);
+    const __m512d ceil0 = _mm512_roundscale_pd(y0, kCeil), ceil1 = _mm512_roundscale_pd(y1, kCeil);
+    const __mmask8 start_hi = w.start_bounds_hi[b], end_lo = w.end_bounds_lo[b];
+    __m512d lo = _mm512_mask_max_pd(win_lo, static_cast<__mmask8>(~start_hi), win_lo, ceil0);
+    __m512d hi = _mm512_mask_min_pd(win_hi, start_hi, win_hi, after0);
+    lo = _mm512_mask_max_pd(lo, end_lo, lo, after1);
+    hi = _mm512_mask_min_pd(hi, static_cast<__mmask8>(~end_lo), hi, ceil1);
+    const __mmask8 long_ones = m & _mm512_cmp_pd_mask(_mm512_sub_pd(hi, lo), _mm512_set1_pd(24.0), _CMP_GT_OQ);
+    if (long_ones != 0) {
+      const __m512d half = _mm512_add_pd(
+          _mm512_sqrt_pd(_mm512_add_pd(_mm512_max_pd(_mm512_sub_pd(free2, _mm512_set1_pd(qy2)), _mm512_setzero_pd()),
+                                       _mm512_mul_pd(_mm512_set1_pd(1e-6), free2))),
+          _mm512_set1_pd(1e-3 * k.res));
+      const __m512d scaled = _mm512_mul_pd(half, _mm512_set1_pd(k.inv_res));
+      const __m512d disc_lo =
+          _mm512_roundscale_pd(_mm512_add_pd(_mm512_sub_pd(_mm512_setzero_pd(), scaled), sxc), kCeil);
+      const __m512d disc_hi = _mm512_add_pd(_mm512_roundscale_pd(_mm512_add_pd(scaled, sxc), kFloor), one);
+      lo = _mm512_mask_max_pd(lo, long_ones, lo, disc_lo);
+      hi = _mm512_mask_min_pd(hi, long_ones, hi, disc_hi);
+    }
+    m &= _mm512_cmp_pd_mask(lo, hi, _CMP_LT_OQ);
+    if (m == 0) continue;
+    _mm512_mask_compressstoreu_epi64(lo_out + n, m, _mm512_cvtpd_epi64(lo));
+    _mm512_mask_compressstoreu_epi64(hi_out + n, m, _mm512_cvtpd_epi64(hi));
+    _mm512_mask_compressstoreu_epi64(wedge_out + n, m,
+                                     _mm512_add_epi64(lanes, _mm512_set1_epi64(static_cast<std::int64_t>(i))));
+    n += static_cast<std::size_t>(__builtin_popcount(m));
+  }
+  return n;
+}
+
+PARMG_AVX512_END
+
 }  // namespace
 
 std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers,
@@ -523,6 +589,30 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     run.free2 = run.free_m * run.free_m;
     run.los2 = run.los_m * run.los_m;
   }
+  const bool avx512 = UseAvx512();
+  if (avx512) {  // the wedges' row constants side by side, eight per block, for the vector interval
+    const std::size_t blocks = (runs_.size() + 7) / 8;
+    WedgeSoA& w = wedges_;
+    for (auto* v : {&w.start_slope, &w.end_slope, &w.free2}) v->assign(8 * blocks, 0.0);
+    for (auto* v : {&w.gy_begin, &w.gy_end}) v->assign(8 * blocks, 0);
+    for (auto* v : {&w.valid, &w.start_bounds_hi, &w.end_bounds_lo}) v->assign(blocks, 0);
+    level_wedges_.clear();
+    for (std::size_t i = 0; i < runs_.size(); ++i) {
+      const Run& run = runs_[i];
+      if (run.level_edge) {
+        level_wedges_.push_back(static_cast<std::uint32_t>(i));  // the general test, in scalar code
+        continue;
+      }
+      const auto bit = static_cast<std::uint8_t>(1U << (i % 8));
+      w.start_slope[i] = run.start_slope, w.end_slope[i] = run.end_slope, w.free2[i] = run.free2;
+      w.gy_begin[i] = run.gy_begin, w.gy_end[i] = run.gy_end;
+      w.valid[i / 8] |= bit;
+      if (run.start_bounds_hi) w.start_bounds_hi[i / 8] |= bit;
+      if (run.end_bounds_lo) w.end_bounds_lo[i / 8] |= bit;
+    }
+    entry_lo_.resize(runs_.size() + 8), entry_hi_.resize(runs_.size() + 8), entry_wedge_.resize(runs_.size() + 8);
+  }
+  const WedgeRowConstants constants{sx_cells, inv_res, res, static_cast<double>(wx0), static_cast<double>(wx0 + side)};
   // The wedge's interval in a row qy, [lo, hi) in world columns clipped to the window; each edge
   // bound is the same expression for both wedges that share the edge, so no cell is counted twice.
   const std::int64_t win_lo = wx0, win_hi = wx0 + side;
@@ -553,11 +643,6 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
 
   std::size_t next = 0;
   for (std::int64_t gy = rows_begin; gy < rows_end; ++gy) {
-    while (next < by_first_row_.size() && runs_[by_first_row_[next]].gy_begin <= gy) {
-      const std::uint32_t r = by_first_row_[next++];
-      active_.insert(std::upper_bound(active_.begin(), active_.end(), r), r);
-    }
-    if (active_.empty()) continue;
     const double qy = (static_cast<double>(gy) + 0.5) * res - sy;
     const double qy2 = qy * qy;
     const auto qyf = static_cast<float>(qy);
@@ -567,22 +652,9 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     float* row =
         layers.static_layer() + static_cast<std::size_t>((ring_row >= side ? ring_row - side : ring_row) * side);
     std::int64_t span0 = -1, span1 = -1;  // window columns; none yet
-    std::size_t kept = 0;                 // active wedges that reach past this row
-    for (const std::uint32_t r : active_) {
-      const Run& run = runs_[r];
-      if (run.gy_end <= gy) continue;
-      active_[kept++] = r;
-      if (qy2_low > run.free2) continue;
-      std::int64_t lo = 0, hi = 0;
-      interval(run, qy, lo, hi);
-      if (hi - lo > 24) {
-        // A long interval: the disc bounds it, with some slack; the per-cell r² test decides.
-        const double half =
-            std::sqrt(std::max(0.0, static_cast<double>(run.free2) - qy2) + 1e-6 * run.free2) + 1e-3 * res;
-        lo = std::max(lo, first_at_or_after(-half));
-        hi = std::min(hi, first_after(half));
-      }
-      if (lo >= hi) continue;
+    // One wedge's interval [lo, hi) of world columns in this row: its reaches into the row's
+    // per-column arrays, and into the current span if adjacent (else the span is filled first).
+    auto take = [&](const Run& run, std::int64_t lo, std::int64_t hi) {
       const std::int64_t c0 = lo - wx0, c1 = hi - wx0;
       if (avx2) {
         SetReachesAvx2(row_free2_.data(), row_los2_.data(), c0, c1, run.free2, run.los2);
@@ -598,6 +670,46 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
         flush(span0, span1, row);
         span0 = c0, span1 = c1;
       }
+    };
+    // The scalar interval, with the reach disc for long ones.
+    auto scalar_interval = [&](const Run& run, std::int64_t& lo, std::int64_t& hi) {
+      interval(run, qy, lo, hi);
+      if (hi - lo > 24) {
+        // A long interval: the disc bounds it, with some slack; the per-cell r² test decides.
+        const double half =
+            std::sqrt(std::max(0.0, static_cast<double>(run.free2) - qy2) + 1e-6 * run.free2) + 1e-3 * res;
+        lo = std::max(lo, first_at_or_after(-half));
+        hi = std::min(hi, first_after(half));
+      }
+    };
+    if (avx512) {
+      const std::size_t n = RowIntervalsAvx512(wedges_, gy, qy, qy2, static_cast<double>(qy2_low), constants,
+                                               entry_lo_.data(), entry_hi_.data(), entry_wedge_.data());
+      for (std::size_t i = 0; i < n; ++i)
+        take(runs_[static_cast<std::size_t>(entry_wedge_[i])], entry_lo_[i], entry_hi_[i]);
+      for (const std::uint32_t r : level_wedges_) {
+        const Run& run = runs_[r];
+        if (gy < run.gy_begin || gy >= run.gy_end || qy2_low > run.free2) continue;
+        std::int64_t lo = 0, hi = 0;
+        scalar_interval(run, lo, hi);
+        if (lo < hi) take(run, lo, hi);
+      }
+      flush(span0, span1, row);
+      continue;
+    }
+    while (next < by_first_row_.size() && runs_[by_first_row_[next]].gy_begin <= gy) {
+      const std::uint32_t r = by_first_row_[next++];
+      active_.insert(std::upper_bound(active_.begin(), active_.end(), r), r);
+    }
+    std::size_t kept = 0;  // active wedges that reach past this row
+    for (const std::uint32_t r : active_) {
+      const Run& run = runs_[r];
+      if (run.gy_end <= gy) continue;
+      active_[kept++] = r;
+      if (qy2_low > run.free2) continue;
+      std::int64_t lo = 0, hi = 0;
+      scalar_interval(run, lo, hi);
+      if (lo < hi) take(run, lo, hi);
     }
     active_.resize(kept);
     flush(span0, span1, row);

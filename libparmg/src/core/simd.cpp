@@ -23,7 +23,7 @@ bool UseAvx2() {
 }
 
 bool UseAvx512() {
-  static const bool has = __builtin_cpu_supports("avx512f") != 0;
+  static const bool has = __builtin_cpu_supports("avx512f") != 0 && __builtin_cpu_supports("avx512dq") != 0;
   return has && Limit().load(std::memory_order_relaxed) >= SimdLevel::kAvx512;
 }
 

@@ -30,7 +30,8 @@ std::int64_t EgoSize(const MapperConfig& c) {
 // The window must hold the ego view at any heading: its diagonal, plus a margin.
 std::int64_t WindowSide(const MapperConfig& c) {
   const auto ego = static_cast<double>(EgoSize(c));
-  return static_cast<std::int64_t>(std::ceil(ego * std::sqrt(2.0))) + 2 * c.window_margin_cells;
+  return static_cast<std::int64_t>(std::ceil(ego * std::sqrt(2.0))) + 2 * c.window_margin_cells +
+         2 * c.scroll_step_cells;
 }
 
 std::size_t MapperBytes(const MapperConfig& c) {
@@ -66,6 +67,7 @@ void ValidateMapperConfig(const MapperConfig& c) {
   if (!(c.dynamic_forget_below >= 0.0F)) Bad("layers.dynamic_forget_below", "must be >= 0");
   if (!(std::isfinite(c.v_dynamic_mps) && c.v_dynamic_mps >= 0.0)) Bad("split.v_dynamic_mps", "must be >= 0");
   if (c.window_margin_cells < 0) Bad("grid.window_margin_cells", "must be >= 0");
+  if (c.scroll_step_cells < 0) Bad("grid.scroll_step_cells", "must be >= 0");
   if (!Positive(c.memory_limit_mb)) Bad("grid.memory_limit_mb", "must be a positive number");
   if (!c.reference_view_in_ego.allFinite()) Bad("vehicle.reference_view", "must be finite");
   for (const int v : c.moving_dyn_props) {
@@ -206,10 +208,16 @@ ScanStats Mapper::Integrate(const RadarScan& scan, const Eigen::Isometry3d& worl
   CheckEvidence(sensor);
 
   // 4. Scroll the world-aligned window to the reference view (whole cells, nothing re-sampled).
+  //    In steps: only once the reference is scroll_step_cells off the window's centre.
   const Eigen::Vector3d reference = world_from_ego * config_.reference_view_in_ego;
-  stats.cells_scrolled =
-      layers_.CenterOnCell(static_cast<std::int64_t>(std::floor(reference.x() / config_.resolution_m)),
-                           static_cast<std::int64_t>(std::floor(reference.y() / config_.resolution_m)));
+  const auto ref_x = static_cast<std::int64_t>(std::floor(reference.x() / config_.resolution_m));
+  const auto ref_y = static_cast<std::int64_t>(std::floor(reference.y() / config_.resolution_m));
+  const std::int64_t half = layers_.side_cells() / 2;
+  if (std::abs(ref_x - (layers_.origin_x() + half)) >= config_.scroll_step_cells ||
+      std::abs(ref_y - (layers_.origin_y() + half)) >= config_.scroll_step_cells || !scrolled_once_) {
+    stats.cells_scrolled = layers_.CenterOnCell(ref_x, ref_y);
+    scrolled_once_ = true;
+  }
 
   // 5. Forget dynamic evidence: L_d <- exp(-Δt/τ) L_d, Δt since the last decay.
   if (last_stamp_us_ != INT64_MIN && scan.stamp_us > last_stamp_us_) {

@@ -43,6 +43,13 @@ class PolarRasterizer {
     bool nlos_is_zero = false;
   };
 
+  /// The wedges' per-row constants side by side, eight per block (for the vector code).
+  struct WedgeSoA {
+    std::vector<double> start_slope, end_slope, free2;
+    std::vector<std::int64_t> gy_begin, gy_end;
+    std::vector<std::uint8_t> valid, start_bounds_hi, end_bounds_lo;  // one bit per wedge of a block
+  };
+
   /// 'grid' is the sensor model's raster; its azimuth range must lie within (-90°, 90°).
   /// 'shared' (optional) holds range tables shared with other rasterisers of the same grid.
   explicit PolarRasterizer(const PolarGrid& grid, std::shared_ptr<RangeTables> shared = nullptr);
@@ -96,6 +103,9 @@ class PolarRasterizer {
   std::vector<double> edge_cot_;
   std::vector<std::uint32_t> by_first_row_, active_;  // wedges by first row; those that reach this row
   std::vector<float> row_free2_, row_los2_;           // per window column of the row being filled
+  WedgeSoA wedges_;
+  std::vector<std::uint32_t> level_wedges_;                      // wedges with an edge along the rows (scalar code)
+  std::vector<std::int64_t> entry_lo_, entry_hi_, entry_wedge_;  // one row's intervals
   std::vector<std::uint32_t> slot_hash_;  // open-addressed: slot -> index into touched_ (kEmptyBucket: none)
   std::vector<Touched> touched_;
   std::vector<std::int32_t> hit_cells_;  // one patch row's cells with evidence, and their values

@@ -11,7 +11,7 @@ enum class SimdLevel { kScalar, kAvx2, kAvx512 };
 /// so results are bit-identical at every level; the switch is for tests and benchmarks.
 void LimitSimd(SimdLevel level);
 
-/// Whether the hot loops use AVX2 / AVX-512F now: the CPU has it and LimitSimd allows it.
+/// Whether the hot loops use AVX2 / AVX-512 (F and DQ) now: the CPU has it and LimitSimd allows it.
 [[nodiscard]] bool UseAvx2();
 [[nodiscard]] bool UseAvx512();
 

@@ -37,6 +37,10 @@ struct MapperConfig {
   Eigen::Vector3d reference_view_in_ego{1.3, 0.0, 1.56};
   /// Extra cells of world window beyond what the rotated ego view needs, on each side.
   std::int64_t window_margin_cells = 2;
+  /// The window re-centres on the reference view once that is this many cells off its centre
+  /// (the window is larger by as much on each side). Scrolling in steps clears whole cache
+  /// lines of each row at once instead of one strided column per scan.
+  std::int64_t scroll_step_cells = 16;
   double memory_limit_mb = 512.0;  ///< Refuse a grid whose layers would need more.
 };
 
@@ -102,6 +106,7 @@ class Mapper {
   std::map<std::string, std::size_t> sensor_index_;
   std::array<bool, 256> moving_dyn_prop_{};
   std::int64_t last_stamp_us_ = INT64_MIN;
+  bool scrolled_once_ = false;  // the window is centred on the first scan's reference view
   bool has_pose_ = false;
   Eigen::Isometry3d last_world_from_ego_ = Eigen::Isometry3d::Identity();
   // Scratch, reused across scans.
