@@ -415,6 +415,52 @@ __attribute__((target("avx2"))) std::size_t FreeCellsAvx2(const FreeRow& a, std:
   return filled;
 }
 
+PARMG_AVX512_BEGIN
+
+// FreeCellsAvx2 sixteen lanes at a time (the same operations lane by lane).
+__attribute__((target("avx512f"))) std::size_t FreeCellsAvx512(const FreeRow& a, std::int64_t c0, std::int64_t c1) {
+  const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512 res = _mm512_set1_ps(a.resolution);
+  const __m512 origin = _mm512_set1_ps(a.qx_origin);
+  const __m512 qy2 = _mm512_set1_ps(a.qy2);
+  const __m512 inv_step = _mm512_set1_ps(a.inv_step);
+  const __m512i last = _mm512_set1_epi32(a.last_index);
+  const __m512 lo = _mm512_set1_ps(-a.limit), hi = _mm512_set1_ps(a.limit);
+  std::size_t filled = 0;
+  for (std::int64_t c = c0; c < c1; c += 16) {
+    const __m512i col = _mm512_add_epi32(_mm512_set1_epi32(static_cast<std::int32_t>(c)), lanes);
+    const __mmask16 in_range = _mm512_cmplt_epi32_mask(col, _mm512_set1_epi32(static_cast<std::int32_t>(c1)));
+    const __m512 qx = _mm512_add_ps(_mm512_mul_ps(_mm512_cvtepi32_ps(col), res), origin);
+    const __m512 r2 = _mm512_add_ps(_mm512_mul_ps(qx, qx), qy2);
+    const __mmask16 free =
+        _mm512_mask_cmp_ps_mask(in_range, r2, _mm512_maskz_loadu_ps(in_range, a.free2 + c), _CMP_LE_OQ);
+    if (free == 0) continue;
+    const __mmask16 past = _mm512_mask_cmp_ps_mask(free, r2, _mm512_maskz_loadu_ps(free, a.los2 + c), _CMP_GT_OQ);
+    const __m512i idx = _mm512_min_epi32(_mm512_cvttps_epi32(_mm512_mul_ps(_mm512_sqrt_ps(r2), inv_step)), last);
+    const __m512i pair =
+        _mm512_mask_add_epi32(_mm512_add_epi32(idx, idx), past, _mm512_add_epi32(idx, idx), _mm512_set1_epi32(1));
+    const __m512 v = _mm512_mask_i32gather_ps(_mm512_setzero_ps(), free, pair, a.table, 4);
+    float* cells = a.row + c + a.offset;
+    const __m512 updated = _mm512_min_ps(_mm512_max_ps(_mm512_add_ps(_mm512_maskz_loadu_ps(free, cells), v), lo), hi);
+    _mm512_mask_storeu_ps(cells, free, updated);
+    filled += static_cast<std::size_t>(__builtin_popcount(free));
+  }
+  return filled;
+}
+
+__attribute__((target("avx512f"))) void SetReachesAvx512(float* free2, float* los2, std::int64_t c0, std::int64_t c1,
+                                                         float free2_value, float los2_value) {
+  const __m512 f = _mm512_set1_ps(free2_value), l = _mm512_set1_ps(los2_value);
+  for (std::int64_t c = c0; c < c1; c += 16) {
+    const std::int64_t n = c1 - c;
+    const auto mask = static_cast<__mmask16>(n >= 16 ? 0xFFFF : (1U << n) - 1U);
+    _mm512_mask_storeu_ps(free2 + c, mask, f);
+    _mm512_mask_storeu_ps(los2 + c, mask, l);
+  }
+}
+
+PARMG_AVX512_END
+
 // A wedge's reaches into the row's per-column arrays: [c0, c1), short and many per row.
 __attribute__((target("avx2"))) void SetReachesAvx2(float* free2, float* los2, std::int64_t c0, std::int64_t c1,
                                                     float free2_value, float los2_value) {
@@ -562,6 +608,7 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
   args.qx_origin = static_cast<float>((static_cast<double>(wx0) + 0.5) * res - sx);
   args.limit = limit;
   const bool avx2 = UseAvx2();
+  const bool avx512 = UseAvx512();
   const std::int64_t wrap = side - col_base;  // window columns from here on sit at the ring's start
   std::size_t touched = 0;
   // A span of adjacent wedges' intervals in one row, window columns [c0, c1): one pass over it.
@@ -573,7 +620,7 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
           {std::max(c0, wrap), c1, col_base - side}}) {
       if (b >= e) continue;
       args.offset = offset;
-      touched += avx2 ? FreeCellsAvx2(args, b, e) : FreeCellsScalar(args, b, e);
+      touched += avx512 ? FreeCellsAvx512(args, b, e) : avx2 ? FreeCellsAvx2(args, b, e) : FreeCellsScalar(args, b, e);
     }
   };
 
@@ -589,7 +636,6 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     run.free2 = run.free_m * run.free_m;
     run.los2 = run.los_m * run.los_m;
   }
-  const bool avx512 = UseAvx512();
   if (avx512) {  // the wedges' row constants side by side, eight per block, for the vector interval
     const std::size_t blocks = (runs_.size() + 7) / 8;
     WedgeSoA& w = wedges_;
@@ -656,7 +702,9 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     // per-column arrays, and into the current span if adjacent (else the span is filled first).
     auto take = [&](const Run& run, std::int64_t lo, std::int64_t hi) {
       const std::int64_t c0 = lo - wx0, c1 = hi - wx0;
-      if (avx2) {
+      if (avx512) {
+        SetReachesAvx512(row_free2_.data(), row_los2_.data(), c0, c1, run.free2, run.los2);
+      } else if (avx2) {
         SetReachesAvx2(row_free2_.data(), row_los2_.data(), c0, c1, run.free2, run.los2);
       } else {
         std::fill(row_free2_.begin() + c0, row_free2_.begin() + c1, run.free2);
