@@ -7,6 +7,24 @@
 
 namespace parmg {
 
+/// Memory for the map layers: blocks of 2 MiB and more are 2 MiB-aligned and offered to the
+/// kernel as transparent huge pages (madvise), so walking a layer of several MiB costs a
+/// handful of TLB entries instead of thousands; smaller blocks come from operator new.
+void* AllocateLayerMemory(std::size_t bytes);
+void FreeLayerMemory(void* p, std::size_t bytes) noexcept;
+
+template <class T>
+struct LayerAllocator {
+  using value_type = T;
+  LayerAllocator() = default;
+  template <class U>
+  explicit LayerAllocator(const LayerAllocator<U>& /*other*/) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(AllocateLayerMemory(n * sizeof(T))); }
+  void deallocate(T* p, std::size_t n) noexcept { FreeLayerMemory(p, n * sizeof(T)); }
+  friend bool operator==(const LayerAllocator& /*a*/, const LayerAllocator& /*b*/) { return true; }
+  friend bool operator!=(const LayerAllocator& /*a*/, const LayerAllocator& /*b*/) { return false; }
+};
+
 /// Floor division that is right for negative numbers too.
 inline std::int64_t FloorDiv(std::int64_t a, std::int64_t b) {
   const std::int64_t q = a / b;
@@ -77,10 +95,10 @@ class ScrollingLayers {
   std::int64_t side_;
   std::int64_t origin_x_ = 0;
   std::int64_t origin_y_ = 0;
-  std::vector<float> static_;
-  std::vector<float> dynamic_;
-  std::vector<std::uint32_t> active_;      // slots with a non-zero dynamic value
-  std::vector<std::uint8_t> active_flag_;  // 1 if the slot is in active_
+  std::vector<float, LayerAllocator<float>> static_;
+  std::vector<float, LayerAllocator<float>> dynamic_;
+  std::vector<std::uint32_t> active_;                                    // slots with a non-zero dynamic value
+  std::vector<std::uint8_t, LayerAllocator<std::uint8_t>> active_flag_;  // 1 if the slot is in active_
 };
 
 }  // namespace parmg
