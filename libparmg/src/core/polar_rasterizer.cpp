@@ -235,10 +235,10 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
       const double a = quadrant * (M_PI / 2.0) - pose.yaw_rad;  // sensor azimuth of a world axis
       if (a > a0 && a < a_end) extend(r_end, a);
     }
-    const auto peak_gx = static_cast<std::int64_t>(std::floor(peak_x / res));
-    const auto peak_gy = static_cast<std::int64_t>(std::floor(peak_y / res));
-    const auto gy0 = static_cast<std::int64_t>(std::floor(y_lo / res));
-    const auto gy1 = static_cast<std::int64_t>(std::floor(y_hi / res));
+    const auto peak_gx = FastFloor(peak_x / res);
+    const auto peak_gy = FastFloor(peak_y / res);
+    const auto gy0 = FastFloor(y_lo / res);
+    const auto gy1 = FastFloor(y_hi / res);
     const float* values = evidence.patch_values.data() + patch.values_offset;
     const float inv_range_step = 1.0F / patch.range_step_m;
     const float inv_azimuth_step = 1.0F / patch.azimuth_step_rad;
@@ -248,6 +248,7 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
     // the two edges bound the candidates (with a cell of slack); the per-cell test decides.
     const double e0 = a0 + pose.yaw_rad, e1 = a_end + pose.yaw_rad;
     const double d0x = std::cos(e0), d0y = std::sin(e0), d1x = std::cos(e1), d1y = std::sin(e1);
+    const double cot0 = d0y != 0.0 ? d0x / d0y : 0.0, cot1 = d1y != 0.0 ? d1x / d1y : 0.0;  // per patch, not per row
     const double inv_res = 1.0 / res;
     auto add = [&](std::int64_t gx, std::int64_t gy, float value) {
       Touched& t = TouchedCell(static_cast<std::uint32_t>(layers.Slot(gx, gy)));
@@ -283,10 +284,10 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
       if (qy2 > r_end * r_end + 2.0 * res * r_end + res * res) continue;
       const double outer = std::sqrt(std::max(0.0, (r_end + res) * (r_end + res) - qy2));
       double lo = std::max(-outer, x_lo - pose.x_m - res), hi = std::min(outer, x_hi - pose.x_m + res);
-      if (d0y > 0.0) hi = std::min(hi, d0x / d0y * qy + res);
-      if (d0y < 0.0) lo = std::max(lo, d0x / d0y * qy - res);
-      if (d1y > 0.0) lo = std::max(lo, d1x / d1y * qy - res);
-      if (d1y < 0.0) hi = std::min(hi, d1x / d1y * qy + res);
+      if (d0y > 0.0) hi = std::min(hi, cot0 * qy + res);
+      if (d0y < 0.0) lo = std::max(lo, cot0 * qy - res);
+      if (d1y > 0.0) lo = std::max(lo, cot1 * qy - res);
+      if (d1y < 0.0) hi = std::min(hi, cot1 * qy + res);
       if (lo > hi) continue;
       // The inner disc's gap (cells nearer than range0 hold nothing).
       const double inner_r = r0 - res;
@@ -295,8 +296,8 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
           {{lo, inner < 0.0 ? hi : std::min(hi, -inner)}, {inner < 0.0 ? hi + 1.0 : std::max(lo, inner), hi}}};
       for (const auto& [span_lo, span_hi] : spans) {
         if (span_lo > span_hi) continue;
-        const auto gx_begin = std::max(win_x0, static_cast<std::int64_t>(std::floor((span_lo + pose.x_m) * inv_res)));
-        const auto gx_end = std::min(win_x1 - 1, static_cast<std::int64_t>(std::floor((span_hi + pose.x_m) * inv_res)));
+        const auto gx_begin = std::max(win_x0, FastFloor((span_lo + pose.x_m) * inv_res));
+        const auto gx_end = std::min(win_x1 - 1, FastFloor((span_hi + pose.x_m) * inv_res));
         if (gx_begin > gx_end) continue;
         const std::int64_t n = gx_end - gx_begin + 1;
         if (hit_cells_.size() < static_cast<std::size_t>(n))
