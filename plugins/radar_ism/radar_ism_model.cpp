@@ -20,6 +20,12 @@ constexpr double kDegToRad = M_PI / 180.0;
 double LogitOf(double p) {
   return std::log(p / (1.0 - p));
 }
+
+// The same in float (the patch's storage precision): logf is about twice as fast as log, and a
+// scan computes a quarter of every 21 x 21 patch.
+float LogitOfFloat(double p) {
+  return std::log(static_cast<float>(p / (1.0 - p)));
+}
 double Sigmoid(double x) {
   return 1.0 / (1.0 + std::exp(-x));
 }
@@ -302,8 +308,7 @@ class RadarIsmModel final : public SensorModel {
     for (std::uint32_t i = 0; i < half; ++i) {
       for (std::uint32_t j = 0; j < half; ++j) {
         const double g = profile_[i] * profile_[j];
-        const float value =
-            g < g_min ? 0.0F : static_cast<float>(LogitOf(std::clamp(0.5 + excess * g, p_.p_min, p_.p_max)));
+        const float value = g < g_min ? 0.0F : LogitOfFloat(std::clamp(0.5 + excess * g, p_.p_min, p_.p_max));
         const std::uint32_t mi = n - 1 - i, mj = n - 1 - j;
         v[i * n + j] = value;
         v[i * n + mj] = value;
