@@ -73,34 +73,49 @@ TEST(EgoView, DynamicMarksShowOverTheStaticMapOnly) {
   EXPECT_EQ(view.at(5, 5), 0.5F);
 }
 
-TEST(EgoView, TheOverlayMarksExactlyTheCellsTheStaticPassSamples) {
-  // The overlay maps each dynamic cell back to the view cells that sample it; a map where the
-  // marks are folded into the static layer, drawn without overlay, must come out bit for bit alike.
-  ScrollingLayers with_marks(0.2, 300), folded(0.2, 300);
-  with_marks.CenterOnCell(-411, 95);
-  folded.CenterOnCell(-411, 95);
-  std::uint32_t state = 777;
-  auto next = [&]() { return state = state * 1664525U + 1013904223U; };
-  const auto n = static_cast<std::size_t>(300 * 300);
+// Two windows alike except that one holds random dynamic marks and the other has them folded
+// into its static layer by the overlay's rule (shown where d > 0 and d > static).
+struct MarkedAndFolded {
+  ScrollingLayers with_marks, folded;
   std::size_t marks = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const float st = static_cast<float>((next() >> 8) % 14001) / 1000.0F - 7.0F;
-    with_marks.static_layer()[i] = st;
-    folded.static_layer()[i] = st;
-    if ((next() >> 8) % 7 != 0) continue;  // one cell in seven has a moving object on it
-    const float d = static_cast<float>((next() >> 8) % 7001) / 1000.0F;
-    with_marks.dynamic_layer()[i] = d;
-    with_marks.ActivateDynamic(i);
-    if (d > 0.0F && d > st) folded.static_layer()[i] = d, ++marks;  // the overlay's rule
+  MarkedAndFolded(double resolution, std::int64_t side) : with_marks(resolution, side), folded(resolution, side) {
+    with_marks.CenterOnCell(-411, 95);
+    folded.CenterOnCell(-411, 95);
+    std::uint32_t state = 777;
+    auto next = [&]() { return state = state * 1664525U + 1013904223U; };
+    const auto n = static_cast<std::size_t>(side * side);
+    for (std::size_t i = 0; i < n; ++i) {
+      const float st = static_cast<float>((next() >> 8) % 14001) / 1000.0F - 7.0F;
+      with_marks.static_layer()[i] = st;
+      folded.static_layer()[i] = st;
+      if ((next() >> 8) % 7 != 0) continue;  // one cell in seven has a moving object on it
+      const float d = static_cast<float>((next() >> 8) % 7001) / 1000.0F;
+      with_marks.dynamic_layer()[i] = d;
+      with_marks.ActivateDynamic(i);
+      if (d > 0.0F && d > st) folded.static_layer()[i] = d, ++marks;
+    }
   }
-  ASSERT_GT(marks, 1000U);
-  for (const double yaw : {0.0, 0.01, 0.5, M_PI / 4, 1.7, M_PI, -2.2}) {
-    EgoGrid a, b;
-    RenderEgoView(with_marks, -78.31, 19.07, yaw, 281, a);
-    RenderEgoView(folded, -78.31, 19.07, yaw, 281, b);
-    std::size_t differ = 0;
-    for (std::size_t i = 0; i < a.probability.size(); ++i) differ += a.probability[i] != b.probability[i] ? 1 : 0;
-    EXPECT_EQ(differ, 0U) << yaw;
+};
+
+TEST(EgoView, TheOverlayMarksExactlyTheCellsTheStaticPassSamples) {
+  // The overlay maps each dynamic cell back to the view cells that sample it; the folded map,
+  // drawn without overlay, must come out bit for bit alike, at every SIMD level. The wide view
+  // checks the fixed-point steps' drift along 1601-cell rows.
+  for (const auto& [side, view_size] : {std::pair<std::int64_t, std::int64_t>{300, 281}, {2300, 1601}}) {
+    const MarkedAndFolded maps(0.2, side);
+    ASSERT_GT(maps.marks, 1000U);
+    for (const double yaw : {0.0, 0.01, 0.5, M_PI / 4, 1.7, M_PI, -2.2}) {
+      for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
+        LimitSimd(level);
+        EgoGrid a, b;
+        RenderEgoView(maps.with_marks, -78.31, 19.07, yaw, view_size, a);
+        RenderEgoView(maps.folded, -78.31, 19.07, yaw, view_size, b);
+        std::size_t differ = 0;
+        for (std::size_t i = 0; i < a.probability.size(); ++i) differ += a.probability[i] != b.probability[i] ? 1 : 0;
+        EXPECT_EQ(differ, 0U) << "view " << view_size << ", yaw " << yaw << ", level " << static_cast<int>(level);
+      }
+    }
+    LimitSimd(SimdLevel::kAvx512);
   }
 }
 

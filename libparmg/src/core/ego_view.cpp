@@ -254,10 +254,11 @@ void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double r
     const double row_c = centre - (c * dxw + s * dyw);  // output cell of the world cell's centre
     const double col_c = centre - (-s * dxw + c * dyw);
     // Output cells sample points on a unit lattice; those inside the world cell lie within
-    // √2/2 of its centre (a unit square turned any way fits in that disc): at most 2 x 2 cells.
-    // The 1 << 20 offset makes truncation a floor for the clamped range.
-    constexpr double kReach = 0.70711;
-    constexpr std::int64_t kOffset = 1 << 20;
+    // √2/2 of its centre (a unit square turned any way fits in that disc), give or take the
+    // fixed-point steps' drift along a row (< 2^-17 cells per step, < 0.09 cells over the widest
+    // view a window allows, 11585 cells): 0.85 covers both and still spans at most 2 x 2 cells.
+    constexpr double kReach = 0.85;
+    constexpr std::int64_t kOffset = 1 << 20;  // makes truncation a floor for the clamped range
     auto ceil_of = [](double x) { return kOffset - static_cast<std::int64_t>(kOffset - x); };
     auto floor_of = [](double x) { return static_cast<std::int64_t>(x + kOffset) - kOffset; };
     const std::int64_t r0 = std::max<std::int64_t>(0, ceil_of(row_c - kReach));
