@@ -184,6 +184,84 @@ __attribute__((target("avx512f"))) std::int64_t RowAvx512(const float* layer, co
   return col;
 }
 
+// The dynamic overlay sixteen marks at a time: the same exact hit test (a view cell shows a mark
+// iff its fixed-point sample falls in the mark's cell), candidates from a float estimate with a
+// wider reach (0.86 cells: still at most 2 x 2), the marks written by scatter (no two marks
+// share a view cell). Returns how many slots it did (a multiple of 16).
+struct OverlayGeometry {
+  double rx, ry, cos_yaw, sin_yaw, centre;
+  std::int64_t size_cells;
+};
+
+__attribute__((target("avx512f"))) std::size_t OverlayAvx512(const std::uint32_t* slots, std::size_t count,
+                                                             const float* dynamic_layer, const float* static_layer,
+                                                             const ViewGeometry& g, const OverlayGeometry& o,
+                                                             const std::int32_t* row_fx, const std::int32_t* row_fy,
+                                                             float* out) {
+  const __m512i side = _mm512_set1_epi32(g.side), one = _mm512_set1_epi32(1);
+  const __m512 inv_side = _mm512_set1_ps(1.0F / static_cast<float>(g.side));
+  const __m512 c = _mm512_set1_ps(static_cast<float>(o.cos_yaw)), s = _mm512_set1_ps(static_cast<float>(o.sin_yaw));
+  const __m512 centre = _mm512_set1_ps(static_cast<float>(o.centre));
+  const __m512 off_x = _mm512_set1_ps(static_cast<float>(0.5 - o.rx)),
+               off_y = _mm512_set1_ps(static_cast<float>(0.5 - o.ry));
+  const __m512 reach = _mm512_set1_ps(0.86F), zero = _mm512_setzero_ps();
+  const __m512i size = _mm512_set1_epi32(static_cast<std::int32_t>(o.size_cells));
+  const __m512i step_x = _mm512_set1_epi32(g.step_x), step_y = _mm512_set1_epi32(g.step_y);
+  constexpr int kCeil = _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC;
+  std::size_t i = 0;
+  for (; i + 16 <= count; i += 16) {
+    const __m512i slot = _mm512_loadu_si512(slots + i);
+    const __m512 d = _mm512_i32gather_ps(slot, dynamic_layer, 4);
+    const __m512 st = _mm512_i32gather_ps(slot, static_layer, 4);
+    const __mmask16 shown = _mm512_cmp_ps_mask(d, zero, _CMP_GT_OQ) & _mm512_cmp_ps_mask(d, st, _CMP_GT_OQ);
+    if (shown == 0) continue;
+    // Ring row and column of the slot: a float quotient, corrected to the exact one.
+    __m512i q =
+        _mm512_cvttps_epi32(_mm512_mul_ps(_mm512_add_ps(_mm512_cvtepi32_ps(slot), _mm512_set1_ps(0.5F)), inv_side));
+    __m512i r = _mm512_sub_epi32(slot, _mm512_mullo_epi32(q, side));
+    const __mmask16 under = _mm512_cmplt_epi32_mask(r, _mm512_setzero_si512());
+    q = _mm512_mask_sub_epi32(q, under, q, one);
+    r = _mm512_mask_add_epi32(r, under, r, side);
+    const __mmask16 over = _mm512_cmpge_epi32_mask(r, side);
+    q = _mm512_mask_add_epi32(q, over, q, one);
+    r = _mm512_mask_sub_epi32(r, over, r, side);
+    __m512i gx = _mm512_sub_epi32(r, _mm512_set1_epi32(g.col_base));
+    gx = _mm512_mask_add_epi32(gx, _mm512_cmplt_epi32_mask(gx, _mm512_setzero_si512()), gx, side);
+    __m512i gy = _mm512_sub_epi32(q, _mm512_set1_epi32(g.row_base));
+    gy = _mm512_mask_add_epi32(gy, _mm512_cmplt_epi32_mask(gy, _mm512_setzero_si512()), gy, side);
+    const __m512 dxw = _mm512_add_ps(_mm512_cvtepi32_ps(gx), off_x), dyw = _mm512_add_ps(_mm512_cvtepi32_ps(gy), off_y);
+    const __m512 row_c = _mm512_sub_ps(centre, _mm512_add_ps(_mm512_mul_ps(c, dxw), _mm512_mul_ps(s, dyw)));
+    const __m512 col_c = _mm512_sub_ps(centre, _mm512_sub_ps(_mm512_mul_ps(c, dyw), _mm512_mul_ps(s, dxw)));
+    const __m512i r0 = _mm512_cvtps_epi32(_mm512_roundscale_ps(_mm512_sub_ps(row_c, reach), kCeil));
+    const __m512i c0 = _mm512_cvtps_epi32(_mm512_roundscale_ps(_mm512_sub_ps(col_c, reach), kCeil));
+    const __m512 row_hi = _mm512_add_ps(row_c, reach), col_hi = _mm512_add_ps(col_c, reach);
+    const __m512 value = LogisticBlock512(d, shown);
+    for (int dr = 0; dr < 2; ++dr) {
+      const __m512i row = _mm512_add_epi32(r0, _mm512_set1_epi32(dr));
+      const __mmask16 row_ok = shown & _mm512_cmpge_epi32_mask(row, _mm512_setzero_si512()) &
+                               _mm512_cmplt_epi32_mask(row, size) &
+                               _mm512_cmp_ps_mask(_mm512_cvtepi32_ps(row), row_hi, _CMP_LE_OQ);
+      if (row_ok == 0) continue;
+      const __m512i fx0 = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), row_ok, row, row_fx, 4);
+      const __m512i fy0 = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), row_ok, row, row_fy, 4);
+      for (int dc = 0; dc < 2; ++dc) {
+        const __m512i col = _mm512_add_epi32(c0, _mm512_set1_epi32(dc));
+        const __mmask16 ok = row_ok & _mm512_cmpge_epi32_mask(col, _mm512_setzero_si512()) &
+                             _mm512_cmplt_epi32_mask(col, size) &
+                             _mm512_cmp_ps_mask(_mm512_cvtepi32_ps(col), col_hi, _CMP_LE_OQ);
+        if (ok == 0) continue;
+        const __m512i fx = _mm512_add_epi32(fx0, _mm512_mullo_epi32(col, step_x));
+        const __m512i fy = _mm512_add_epi32(fy0, _mm512_mullo_epi32(col, step_y));
+        const __mmask16 hit = ok & _mm512_cmpeq_epi32_mask(_mm512_srai_epi32(fx, 16), gx) &
+                              _mm512_cmpeq_epi32_mask(_mm512_srai_epi32(fy, 16), gy);
+        const __m512i index = _mm512_add_epi32(_mm512_mullo_epi32(row, size), col);
+        _mm512_mask_i32scatter_ps(out, hit, index, value, 4);
+      }
+    }
+  }
+  return i;
+}
+
 PARMG_AVX512_END
 
 }  // namespace
@@ -237,7 +315,11 @@ void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double r
   // 2. Dynamic marks over it: few cells, each mapped back to the output cells that sample it.
   //    A dynamic mark shows where it exceeds the static value; unmarked cells (0) hide nothing.
   const auto& slots = layers.active_dynamic_slots();
-  for (std::size_t i = 0; i < slots.size(); ++i) {
+  const std::size_t vector_done = avx512 ? OverlayAvx512(slots.data(), slots.size(), dy_layer, st, g,
+                                                         OverlayGeometry{rx, ry, c, s, centre, size_cells},
+                                                         row_fx.data(), row_fy.data(), out.probability.data())
+                                         : 0;
+  for (std::size_t i = vector_done; i < slots.size(); ++i) {
     const std::uint32_t slot = slots[i];
     if (i + 16 < slots.size()) {  // scattered over both layers: ask for them well ahead
       __builtin_prefetch(dy_layer + slots[i + 16]);
