@@ -29,7 +29,11 @@ PolarGrid TestGrid() {
 
 // Reaches in runs of equal bins (as a radar model gives them: beams, cones, gaps with none),
 // and free log-odds that differ in every range bin, so a wrong bin shows.
-PolarEvidence RandomEvidence(std::uint32_t seed, bool past_line_of_sight) {
+// Past line of sight: its own table, nothing (LiDAR-style), or the line-of-sight table (the
+// thesis's penetration 1, where the line-of-sight reach changes nothing).
+enum class PastSight { kOwnTable, kNothing, kSameTable };
+
+PolarEvidence RandomEvidence(std::uint32_t seed, PastSight past) {
   std::mt19937 rng(seed);
   PolarEvidence e;
   e.Reset(TestGrid());
@@ -44,7 +48,9 @@ PolarEvidence RandomEvidence(std::uint32_t seed, bool past_line_of_sight) {
   }
   for (std::uint32_t i = 0; i < e.grid.range_bins; ++i) {
     e.free_los_log_odds[i] = -0.4F - 0.001F * static_cast<float>(i);
-    e.free_nlos_log_odds[i] = past_line_of_sight ? -0.1F - 0.0005F * static_cast<float>(i) : 0.0F;
+    e.free_nlos_log_odds[i] = past == PastSight::kOwnTable  ? -0.1F - 0.0005F * static_cast<float>(i)
+                              : past == PastSight::kNothing ? 0.0F
+                                                            : e.free_los_log_odds[i];
   }
   return e;
 }
@@ -151,8 +157,8 @@ TEST(PolarRasterizer, FreeAreaMatchesThePerCellDefinition) {
   std::size_t total_expected = 0, total_mismatches = 0;
   std::uint32_t seed = 1;
   for (const SensorPose2D& pose : Poses(grid)) {
-    for (const bool penetration : {true, false}) {
-      const PolarEvidence e = RandomEvidence(seed++, penetration);
+    for (const PastSight past : {PastSight::kOwnTable, PastSight::kNothing, PastSight::kSameTable}) {
+      const PolarEvidence e = RandomEvidence(seed++, past);
       ScrollingLayers layers = WrappedWindow();
       PolarRasterizer rasterizer(grid);
       const RasterStats stats = rasterizer.Apply(e, pose, layers, 7.0F);
@@ -178,7 +184,7 @@ TEST(PolarRasterizer, FreeAreaMatchesThePerCellDefinition) {
 
 TEST(PolarRasterizer, RepeatedScansAddAndClamp) {
   const PolarGrid grid = TestGrid();
-  const PolarEvidence e = RandomEvidence(99, true);
+  const PolarEvidence e = RandomEvidence(99, PastSight::kOwnTable);
   const SensorPose2D pose{1.3, -0.8, 0.4};
   ScrollingLayers once = WrappedWindow(), many = WrappedWindow();
   PolarRasterizer rasterizer(grid);
@@ -199,7 +205,7 @@ TEST(PolarRasterizer, VectorAndScalarCodeGiveTheSameBits) {
   std::uint32_t seed = 50;
   for (const SensorPose2D& pose : Poses(grid)) {
     ++seed;
-    PolarEvidence e = RandomEvidence(seed, seed % 2 == 0);
+    PolarEvidence e = RandomEvidence(seed, static_cast<PastSight>(seed % 3));
     AddRandomPatches(e, seed);
     ScrollingLayers scalar = WrappedWindow();
     // Start from a busy layer so the clamp and the add both matter.

@@ -319,15 +319,18 @@ void PolarRasterizer::BuildRuns(const PolarEvidence& evidence) {
   runs_.clear();
   const std::uint32_t bins = grid_.azimuth_bins;
   const bool los_only = tables_->nlos_is_zero;
+  // Where the evidence past line of sight equals the evidence in it (the thesis's penetration 1),
+  // the line-of-sight reach changes nothing: wedges split only where the free reach changes.
+  const bool one_table = tables_->nlos_equals_los;
   std::uint32_t k = 0;
   while (k < bins) {
     const float los = evidence.los_reach_m[k];
     const float fr = evidence.free_reach_m[k];
     std::uint32_t end = k + 1;
-    while (end < bins && evidence.los_reach_m[end] == los && evidence.free_reach_m[end] == fr) ++end;
+    while (end < bins && (one_table || evidence.los_reach_m[end] == los) && evidence.free_reach_m[end] == fr) ++end;
     // A LiDAR-style model gives nothing past line of sight: those cells are left alone, not added 0.
     const float reach = los_only ? std::min(los, fr) : fr;
-    if (reach > 0.0F) runs_.push_back(Run{k, end, los, reach});
+    if (reach > 0.0F) runs_.push_back(Run{k, end, one_table ? reach : los, reach});
     k = end;
   }
 }
@@ -345,6 +348,7 @@ void PolarRasterizer::RefreshRangeTables(const PolarEvidence& evidence) {
   t.inv_step = 1.0F / grid_.range_step_m;
   t.last_index = static_cast<std::int32_t>(grid_.range_bins - 1);
   t.nlos_is_zero = std::all_of(t.source_nlos.begin(), t.source_nlos.end(), [](float v) { return v == 0.0F; });
+  t.nlos_equals_los = t.source_nlos == t.source_los;
 }
 
 namespace {

@@ -41,6 +41,7 @@ class PolarRasterizer {
     std::vector<float> by_range;                 // (line of sight, past it) pairs by range bin
     std::vector<float> source_los, source_nlos;  // the per-range-bin tables they were built from
     bool nlos_is_zero = false;
+    bool nlos_equals_los = false;  // then line of sight does not matter
   };
 
   /// The wedges' per-row constants side by side, eight per block (for the vector code).
