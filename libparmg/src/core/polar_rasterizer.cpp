@@ -122,6 +122,8 @@ struct PatchRow {
   const float* values;
 };
 
+using PatchSpan = PolarRasterizer::PatchSpan;
+
 // Cells [0, n) of a span: each one's patch value where it is not 0, as (cell, value) pairs.
 std::size_t SamplePatchScalar(const PatchRow& p, std::int64_t n, std::int32_t* cells, float* values) {
   std::size_t hits = 0;
@@ -201,6 +203,92 @@ __attribute__((target("avx2"))) std::size_t SamplePatchAvx2(const PatchRow& p, s
   return hits;
 }
 
+PARMG_AVX512_BEGIN
+
+// SamplePatchAvx2 sixteen lanes at a time, over all of a patch's row spans in one call; hits
+// come out in the same order as the scalar code's (spans, then columns), compressed.
+__attribute__((target("avx512f,avx512dq"))) std::size_t SampleSpansAvx512(PatchRow p, const PatchSpan* spans,
+                                                                          std::size_t count, std::int32_t* hit_span,
+                                                                          std::int32_t* hit_col, float* hit_value) {
+  const __m512 lanes = _mm512_setr_ps(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512i lane_i = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512 res = _mm512_set1_ps(p.resolution);
+  const __m512 c = _mm512_set1_ps(p.cos_yaw), ns = _mm512_set1_ps(-p.sin_yaw);
+  const __m512 sign = _mm512_set1_ps(-0.0F), zero = _mm512_setzero_ps();
+  const __m512 half_pi = _mm512_set1_ps(1.57079633F), pi = _mm512_set1_ps(3.14159265F);
+  const __m512 range0 = _mm512_set1_ps(p.range0), inv_range_step = _mm512_set1_ps(p.inv_range_step);
+  const __m512 azimuth0 = _mm512_set1_ps(p.azimuth0), inv_azimuth_step = _mm512_set1_ps(p.inv_azimuth_step);
+  const __m512 range_bins = _mm512_set1_ps(p.range_bins), azimuth_bins = _mm512_set1_ps(p.azimuth_bins);
+  const __m512i azimuth_bins_i = _mm512_set1_epi32(static_cast<std::int32_t>(p.azimuth_bins_u));
+  std::size_t hits = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const PatchSpan& span = spans[k];
+    const __m512 qx0 = _mm512_set1_ps(span.qx0);
+    const __m512 s_qy = _mm512_set1_ps(p.sin_yaw * span.qy), c_qy = _mm512_set1_ps(p.cos_yaw * span.qy);
+    const __m512 n = _mm512_set1_ps(static_cast<float>(span.n));
+    for (std::int32_t i0 = 0; i0 < span.n; i0 += 16) {
+      const __m512 idx = _mm512_add_ps(_mm512_set1_ps(static_cast<float>(i0)), lanes);
+      const __m512 qx = _mm512_add_ps(qx0, _mm512_mul_ps(idx, res));
+      const __m512 u = _mm512_add_ps(_mm512_mul_ps(c, qx), s_qy);
+      const __m512 v = _mm512_add_ps(_mm512_mul_ps(ns, qx), c_qy);
+      const __m512 r = _mm512_sqrt_ps(_mm512_add_ps(_mm512_mul_ps(u, u), _mm512_mul_ps(v, v)));
+      // FastAtan2(v, u)
+      const __m512 ax = _mm512_andnot_ps(sign, u), ay = _mm512_andnot_ps(sign, v);
+      const __mmask16 x_wider = _mm512_cmp_ps_mask(ax, ay, _CMP_GT_OQ);
+      const __m512 hi = _mm512_mask_blend_ps(x_wider, ay, ax), lo = _mm512_mask_blend_ps(x_wider, ax, ay);
+      const __m512 t = _mm512_div_ps(lo, hi);
+      const __m512 t2 = _mm512_mul_ps(t, t);
+      __m512 q = _mm512_set1_ps(0.00681171341F);
+      q = _mm512_sub_ps(_mm512_mul_ps(q, t2), _mm512_set1_ps(0.0336040036F));
+      q = _mm512_add_ps(_mm512_mul_ps(q, t2), _mm512_set1_ps(0.0796234662F));
+      q = _mm512_sub_ps(_mm512_mul_ps(q, t2), _mm512_set1_ps(0.132333347F));
+      q = _mm512_add_ps(_mm512_mul_ps(q, t2), _mm512_set1_ps(0.198078154F));
+      q = _mm512_sub_ps(_mm512_mul_ps(q, t2), _mm512_set1_ps(0.333173684F));
+      q = _mm512_add_ps(_mm512_mul_ps(q, t2), _mm512_set1_ps(0.999996112F));
+      __m512 a = _mm512_mul_ps(q, t);
+      a = _mm512_mask_sub_ps(a, _mm512_cmp_ps_mask(ay, ax, _CMP_GT_OQ), half_pi, a);
+      a = _mm512_mask_sub_ps(a, _mm512_cmp_ps_mask(u, zero, _CMP_LT_OQ), pi, a);
+      a = _mm512_mask_xor_ps(a, _mm512_cmp_ps_mask(v, zero, _CMP_LT_OQ), a, sign);
+      a = _mm512_mask_mov_ps(a, _mm512_cmp_ps_mask(hi, zero, _CMP_EQ_OQ), zero);
+      const __m512 fi = _mm512_mul_ps(_mm512_sub_ps(r, range0), inv_range_step);
+      const __m512 fj = _mm512_mul_ps(_mm512_sub_ps(a, azimuth0), inv_azimuth_step);
+      const __mmask16 inside = _mm512_cmp_ps_mask(fi, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(fj, zero, _CMP_GE_OQ) &
+                               _mm512_cmp_ps_mask(fi, range_bins, _CMP_LT_OQ) &
+                               _mm512_cmp_ps_mask(fj, azimuth_bins, _CMP_LT_OQ) &
+                               _mm512_cmp_ps_mask(idx, n, _CMP_LT_OQ);
+      if (inside == 0) continue;
+      const __m512i bin =
+          _mm512_add_epi32(_mm512_mullo_epi32(_mm512_cvttps_epi32(fi), azimuth_bins_i), _mm512_cvttps_epi32(fj));
+      const __m512 value = _mm512_mask_i32gather_ps(zero, inside, bin, p.values, 4);
+      const __mmask16 nonzero = _mm512_mask_cmp_ps_mask(inside, value, zero, _CMP_NEQ_OQ);
+      if (nonzero == 0) continue;
+      _mm512_mask_compressstoreu_ps(hit_value + hits, nonzero, value);
+      _mm512_mask_compressstoreu_epi32(hit_col + hits, nonzero, _mm512_add_epi32(_mm512_set1_epi32(i0), lane_i));
+      _mm512_mask_compressstoreu_epi32(hit_span + hits, nonzero, _mm512_set1_epi32(static_cast<std::int32_t>(k)));
+      hits += static_cast<std::size_t>(__builtin_popcount(nonzero));
+    }
+  }
+  return hits;
+}
+
+PARMG_AVX512_END
+
+// All spans of a patch through the per-span samplers (scalar or AVX2), hits as with the above.
+template <bool kAvx2>
+std::size_t SampleSpans(PatchRow p, const PatchSpan* spans, std::size_t count, std::int32_t* hit_span,
+                        std::int32_t* hit_col, float* hit_value) {
+  std::size_t hits = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    p.qx0 = spans[k].qx0;
+    p.qy = spans[k].qy;
+    const std::size_t n = kAvx2 ? SamplePatchAvx2(p, spans[k].n, hit_col + hits, hit_value + hits)
+                                : SamplePatchScalar(p, spans[k].n, hit_col + hits, hit_value + hits);
+    for (std::size_t h = hits; h < hits + n; ++h) hit_span[h] = static_cast<std::int32_t>(k);
+    hits += n;
+  }
+  return hits;
+}
+
 }  // namespace
 
 void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const SensorPose2D& pose,
@@ -212,6 +300,7 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
   const auto cf = static_cast<float>(c);
   const auto sf = static_cast<float>(s);
   const bool avx2 = UseAvx2();
+  const bool avx512 = UseAvx512();
   for (const OccupiedPatch& patch : evidence.patches) {
     const double r0 = patch.range0_m, a0 = patch.azimuth0_rad;
     const double peak_r = patch.peak_range_m, peak_a = patch.peak_azimuth_rad;
@@ -277,6 +366,8 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
     row.azimuth_bins_u = patch.azimuth_bins;
     row.values = values;
     const std::int64_t win_x0 = layers.origin_x(), win_x1 = layers.origin_x() + layers.side_cells();
+    patch_spans_.clear();
+    std::size_t span_cells = 0;
     for (std::int64_t gy = std::max(gy0, layers.origin_y());
          gy <= std::min(gy1, layers.origin_y() + layers.side_cells() - 1); ++gy) {
       const double qy = (static_cast<double>(gy) + 0.5) * res - pose.y_m;
@@ -299,18 +390,27 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
         const auto gx_begin = std::max(win_x0, FastFloor((span_lo + pose.x_m) * inv_res));
         const auto gx_end = std::min(win_x1 - 1, FastFloor((span_hi + pose.x_m) * inv_res));
         if (gx_begin > gx_end) continue;
-        const std::int64_t n = gx_end - gx_begin + 1;
-        if (hit_cells_.size() < static_cast<std::size_t>(n))
-          hit_cells_.resize(static_cast<std::size_t>(n)), hit_values_.resize(static_cast<std::size_t>(n));
-        row.qx0 = static_cast<float>((static_cast<double>(gx_begin) + 0.5) * res - pose.x_m);
-        row.qy = static_cast<float>(qy);
-        const std::size_t hits = avx2 ? SamplePatchAvx2(row, n, hit_cells_.data(), hit_values_.data())
-                                      : SamplePatchScalar(row, n, hit_cells_.data(), hit_values_.data());
-        for (std::size_t h = 0; h < hits; ++h) {
-          const std::int64_t gx = gx_begin + hit_cells_[h];
-          if (gx != peak_gx || gy != peak_gy) add(gx, gy, hit_values_[h]);
-        }
+        const auto n = static_cast<std::int32_t>(gx_end - gx_begin + 1);
+        patch_spans_.push_back(PatchSpan{gx_begin, gy, n,
+                                         static_cast<float>((static_cast<double>(gx_begin) + 0.5) * res - pose.x_m),
+                                         static_cast<float>(qy)});
+        span_cells += static_cast<std::size_t>(n);
       }
+    }
+    if (hit_cols_.size() < span_cells + 16) {
+      hit_spans_.resize(span_cells + 16), hit_cols_.resize(span_cells + 16), hit_values_.resize(span_cells + 16);
+    }
+    const PatchSpan* spans = patch_spans_.data();
+    const std::size_t hits = avx512 ? SampleSpansAvx512(row, spans, patch_spans_.size(), hit_spans_.data(),
+                                                        hit_cols_.data(), hit_values_.data())
+                             : avx2 ? SampleSpans<true>(row, spans, patch_spans_.size(), hit_spans_.data(),
+                                                        hit_cols_.data(), hit_values_.data())
+                                    : SampleSpans<false>(row, spans, patch_spans_.size(), hit_spans_.data(),
+                                                         hit_cols_.data(), hit_values_.data());
+    for (std::size_t h = 0; h < hits; ++h) {
+      const PatchSpan& span = spans[hit_spans_[h]];
+      const std::int64_t gx = span.gx_begin + hit_cols_[h];
+      if (gx != peak_gx || span.gy != peak_gy) add(gx, span.gy, hit_values_[h]);
     }
   }
 }

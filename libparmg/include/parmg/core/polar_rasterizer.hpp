@@ -51,6 +51,13 @@ class PolarRasterizer {
     std::vector<std::uint8_t> valid, start_bounds_hi, end_bounds_lo;  // one bit per wedge of a block
   };
 
+  /// One row's run of candidate cells of an occupied patch (for the vector code).
+  struct PatchSpan {
+    std::int64_t gx_begin, gy;
+    std::int32_t n;
+    float qx0, qy;  // the first cell's centre relative to the sensor
+  };
+
   /// 'grid' is the sensor model's raster; its azimuth range must lie within (-90°, 90°).
   /// 'shared' (optional) holds range tables shared with other rasterisers of the same grid.
   explicit PolarRasterizer(const PolarGrid& grid, std::shared_ptr<RangeTables> shared = nullptr);
@@ -109,7 +116,9 @@ class PolarRasterizer {
   std::vector<std::int64_t> entry_lo_, entry_hi_, entry_wedge_;  // one row's intervals
   std::vector<std::uint32_t> slot_hash_;  // open-addressed: slot -> index into touched_ (kEmptyBucket: none)
   std::vector<Touched> touched_;
-  std::vector<std::int32_t> hit_cells_;  // one patch row's cells with evidence, and their values
+  // One patch's candidate row spans, and the cells with evidence: span, column, value.
+  std::vector<PatchSpan> patch_spans_;
+  std::vector<std::int32_t> hit_spans_, hit_cols_;
   std::vector<float> hit_values_;
 };
 
