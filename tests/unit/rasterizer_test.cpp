@@ -236,3 +236,40 @@ TEST(PolarRasterizer, VectorAndScalarCodeGiveTheSameBits) {
 
 }  // namespace
 }  // namespace parmg
+
+namespace parmg {
+namespace {
+
+TEST(ScrollingLayers, StepsClearExactlyTheCellsThatEnterAndKeepTheRest) {
+  // Marks every cell with its world coordinates, scrolls by steps that make the ring wrap in
+  // both axes and both directions, and checks each cell: kept if it was in the window before,
+  // 0 if it entered.
+  constexpr std::int64_t kSide = 37;
+  ScrollingLayers layers(0.5, kSide);
+  auto mark = [](std::int64_t gx, std::int64_t gy) { return static_cast<float>(1 + (gx + 500) * 1000 + (gy + 500)); };
+  auto fill = [&]() {
+    for (std::int64_t gy = layers.origin_y(); gy < layers.origin_y() + kSide; ++gy) {
+      for (std::int64_t gx = layers.origin_x(); gx < layers.origin_x() + kSide; ++gx) {
+        layers.static_layer()[layers.Slot(gx, gy)] = mark(gx, gy);
+        layers.dynamic_layer()[layers.Slot(gx, gy)] = -mark(gx, gy);
+      }
+    }
+  };
+  layers.CenterOnCell(5, -3);
+  fill();
+  for (const auto& [cx, cy] : {std::pair<std::int64_t, std::int64_t>{21, -3}, {21, 13}, {-2, 13}, {-2, -30}, {30, 0}}) {
+    const std::int64_t old_x = layers.origin_x(), old_y = layers.origin_y();
+    layers.CenterOnCell(cx, cy);
+    for (std::int64_t gy = layers.origin_y(); gy < layers.origin_y() + kSide; ++gy) {
+      for (std::int64_t gx = layers.origin_x(); gx < layers.origin_x() + kSide; ++gx) {
+        const bool kept = gx >= old_x && gx < old_x + kSide && gy >= old_y && gy < old_y + kSide;
+        ASSERT_EQ(layers.static_layer()[layers.Slot(gx, gy)], kept ? mark(gx, gy) : 0.0F) << gx << ", " << gy;
+        ASSERT_EQ(layers.dynamic_layer()[layers.Slot(gx, gy)], kept ? -mark(gx, gy) : 0.0F) << gx << ", " << gy;
+      }
+    }
+    fill();
+  }
+}
+
+}  // namespace
+}  // namespace parmg

@@ -717,13 +717,16 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
   const std::int64_t wrap = side - col_base;  // window columns from here on sit at the ring's start
   std::size_t touched = 0;
   // A span of adjacent wedges' intervals in one row, window columns [c0, c1): one pass over it.
-  auto flush = [&](std::int64_t c0, std::int64_t c1, float* row) {
+  // The layer is larger than the L2 cache and a row's spans are short: the same columns a few
+  // rows on ('ahead') are asked for while this row is filled.
+  auto flush = [&](std::int64_t c0, std::int64_t c1, float* row, const float* ahead) {
     if (c0 >= c1) return;
     args.row = row;
     for (const auto& [b, e, offset] :
          {std::tuple<std::int64_t, std::int64_t, std::int64_t>{c0, std::min(c1, wrap), col_base},
           {std::max(c0, wrap), c1, col_base - side}}) {
       if (b >= e) continue;
+      for (std::int64_t c = b; c < e; c += 16) __builtin_prefetch(ahead + c + offset, 1);
       args.offset = offset;
       touched += avx512 ? FreeCellsAvx512(args, b, e) : avx2 ? FreeCellsAvx2(args, b, e) : FreeCellsScalar(args, b, e);
     }
@@ -802,6 +805,9 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     const std::int64_t ring_row = row_base + (gy - wy0);
     float* row =
         layers.static_layer() + static_cast<std::size_t>((ring_row >= side ? ring_row - side : ring_row) * side);
+    constexpr std::int64_t kAhead = 2;  // rows
+    const std::int64_t ahead_ring = PositiveMod(ring_row + kAhead, side);
+    const float* ahead = layers.static_layer() + static_cast<std::size_t>(ahead_ring * side);
     std::int64_t span0 = -1, span1 = -1;  // window columns; none yet
     // One wedge's interval [lo, hi) of world columns in this row: its reaches into the row's
     // per-column arrays, and into the current span if adjacent (else the span is filled first).
@@ -820,7 +826,7 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
       } else if (c1 == span0) {
         span0 = c0;
       } else {
-        flush(span0, span1, row);
+        flush(span0, span1, row, ahead);
         span0 = c0, span1 = c1;
       }
     };
@@ -847,7 +853,7 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
         scalar_interval(run, lo, hi);
         if (lo < hi) take(run, lo, hi);
       }
-      flush(span0, span1, row);
+      flush(span0, span1, row, ahead);
       continue;
     }
     while (next < by_first_row_.size() && runs_[by_first_row_[next]].gy_begin <= gy) {
@@ -865,7 +871,7 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
       if (lo < hi) take(run, lo, hi);
     }
     active_.resize(kept);
-    flush(span0, span1, row);
+    flush(span0, span1, row, ahead);
   }
   return touched;
 }

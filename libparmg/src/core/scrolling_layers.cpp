@@ -77,13 +77,19 @@ std::size_t ScrollingLayers::CenterOnCell(std::int64_t cx, std::int64_t cy) {
 }
 
 void ScrollingLayers::ClearColumns(std::int64_t gx_begin, std::int64_t gx_end) {
-  for (std::int64_t gx = gx_begin; gx < gx_end; ++gx) {
-    const auto col = static_cast<std::size_t>(PositiveMod(gx, side_));
-    for (std::int64_t row = 0; row < side_; ++row) {
-      const std::size_t slot = static_cast<std::size_t>(row * side_) + col;
-      static_[slot] = 0.0F;
-      dynamic_[slot] = 0.0F;
-    }
+  // Row by row: the columns are contiguous in each row (in at most two pieces where the ring
+  // wraps), so a step of several columns clears each row's cache lines once.
+  const auto side = static_cast<std::size_t>(side_);
+  const auto first = static_cast<std::size_t>(PositiveMod(gx_begin, side_));
+  const auto count = static_cast<std::size_t>(gx_end - gx_begin);
+  const std::size_t head = std::min(count, side - first);
+  for (std::size_t row = 0; row < side; ++row) {
+    float* s = static_.data() + row * side;
+    float* d = dynamic_.data() + row * side;
+    std::fill(s + first, s + first + head, 0.0F);
+    std::fill(d + first, d + first + head, 0.0F);
+    std::fill(s, s + (count - head), 0.0F);
+    std::fill(d, d + (count - head), 0.0F);
   }
 }
 
