@@ -8,6 +8,7 @@
 #include <limits>
 #include <numeric>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "parmg/model/sensor_model.hpp"
@@ -305,15 +306,19 @@ class RadarIsmModel final : public SensorModel {
     out.patch_values.resize(patch.values_offset + static_cast<std::size_t>(n) * n);
     float* v = out.patch_values.data() + patch.values_offset;
     const std::uint32_t half = (n + 1) / 2;
+    // Range and azimuth bins share the profile, so g(i, j) = g(j, i): each value is computed once
+    // and written to its (up to) eight places.
     for (std::uint32_t i = 0; i < half; ++i) {
-      for (std::uint32_t j = 0; j < half; ++j) {
+      for (std::uint32_t j = i; j < half; ++j) {
         const double g = profile_[i] * profile_[j];
         const float value = g < g_min ? 0.0F : LogitOfFloat(std::clamp(0.5 + excess * g, p_.p_min, p_.p_max));
-        const std::uint32_t mi = n - 1 - i, mj = n - 1 - j;
-        v[i * n + j] = value;
-        v[i * n + mj] = value;
-        v[mi * n + j] = value;
-        v[mi * n + mj] = value;
+        for (const auto& [a, b] : {std::pair<std::uint32_t, std::uint32_t>{i, j}, {j, i}}) {
+          const std::uint32_t ma = n - 1 - a, mb = n - 1 - b;
+          v[a * n + b] = value;
+          v[a * n + mb] = value;
+          v[ma * n + b] = value;
+          v[ma * n + mb] = value;
+        }
       }
     }
     out.patches.push_back(patch);
