@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -117,6 +118,15 @@ TEST(EgoView, TheOverlayMarksExactlyTheCellsTheStaticPassSamples) {
     }
     LimitSimd(SimdLevel::kAvx512);
   }
+}
+
+TEST(EgoView, ViewsWiderThanTheWidestWindowAllowsAreRefused) {
+  ScrollingLayers layers(0.5, 64);
+  EgoGrid view;
+  EXPECT_THROW(RenderEgoView(layers, 0.0, 0.0, 0.0, kMaxEgoViewCells + 1, view), std::invalid_argument);
+  EXPECT_THROW(RenderEgoView(layers, 0.0, 0.0, 0.0, 0, view), std::invalid_argument);
+  EXPECT_NO_THROW(RenderEgoView(layers, 0.0, 0.0, 0.0, 1, view));
+  EXPECT_EQ(view.probability.size(), 1U);
 }
 
 TEST(EgoView, VectorAndScalarRowsGiveTheSameBits) {

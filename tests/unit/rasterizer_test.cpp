@@ -273,3 +273,102 @@ TEST(ScrollingLayers, StepsClearExactlyTheCellsThatEnterAndKeepTheRest) {
 
 }  // namespace
 }  // namespace parmg
+
+namespace parmg {
+namespace {
+
+// Fills one scan of one-bin wedges and counts cells filled twice and cells missed well inside.
+struct FillCount {
+  std::size_t twice = 0, missed = 0, inside = 0;
+};
+
+FillCount CountFills(const PolarGrid& g, const PolarEvidence& e, const SensorPose2D& pose, double resolution,
+                     std::int64_t side, double reach) {
+  ScrollingLayers layers(resolution, side);
+  PolarRasterizer rasterizer(g);
+  rasterizer.Apply(e, pose, layers, 7.0F);
+  FillCount n;
+  for (std::int64_t gy = layers.origin_y(); gy < layers.origin_y() + layers.side_cells(); ++gy) {
+    for (std::int64_t gx = layers.origin_x(); gx < layers.origin_x() + layers.side_cells(); ++gx) {
+      const float v = layers.static_layer()[layers.Slot(gx, gy)];
+      n.twice += v < -1.0F ? 1 : 0;
+      const double dx = (gx + 0.5) * resolution - pose.x_m, dy = (gy + 0.5) * resolution - pose.y_m;
+      const double u = std::cos(pose.yaw_rad) * dx + std::sin(pose.yaw_rad) * dy;
+      const double w = -std::sin(pose.yaw_rad) * dx + std::cos(pose.yaw_rad) * dy;
+      const double r = std::hypot(u, w), a = std::atan2(w, u);
+      if (r > 0.5 && r < reach - 0.1 && a > g.azimuth_min_rad + 1e-3 && a < g.azimuth_max_rad() - 1e-3) {
+        ++n.inside;  // well inside: must be filled
+        n.missed += v == 0.0F ? 1 : 0;
+      }
+    }
+  }
+  return n;
+}
+
+// One-bin wedges (reaches alternate by 1 mm) and one table value (-1) everywhere.
+PolarEvidence OneBinWedges(const PolarGrid& g, float reach) {
+  PolarEvidence e;
+  e.Reset(g);
+  for (std::uint32_t k = 0; k < g.azimuth_bins; ++k) {
+    e.free_reach_m[k] = e.los_reach_m[k] = k % 2 == 0 ? reach : reach - 0.001F;
+  }
+  std::fill(e.free_los_log_odds.begin(), e.free_los_log_odds.end(), -1.0F);
+  std::fill(e.free_nlos_log_odds.begin(), e.free_nlos_log_odds.end(), -1.0F);
+  return e;
+}
+
+TEST(PolarRasterizer, ANearlyLevelEdgeFarOutFillsLikeAnyOther) {
+  // Two wedges meeting at azimuth 0 exactly, each 1.5 rad wide; yaw π turns that edge to
+  // sin π = 1.2e-16: its crossing moves 3.3e17 cells per metre of row at 0.025 m and leaves the
+  // 64-bit range beyond 28 m, while the wide wedge reaches rows 35 m away.
+  PolarGrid g;
+  g.azimuth_min_rad = -1.5F;
+  g.azimuth_step_rad = 0.0078125F;  // edge 192 at 0 exactly
+  g.azimuth_bins = 384;
+  g.range_step_m = 0.1F;
+  g.range_bins = 400;
+  PolarEvidence e;
+  e.Reset(g);
+  for (std::uint32_t k = 0; k < g.azimuth_bins; ++k) e.free_reach_m[k] = e.los_reach_m[k] = k < 192 ? 35.0F : 34.999F;
+  std::fill(e.free_los_log_odds.begin(), e.free_los_log_odds.end(), -1.0F);
+  std::fill(e.free_nlos_log_odds.begin(), e.free_nlos_log_odds.end(), -1.0F);
+  for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
+    LimitSimd(level);
+    const FillCount n = CountFills(g, e, SensorPose2D{0.0, 0.0, M_PI}, 0.025, 2817, 35.0);
+    EXPECT_EQ(n.twice, 0U) << static_cast<int>(level);
+    EXPECT_EQ(n.missed, 0U) << static_cast<int>(level);
+    EXPECT_GT(n.inside, 2500000U) << static_cast<int>(level);
+  }
+  LimitSimd(SimdLevel::kAvx512);
+}
+
+TEST(PolarRasterizer, EveryCellOfTheFreeAreaIsFilledExactlyOnce) {
+  // One-bin wedges (reaches alternate by 1 mm) with one table value: a cell filled twice would hold
+  // -2, a cell missed between two wedges 0. Edges on exact binary angles, an edge exactly along the
+  // rows (yaw 0, azimuth 0) and a nearly level one (yaw π: sin π = 1.2e-16, a crossing slope of
+  // 1e16 cells per metre) are the hard cases.
+  PolarGrid g;
+  g.azimuth_min_rad = -0.5F;        // exact in binary, as is the step: edge 64 lies at 0 exactly
+  g.azimuth_step_rad = 0.0078125F;  // 2^-7 rad
+  g.azimuth_bins = 128;
+  g.range_step_m = 0.1F;
+  g.range_bins = 300;
+  const PolarEvidence e = OneBinWedges(g, 25.0F);
+  for (const SensorPose2D& pose :
+       {SensorPose2D{0.0, 0.0, 0.0}, SensorPose2D{0.125, 0.125, 0.0}, SensorPose2D{0.0, 0.0, M_PI},
+        SensorPose2D{0.3, -0.7, M_PI / 2.0}, SensorPose2D{0.0, 0.0, -M_PI / 2.0}}) {
+    for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
+      LimitSimd(level);
+      const FillCount n = CountFills(g, e, pose, 0.125, 501, 25.0);
+      const std::string where =
+          "yaw " + std::to_string(pose.yaw_rad) + ", level " + std::to_string(static_cast<int>(level));
+      EXPECT_EQ(n.twice, 0U) << where;
+      EXPECT_EQ(n.missed, 0U) << where;
+      EXPECT_GT(n.inside, 15000U) << where;
+    }
+  }
+  LimitSimd(SimdLevel::kAvx512);
+}
+
+}  // namespace
+}  // namespace parmg

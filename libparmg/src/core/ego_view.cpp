@@ -6,6 +6,8 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 #include "avx512_diagnostics.hpp"
 #include "parmg/core/log_odds.hpp"
@@ -268,6 +270,11 @@ PARMG_AVX512_END
 
 void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double reference_y_m, double yaw_rad,
                    std::int64_t size_cells, EgoGrid& out) {
+  if (size_cells < 1 || size_cells > kMaxEgoViewCells || layers.side_cells() >= 16384) {
+    throw std::invalid_argument("ego view: " + std::to_string(size_cells) + " cells in a window of " +
+                                std::to_string(layers.side_cells()) + " (at most " + std::to_string(kMaxEgoViewCells) +
+                                " in one below 16384)");
+  }
   const double res = layers.resolution_m();
   out.size_cells = size_cells;
   out.resolution_m = res;
@@ -337,8 +344,8 @@ void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double r
     const double col_c = centre - (-s * dxw + c * dyw);
     // Output cells sample points on a unit lattice; those inside the world cell lie within
     // √2/2 of its centre (a unit square turned any way fits in that disc), give or take the
-    // fixed-point steps' drift along a row (< 2^-17 cells per step, < 0.09 cells over the widest
-    // view a window allows, 11585 cells): 0.85 covers both and still spans at most 2 x 2 cells.
+    // fixed-point steps' drift along a row (< 2^-17 cells per step per axis: < 0.125 cells over
+    // kMaxEgoViewCells): 0.85 covers both and still spans at most 2 x 2 cells.
     constexpr double kReach = 0.85;
     constexpr std::int64_t kOffset = 1 << 20;  // makes truncation a floor for the clamped range
     auto ceil_of = [](double x) { return kOffset - static_cast<std::int64_t>(kOffset - x); };

@@ -84,10 +84,11 @@ PolarRasterizer::Touched& PolarRasterizer::TouchedCell(std::uint32_t slot) {
   // lines, where a map-sized index would miss the cache on every cell.
   if (2 * (touched_.size() + 1) > slot_hash_.size()) {
     slot_hash_.assign(std::max<std::size_t>(4096, 4 * slot_hash_.size()), kEmptyBucket);
+    hash_shift_ = 32U - static_cast<std::uint32_t>(__builtin_ctzll(slot_hash_.size()));
     for (std::uint32_t i = 0; i < touched_.size(); ++i) touched_[i].hash_bucket = Insert(touched_[i].slot, i);
   }
   const auto mask = static_cast<std::uint32_t>(slot_hash_.size() - 1);
-  std::uint32_t bucket = (slot * 0x9E3779B1U) & mask;
+  std::uint32_t bucket = Bucket(slot);
   while (slot_hash_[bucket] != kEmptyBucket) {
     Touched& t = touched_[slot_hash_[bucket]];
     if (t.slot == slot) return t;
@@ -102,7 +103,7 @@ PolarRasterizer::Touched& PolarRasterizer::TouchedCell(std::uint32_t slot) {
 
 std::uint32_t PolarRasterizer::Insert(std::uint32_t slot, std::uint32_t index) {
   const auto mask = static_cast<std::uint32_t>(slot_hash_.size() - 1);
-  std::uint32_t bucket = (slot * 0x9E3779B1U) & mask;
+  std::uint32_t bucket = Bucket(slot);
   while (slot_hash_[bucket] != kEmptyBucket) bucket = (bucket + 1) & mask;
   slot_hash_[bucket] = index;
   return bucket;
@@ -260,7 +261,7 @@ __attribute__((target("avx512f,avx512dq"))) std::size_t SampleSpansAvx512(PatchR
       const __m512i bin =
           _mm512_add_epi32(_mm512_mullo_epi32(_mm512_cvttps_epi32(fi), azimuth_bins_i), _mm512_cvttps_epi32(fj));
       const __m512 value = _mm512_mask_i32gather_ps(zero, inside, bin, p.values, 4);
-      const __mmask16 nonzero = _mm512_mask_cmp_ps_mask(inside, value, zero, _CMP_NEQ_OQ);
+      const __mmask16 nonzero = _mm512_mask_cmp_ps_mask(inside, value, zero, _CMP_NEQ_UQ);  // as `!(v == 0)`
       if (nonzero == 0) continue;
       _mm512_mask_compressstoreu_ps(hit_value + hits, nonzero, value);
       _mm512_mask_compressstoreu_epi32(hit_col + hits, nonzero, _mm512_add_epi32(_mm512_set1_epi32(i0), lane_i));
@@ -421,7 +422,7 @@ void PolarRasterizer::BuildRuns(const PolarEvidence& evidence) {
   const bool los_only = tables_->nlos_is_zero;
   // Where the evidence past line of sight equals the evidence in it (the thesis's penetration 1),
   // the line-of-sight reach changes nothing: wedges split only where the free reach changes.
-  const bool one_table = tables_->nlos_equals_los;
+  const bool one_table = tables_->nlos_equals_los && !los_only;
   std::uint32_t k = 0;
   while (k < bins) {
     const float los = evidence.los_reach_m[k];
@@ -513,7 +514,8 @@ __attribute__((target("avx2"))) std::size_t FreeCellsAvx2(const FreeRow& a, std:
     const __m256 v = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), a.table, pair, free, 4);
     float* cells = a.row + c + a.offset;
     const __m256i store = _mm256_castps_si256(free);
-    const __m256 updated = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(_mm256_maskload_ps(cells, store), v), lo), hi);
+    // max(lo, x), min(hi, ·): the operand order that keeps a NaN, as ClampLogOdds does.
+    const __m256 updated = _mm256_min_ps(hi, _mm256_max_ps(lo, _mm256_add_ps(_mm256_maskload_ps(cells, store), v)));
     _mm256_maskstore_ps(cells, store, updated);
     filled += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(bits)));
   }
@@ -546,7 +548,7 @@ __attribute__((target("avx512f"))) std::size_t FreeCellsAvx512(const FreeRow& a,
         _mm512_mask_add_epi32(_mm512_add_epi32(idx, idx), past, _mm512_add_epi32(idx, idx), _mm512_set1_epi32(1));
     const __m512 v = _mm512_mask_i32gather_ps(_mm512_setzero_ps(), free, pair, a.table, 4);
     float* cells = a.row + c + a.offset;
-    const __m512 updated = _mm512_min_ps(_mm512_max_ps(_mm512_add_ps(_mm512_maskz_loadu_ps(free, cells), v), lo), hi);
+    const __m512 updated = _mm512_min_ps(hi, _mm512_max_ps(lo, _mm512_add_ps(_mm512_maskz_loadu_ps(free, cells), v)));
     _mm512_mask_storeu_ps(cells, free, updated);
     filled += static_cast<std::size_t>(__builtin_popcount(free));
   }
@@ -594,6 +596,7 @@ __attribute__((target("avx512f,avx512dq"))) std::size_t RowIntervalsAvx512(const
   const __m512i gyv = _mm512_set1_epi64(gy);
   const __m512d qyv = _mm512_set1_pd(qy), sxc = _mm512_set1_pd(k.sx_cells), one = _mm512_set1_pd(1.0);
   const __m512d win_lo = _mm512_set1_pd(k.win_lo), win_hi = _mm512_set1_pd(k.win_hi);
+  const __m512d crossing_lo = _mm512_set1_pd(k.win_lo - 1.0), crossing_hi = _mm512_set1_pd(k.win_hi + 1.0);
   const __m512i lanes = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7);
   constexpr int kFloor = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
   constexpr int kCeil = _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC;
@@ -607,8 +610,13 @@ __attribute__((target("avx512f,avx512dq"))) std::size_t RowIntervalsAvx512(const
     const __m512d free2 = _mm512_loadu_pd(w.free2.data() + i);
     m &= _mm512_cmp_pd_mask(_mm512_set1_pd(qy2_low), free2, _CMP_LE_OQ);
     if (m == 0) continue;
-    const __m512d y0 = _mm512_add_pd(_mm512_mul_pd(_mm512_loadu_pd(w.start_slope.data() + i), qyv), sxc);
-    const __m512d y1 = _mm512_add_pd(_mm512_mul_pd(_mm512_loadu_pd(w.end_slope.data() + i), qyv), sxc);
+    // CrossingCells: slope·qy + sx_cells clamped to one cell outside the window.
+    const __m512d y0 = _mm512_min_pd(
+        _mm512_max_pd(_mm512_add_pd(_mm512_mul_pd(_mm512_loadu_pd(w.start_slope.data() + i), qyv), sxc), crossing_lo),
+        crossing_hi);
+    const __m512d y1 = _mm512_min_pd(
+        _mm512_max_pd(_mm512_add_pd(_mm512_mul_pd(_mm512_loadu_pd(w.end_slope.data() + i), qyv), sxc), crossing_lo),
+        crossing_hi);
     const __m512d after0 = _mm512_add_pd(_mm512_roundscale_pd(y0, kFloor), one);
     const __m512d after1 = _mm512_add_pd(_mm512_roundscale_pd(y1, kFloor), one);
     const __m512d ceil0 = _mm512_roundscale_pd(y0, kCeil), ceil1 = _mm512_roundscale_pd(y1, kCeil);
@@ -767,6 +775,12 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     entry_lo_.resize(runs_.size() + 8), entry_hi_.resize(runs_.size() + 8), entry_wedge_.resize(runs_.size() + 8);
   }
   const WedgeRowConstants constants{sx_cells, inv_res, res, static_cast<double>(wx0), static_cast<double>(wx0 + side)};
+  // Where an edge crosses row qy, in cells: slope·qy + sx_cells, clamped to just outside the
+  // window (a near-level edge's slope is huge; the clamp keeps it in range and changes no interval).
+  const double crossing_lo = static_cast<double>(wx0) - 1.0, crossing_hi = static_cast<double>(wx0 + side) + 1.0;
+  auto CrossingCells = [&](double slope, double qy) {
+    return std::min(std::max(slope * qy + sx_cells, crossing_lo), crossing_hi);
+  };
   // The wedge's interval in a row qy, [lo, hi) in world columns clipped to the window; each edge
   // bound is the same expression for both wedges that share the edge, so no cell is counted twice.
   const std::int64_t win_lo = wx0, win_hi = wx0 + side;
@@ -774,18 +788,19 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     if (run.level_edge) {  // an edge along the row: the general test (rare)
       lo = win_lo, hi = win_hi;
       for (const auto& [edge, start] : {std::pair<std::uint32_t, bool>{run.first_edge, true}, {run.last_edge, false}}) {
-        const double dy = edge_dy_[edge], x = edge_cot_[edge] * qy;
+        // The crossing in cells exactly as the ordinary path computes it for the wedge next door.
+        const double dy = edge_dy_[edge], y = CrossingCells(edge_cot_[edge] * inv_res, qy);
         if (dy > 0.0) {
-          start ? hi = std::min(hi, first_after(x)) : lo = std::max(lo, first_after(x));
+          start ? hi = std::min(hi, FastFloor(y) + 1) : lo = std::max(lo, FastFloor(y) + 1);
         } else if (dy < 0.0) {
-          start ? lo = std::max(lo, first_at_or_after(x)) : hi = std::min(hi, first_at_or_after(x));
+          start ? lo = std::max(lo, FastCeil(y)) : hi = std::min(hi, FastCeil(y));
         } else if (start ? edge_dx_[edge] * qy < 0.0 : -qy * edge_dx_[edge] <= 0.0) {
           lo = hi;
         }
       }
       return;
     }
-    const double y0 = run.start_slope * qy + sx_cells, y1 = run.end_slope * qy + sx_cells;
+    const double y0 = CrossingCells(run.start_slope, qy), y1 = CrossingCells(run.end_slope, qy);
     const std::int64_t f0 = FastFloor(y0), f1 = FastFloor(y1);
     const std::int64_t after0 = f0 + 1, at_or_after0 = f0 + (static_cast<double>(f0) != y0 ? 1 : 0);
     const std::int64_t after1 = f1 + 1, at_or_after1 = f1 + (static_cast<double>(f1) != y1 ? 1 : 0);

@@ -9,6 +9,9 @@
 
 namespace parmg {
 
+/// The widest ego view RenderEgoView draws: the diagonal of the widest window (16384 / √2).
+inline constexpr std::int64_t kMaxEgoViewCells = 11585;
+
 /// An ego-view probability grid: square, centred on the reference view, vehicle forward = up.
 /// Cell (row, col) is at ego-frame x = (c - row)·res ahead and y = (c - col)·res to the left of the
 /// reference view, c = (size - 1) / 2: row 0 is the farthest ahead, column 0 the farthest left.
@@ -29,7 +32,8 @@ struct EgoGrid {
 /// Samples the layers at every ego-view cell centre (nearest world cell; a dynamic mark shows where
 /// it exceeds the static value) and writes probabilities; cells outside the window are 0.5.
 /// Resizes 'out' only if its size changed. This is the one re-sampling of the accumulated state,
-/// done only when a view is asked for. The window must be below 16384 cells per side.
+/// done only when a view is asked for. The window must be below 16384 cells per side and the view
+/// at most kMaxEgoViewCells (the overlay's candidate cells rely on it); std::invalid_argument else.
 /// Probabilities are Logistic(log-odds) (parmg/core/logistic.hpp); on a CPU with AVX2 the rows are
 /// computed eight cells at a time with bit-identical results.
 void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double reference_y_m, double yaw_rad,

@@ -80,6 +80,9 @@ class PolarRasterizer {
   static constexpr std::uint32_t kEmptyBucket = 0xFFFFFFFFU;
   Touched& TouchedCell(std::uint32_t slot);  // the entry of 'slot', added if new
   std::uint32_t Insert(std::uint32_t slot, std::uint32_t index);
+  // Fibonacci hashing: the product's high bits, which depend on every bit of the slot.
+  [[nodiscard]] std::uint32_t Bucket(std::uint32_t slot) const { return (slot * 0x9E3779B1U) >> hash_shift_; }
+  std::uint32_t hash_shift_ = 31;  // set with the table
 
   void CollectOccupied(const PolarEvidence& evidence, const SensorPose2D& pose, const ScrollingLayers& layers);
   std::size_t ApplyFree(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers, float limit);
