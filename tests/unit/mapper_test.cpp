@@ -355,6 +355,11 @@ TEST(MapperBadInput, BadConfigNamesTheKey) {
     c.edge_m = bad;
     expect_key(c, "grid.edge_m");
   }
+  MapperConfig step = TestConfig(0.25, 40.0);
+  step.scroll_step_cells = -1;
+  expect_key(step, "grid.scroll_step_cells");
+  step.scroll_step_cells = 0;  // 0: re-centre at every scan, as before stepped scrolling
+  EXPECT_NO_THROW(OneSensor(step, model));
   MapperConfig huge = TestConfig(0.01, 100.0);  // 10001² cells, a 14 k window: gigabytes
   expect_key(huge, "grid.memory_limit_mb");
   huge.memory_limit_mb = 1e6;
