@@ -81,13 +81,10 @@ __attribute__((target("avx2"), always_inline)) inline __m256 LogisticBlock(__m25
   t = _mm256_min_ps(_mm256_max_ps(t, _mm256_set1_ps(-120.0F)), _mm256_set1_ps(120.0F));
   const __m256 n = _mm256_sub_ps(_mm256_add_ps(t, round), round);
   const __m256 f = _mm256_sub_ps(t, n);
-  __m256 p = _mm256_set1_ps(1.5403530e-4F);
-  p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(1.3333558e-3F));
-  p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(9.6181291e-3F));
-  p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(5.5504109e-2F));
-  p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(2.4022651e-1F));
-  p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(6.9314718e-1F));
-  p = _mm256_add_ps(_mm256_mul_ps(p, f), one);
+  __m256 p = _mm256_set1_ps(kExp2Poly[0]);
+  for (std::size_t i = 1; i < std::size(kExp2Poly); ++i) {
+    p = _mm256_add_ps(_mm256_mul_ps(p, f), _mm256_set1_ps(kExp2Poly[i]));
+  }
   const __m256i bits = _mm256_add_epi32(_mm256_castps_si256(p), _mm256_slli_epi32(_mm256_cvtps_epi32(n), 23));
   const __m256 prob = _mm256_div_ps(one, _mm256_add_ps(one, _mm256_castsi256_ps(bits)));
   return _mm256_blendv_ps(_mm256_set1_ps(0.5F), prob, inside_ps);
@@ -148,13 +145,10 @@ __attribute__((target("avx512f"), always_inline)) inline __m512 LogisticBlock512
   t = _mm512_min_ps(_mm512_max_ps(t, _mm512_set1_ps(-120.0F)), _mm512_set1_ps(120.0F));
   const __m512 n = _mm512_sub_ps(_mm512_add_ps(t, round), round);
   const __m512 f = _mm512_sub_ps(t, n);
-  __m512 p = _mm512_set1_ps(1.5403530e-4F);
-  p = _mm512_add_ps(_mm512_mul_ps(p, f), _mm512_set1_ps(1.3333558e-3F));
-  p = _mm512_add_ps(_mm512_mul_ps(p, f), _mm512_set1_ps(9.6181291e-3F));
-  p = _mm512_add_ps(_mm512_mul_ps(p, f), _mm512_set1_ps(5.5504109e-2F));
-  p = _mm512_add_ps(_mm512_mul_ps(p, f), _mm512_set1_ps(2.4022651e-1F));
-  p = _mm512_add_ps(_mm512_mul_ps(p, f), _mm512_set1_ps(6.9314718e-1F));
-  p = _mm512_add_ps(_mm512_mul_ps(p, f), one);
+  __m512 p = _mm512_set1_ps(kExp2Poly[0]);
+  for (std::size_t i = 1; i < std::size(kExp2Poly); ++i) {
+    p = _mm512_add_ps(_mm512_mul_ps(p, f), _mm512_set1_ps(kExp2Poly[i]));
+  }
   const __m512i bits = _mm512_add_epi32(_mm512_castps_si512(p), _mm512_slli_epi32(_mm512_cvtps_epi32(n), 23));
   const __m512 prob = _mm512_div_ps(one, _mm512_add_ps(one, _mm512_castsi512_ps(bits)));
   return _mm512_mask_blend_ps(inside, _mm512_set1_ps(0.5F), prob);

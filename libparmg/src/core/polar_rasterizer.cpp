@@ -153,7 +153,7 @@ __attribute__((target("avx2"))) std::size_t SamplePatchAvx2(const PatchRow& p, s
   const __m256 res = _mm256_set1_ps(p.resolution), qx0 = _mm256_set1_ps(p.qx0);
   const __m256 c = _mm256_set1_ps(p.cos_yaw), ns = _mm256_set1_ps(-p.sin_yaw);
   const __m256 s_qy = _mm256_set1_ps(p.sin_yaw * p.qy), c_qy = _mm256_set1_ps(p.cos_yaw * p.qy);
-  const __m256 sign = _mm256_set1_ps(-0.0F), zero = _mm256_setzero_ps();
+  const __m256 zero = _mm256_setzero_ps();
   std::size_t hits = 0;
   for (std::int64_t i0 = 0; i0 < n; i0 += 8) {
     const __m256 idx = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(i0)), lanes);
@@ -161,24 +161,7 @@ __attribute__((target("avx2"))) std::size_t SamplePatchAvx2(const PatchRow& p, s
     const __m256 u = _mm256_add_ps(_mm256_mul_ps(c, qx), s_qy);
     const __m256 v = _mm256_add_ps(_mm256_mul_ps(ns, qx), c_qy);
     const __m256 r = _mm256_sqrt_ps(_mm256_add_ps(_mm256_mul_ps(u, u), _mm256_mul_ps(v, v)));
-    // FastAtan2(v, u)
-    const __m256 ax = _mm256_andnot_ps(sign, u), ay = _mm256_andnot_ps(sign, v);
-    const __m256 x_wider = _mm256_cmp_ps(ax, ay, _CMP_GT_OQ);
-    const __m256 hi = _mm256_blendv_ps(ay, ax, x_wider), lo = _mm256_blendv_ps(ax, ay, x_wider);
-    const __m256 t = _mm256_div_ps(lo, hi);
-    const __m256 t2 = _mm256_mul_ps(t, t);
-    __m256 q = _mm256_set1_ps(0.00681171341F);
-    q = _mm256_sub_ps(_mm256_mul_ps(q, t2), _mm256_set1_ps(0.0336040036F));
-    q = _mm256_add_ps(_mm256_mul_ps(q, t2), _mm256_set1_ps(0.0796234662F));
-    q = _mm256_sub_ps(_mm256_mul_ps(q, t2), _mm256_set1_ps(0.132333347F));
-    q = _mm256_add_ps(_mm256_mul_ps(q, t2), _mm256_set1_ps(0.198078154F));
-    q = _mm256_sub_ps(_mm256_mul_ps(q, t2), _mm256_set1_ps(0.333173684F));
-    q = _mm256_add_ps(_mm256_mul_ps(q, t2), _mm256_set1_ps(0.999996112F));
-    __m256 a = _mm256_mul_ps(q, t);
-    a = _mm256_blendv_ps(a, _mm256_sub_ps(_mm256_set1_ps(1.57079633F), a), _mm256_cmp_ps(ay, ax, _CMP_GT_OQ));
-    a = _mm256_blendv_ps(a, _mm256_sub_ps(_mm256_set1_ps(3.14159265F), a), _mm256_cmp_ps(u, zero, _CMP_LT_OQ));
-    a = _mm256_blendv_ps(a, _mm256_xor_ps(a, sign), _mm256_cmp_ps(v, zero, _CMP_LT_OQ));
-    a = _mm256_blendv_ps(a, zero, _mm256_cmp_ps(hi, zero, _CMP_EQ_OQ));
+    const __m256 a = detail::FastAtan2Avx2(v, u);
     const __m256 fi = _mm256_mul_ps(_mm256_sub_ps(r, _mm256_set1_ps(p.range0)), _mm256_set1_ps(p.inv_range_step));
     const __m256 fj = _mm256_mul_ps(_mm256_sub_ps(a, _mm256_set1_ps(p.azimuth0)), _mm256_set1_ps(p.inv_azimuth_step));
     __m256 inside = _mm256_and_ps(_mm256_cmp_ps(fi, zero, _CMP_GE_OQ), _mm256_cmp_ps(fj, zero, _CMP_GE_OQ));
@@ -215,8 +198,7 @@ __attribute__((target("avx512f,avx512dq"))) std::size_t SampleSpansAvx512(PatchR
   const __m512i lane_i = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   const __m512 res = _mm512_set1_ps(p.resolution);
   const __m512 c = _mm512_set1_ps(p.cos_yaw), ns = _mm512_set1_ps(-p.sin_yaw);
-  const __m512 sign = _mm512_set1_ps(-0.0F), zero = _mm512_setzero_ps();
-  const __m512 half_pi = _mm512_set1_ps(1.57079633F), pi = _mm512_set1_ps(3.14159265F);
+  const __m512 zero = _mm512_setzero_ps();
   const __m512 range0 = _mm512_set1_ps(p.range0), inv_range_step = _mm512_set1_ps(p.inv_range_step);
   const __m512 azimuth0 = _mm512_set1_ps(p.azimuth0), inv_azimuth_step = _mm512_set1_ps(p.inv_azimuth_step);
   const __m512 range_bins = _mm512_set1_ps(p.range_bins), azimuth_bins = _mm512_set1_ps(p.azimuth_bins);
@@ -233,24 +215,7 @@ __attribute__((target("avx512f,avx512dq"))) std::size_t SampleSpansAvx512(PatchR
       const __m512 u = _mm512_add_ps(_mm512_mul_ps(c, qx), s_qy);
       const __m512 v = _mm512_add_ps(_mm512_mul_ps(ns, qx), c_qy);
       const __m512 r = _mm512_sqrt_ps(_mm512_add_ps(_mm512_mul_ps(u, u), _mm512_mul_ps(v, v)));
-      // FastAtan2(v, u)
-      const __m512 ax = _mm512_andnot_ps(sign, u), ay = _mm512_andnot_ps(sign, v);
-      const __mmask16 x_wider = _mm512_cmp_ps_mask(ax, ay, _CMP_GT_OQ);
-      const __m512 hi = _mm512_mask_blend_ps(x_wider, ay, ax), lo = _mm512_mask_blend_ps(x_wider, ax, ay);
-      const __m512 t = _mm512_div_ps(lo, hi);
-      const __m512 t2 = _mm512_mul_ps(t, t);
-      __m512 q = _mm512_set1_ps(0.00681171341F);
-      q = _mm512_sub_ps(_mm512_mul_ps(q, t2), _mm512_set1_ps(0.0336040036F));
-      q = _mm512_add_ps(_mm512_mul_ps(q, t2), _mm512_set1_ps(0.0796234662F));
-      q = _mm512_sub_ps(_mm512_mul_ps(q, t2), _mm512_set1_ps(0.132333347F));
-      q = _mm512_add_ps(_mm512_mul_ps(q, t2), _mm512_set1_ps(0.198078154F));
-      q = _mm512_sub_ps(_mm512_mul_ps(q, t2), _mm512_set1_ps(0.333173684F));
-      q = _mm512_add_ps(_mm512_mul_ps(q, t2), _mm512_set1_ps(0.999996112F));
-      __m512 a = _mm512_mul_ps(q, t);
-      a = _mm512_mask_sub_ps(a, _mm512_cmp_ps_mask(ay, ax, _CMP_GT_OQ), half_pi, a);
-      a = _mm512_mask_sub_ps(a, _mm512_cmp_ps_mask(u, zero, _CMP_LT_OQ), pi, a);
-      a = _mm512_mask_xor_ps(a, _mm512_cmp_ps_mask(v, zero, _CMP_LT_OQ), a, sign);
-      a = _mm512_mask_mov_ps(a, _mm512_cmp_ps_mask(hi, zero, _CMP_EQ_OQ), zero);
+      const __m512 a = detail::FastAtan2Avx512(v, u);
       const __m512 fi = _mm512_mul_ps(_mm512_sub_ps(r, range0), inv_range_step);
       const __m512 fj = _mm512_mul_ps(_mm512_sub_ps(a, azimuth0), inv_azimuth_step);
       const __mmask16 inside = _mm512_cmp_ps_mask(fi, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(fj, zero, _CMP_GE_OQ) &
