@@ -58,7 +58,6 @@ RasterStats PolarRasterizer::Apply(const PolarEvidence& evidence, const SensorPo
   // 1. Occupied footprints: the maximum per cell and layer, and the static value before this scan.
   CollectOccupied(evidence, pose, layers);
   float* static_layer = layers.static_layer();
-  float* dynamic_layer = layers.dynamic_layer();
   for (Touched& t : touched_) t.saved_static = static_layer[t.slot];
 
   // 2. Free area, every cell in it once.
@@ -69,9 +68,10 @@ RasterStats PolarRasterizer::Apply(const PolarEvidence& evidence, const SensorPo
   for (const Touched& t : touched_) {
     static_layer[t.slot] = t.saved_static;
     if (t.has_static) static_layer[t.slot] = ClampLogOdds(t.saved_static + t.static_max, limit);
-    if (t.has_dynamic) {
-      dynamic_layer[t.slot] = ClampLogOdds(dynamic_layer[t.slot] + t.dynamic_max, limit);
-      if (dynamic_layer[t.slot] != 0.0F) layers.ActivateDynamic(t.slot);
+    if (t.has_dynamic) {  // the decayed value, the layer's decay may be deferred
+      const float d = ClampLogOdds(layers.DynamicValue(t.slot) + t.dynamic_max, limit);
+      layers.SetDynamic(t.slot, d);
+      if (d != 0.0F) layers.ActivateDynamic(t.slot);
     }
   }
   stats.occupied_cells = touched_.size();
@@ -228,9 +228,12 @@ __attribute__((target("avx512f,avx512dq"))) std::size_t SampleSpansAvx512(PatchR
       const __m512 value = _mm512_mask_i32gather_ps(zero, inside, bin, p.values, 4);
       const __mmask16 nonzero = _mm512_mask_cmp_ps_mask(inside, value, zero, _CMP_NEQ_UQ);  // as `!(v == 0)`
       if (nonzero == 0) continue;
-      _mm512_mask_compressstoreu_ps(hit_value + hits, nonzero, value);
-      _mm512_mask_compressstoreu_epi32(hit_col + hits, nonzero, _mm512_add_epi32(_mm512_set1_epi32(i0), lane_i));
-      _mm512_mask_compressstoreu_epi32(hit_span + hits, nonzero, _mm512_set1_epi32(static_cast<std::int32_t>(k)));
+      // Compressed in registers and stored whole (the outputs have 16 spare slots): a masked
+      // compress straight to memory is several times slower on Intel cores.
+      _mm512_storeu_ps(hit_value + hits, _mm512_maskz_compress_ps(nonzero, value));
+      _mm512_storeu_si512(hit_col + hits,
+                          _mm512_maskz_compress_epi32(nonzero, _mm512_add_epi32(_mm512_set1_epi32(i0), lane_i)));
+      _mm512_storeu_si512(hit_span + hits, _mm512_set1_epi32(static_cast<std::int32_t>(k)));
       hits += static_cast<std::size_t>(__builtin_popcount(nonzero));
     }
   }
@@ -605,10 +608,12 @@ __attribute__((target("avx512f,avx512dq"))) std::size_t RowIntervalsAvx512(const
     }
     m &= _mm512_cmp_pd_mask(lo, hi, _CMP_LT_OQ);
     if (m == 0) continue;
-    _mm512_mask_compressstoreu_epi64(lo_out + n, m, _mm512_cvtpd_epi64(lo));
-    _mm512_mask_compressstoreu_epi64(hi_out + n, m, _mm512_cvtpd_epi64(hi));
-    _mm512_mask_compressstoreu_epi64(wedge_out + n, m,
-                                     _mm512_add_epi64(lanes, _mm512_set1_epi64(static_cast<std::int64_t>(i))));
+    // Compressed in registers, stored whole (the outputs have 8 spare slots; see SampleSpansAvx512).
+    _mm512_storeu_si512(lo_out + n, _mm512_maskz_compress_epi64(m, _mm512_cvtpd_epi64(lo)));
+    _mm512_storeu_si512(hi_out + n, _mm512_maskz_compress_epi64(m, _mm512_cvtpd_epi64(hi)));
+    _mm512_storeu_si512(
+        wedge_out + n,
+        _mm512_maskz_compress_epi64(m, _mm512_add_epi64(lanes, _mm512_set1_epi64(static_cast<std::int64_t>(i)))));
     n += static_cast<std::size_t>(__builtin_popcount(m));
   }
   return n;

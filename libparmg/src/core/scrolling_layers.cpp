@@ -46,6 +46,7 @@ std::size_t ScrollingLayers::BytesFor(std::int64_t side_cells) {
 }
 
 void ScrollingLayers::Clear() {
+  deferred_ = 1.0F;
   std::fill(static_.begin(), static_.end(), 0.0F);
   std::fill(dynamic_.begin(), dynamic_.end(), 0.0F);
   for (const std::uint32_t slot : active_) active_flag_[slot] = 0;
@@ -133,6 +134,36 @@ void ScrollingLayers::DecayDynamic(float factor, float forget_below) {
     }
   }
   active_.resize(keep);
+}
+
+}  // namespace parmg
+
+namespace parmg {
+
+void ScrollingLayers::DeferDecay(float factor, float forget_below, float limit) {
+  deferred_ *= factor;
+  deferred_forget_below_ = forget_below;
+  deferred_limit_ = limit;
+  if (deferred_ < 1e-3F) ApplyDeferredDecay();
+}
+
+void ScrollingLayers::ApplyDeferredDecay() {
+  if (deferred_ == 1.0F) return;
+  const float factor = deferred_, lo = -deferred_limit_, hi = deferred_limit_;
+  std::size_t keep = 0;
+  for (const std::uint32_t slot : active_) {
+    float& value = dynamic_[slot];
+    // (value / factor) · factor can exceed a clamped value by a rounding step: clamp again.
+    value = std::min(std::max(value * factor, lo), hi);
+    if (std::abs(value) < deferred_forget_below_) {
+      value = 0.0F;
+      active_flag_[slot] = 0;
+    } else {
+      active_[keep++] = slot;
+    }
+  }
+  active_.resize(keep);
+  deferred_ = 1.0F;
 }
 
 }  // namespace parmg

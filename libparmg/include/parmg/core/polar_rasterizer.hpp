@@ -63,7 +63,7 @@ class PolarRasterizer {
   explicit PolarRasterizer(const PolarGrid& grid, std::shared_ptr<RangeTables> shared = nullptr);
 
   /// Adds the evidence of one scan to 'layers' (static: occupied static + free; dynamic: occupied
-  /// dynamic; the dynamic layer must already be decayed to this scan's time), clamping every
+  /// dynamic; the dynamic layer must already be decayed to this scan's time, or its decay deferred), clamping every
   /// touched cell to [-limit, limit]. Occupied evidence replaces free evidence in its cells.
   RasterStats Apply(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers, float limit);
 

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -75,6 +77,25 @@ class ScrollingLayers {
   /// Multiplies every non-zero dynamic value by 'factor' in (0, 1]; values whose magnitude falls
   /// below 'forget_below' become exactly 0 (unknown) and are no longer visited.
   void DecayDynamic(float factor, float forget_below);
+  /// The same decay, deferred: the factors of successive calls multiply into one that the next
+  /// ApplyDeferredDecay applies to every tracked value at once (also applied here once it falls
+  /// below 1e-3, so stored values stay well scaled). Until then DynamicValue and SetDynamic read
+  /// and write the decayed values; the raw layer holds them divided by deferred_decay().
+  /// 'forget_below' and 'limit' must not change while a decay is deferred.
+  void DeferDecay(float factor, float forget_below, float limit);
+  /// Applies the deferred factor: value·factor, clamped to ±limit, 0 (and no longer tracked)
+  /// below forget_below. Afterwards the raw layer holds the decayed values.
+  void ApplyDeferredDecay();
+  /// The product of the deferred factors (1: the raw layer holds the values).
+  [[nodiscard]] float deferred_decay() const { return deferred_; }
+  /// The decayed value of a dynamic slot: what ApplyDeferredDecay would leave there.
+  [[nodiscard]] float DynamicValue(std::size_t slot) const {
+    if (deferred_ == 1.0F) return dynamic_[slot];
+    const float v = std::min(std::max(dynamic_[slot] * deferred_, -deferred_limit_), deferred_limit_);
+    return std::abs(v) < deferred_forget_below_ ? 0.0F : v;
+  }
+  /// Sets the decayed value of a dynamic slot (call ActivateDynamic for a non-zero one).
+  void SetDynamic(std::size_t slot, float value) { dynamic_[slot] = deferred_ == 1.0F ? value : value / deferred_; }
   /// Number of dynamic slots being tracked.
   [[nodiscard]] std::size_t active_dynamic_cells() const { return active_.size(); }
   /// The slots whose dynamic value is not 0, in no particular order.
@@ -97,6 +118,8 @@ class ScrollingLayers {
   std::int64_t origin_y_ = 0;
   std::vector<float, LayerAllocator<float>> static_;
   std::vector<float, LayerAllocator<float>> dynamic_;
+  float deferred_ = 1.0F;  // product of deferred decay factors
+  float deferred_forget_below_ = 0.0F, deferred_limit_ = 0.0F;
   std::vector<std::uint32_t> active_;                                    // slots with a non-zero dynamic value
   std::vector<std::uint8_t, LayerAllocator<std::uint8_t>> active_flag_;  // 1 if the slot is in active_
 };

@@ -85,7 +85,11 @@ class Mapper {
   void RenderEgoView(const Eigen::Isometry3d& world_from_ego, EgoGrid& out) const;
 
   [[nodiscard]] std::int64_t ego_size_cells() const { return ego_size_; }
-  [[nodiscard]] const ScrollingLayers& layers() const { return layers_; }
+  /// The accumulated layers, with the dynamic layer decayed to the last integrated scan.
+  [[nodiscard]] const ScrollingLayers& layers() const {
+    layers_.ApplyDeferredDecay();
+    return layers_;
+  }
   [[nodiscard]] const MapperConfig& config() const { return config_; }
   [[nodiscard]] std::int64_t last_stamp_us() const { return last_stamp_us_; }
 
@@ -101,7 +105,9 @@ class Mapper {
   MapperConfig config_;
   RadarFilter filter_;
   std::int64_t ego_size_;
-  ScrollingLayers layers_;
+  // Mutable for the dynamic decay, which Integrate defers to the next reader (layers(), an
+  // ego view): applied once per view instead of once per scan, with the same result.
+  mutable ScrollingLayers layers_;
   std::vector<Sensor> sensors_;
   std::map<std::string, std::size_t> sensor_index_;
   std::array<bool, 256> moving_dyn_prop_{};
