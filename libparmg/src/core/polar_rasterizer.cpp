@@ -440,14 +440,17 @@ struct FreeRow {
 
 // Per cell: r² from the cell centre, inside the free reach or left alone, the table value of its
 // range bin (line of sight or past it), add and clamp.
+// kTest false: every cell of [c0, c1) is free and in line of sight (the caller clipped the
+// span to the reach, see ApplyFree), so the reach arrays are not read.
+template <bool kTest>
 std::size_t FreeCellsScalar(const FreeRow& a, std::int64_t c0, std::int64_t c1) {
   std::size_t filled = 0;
   for (std::int64_t c = c0; c < c1; ++c) {
     const float qx = static_cast<float>(c) * a.resolution + a.qx_origin;
     const float r2 = qx * qx + a.qy2;
-    if (!(r2 <= a.free2[c])) continue;
+    if (kTest && !(r2 <= a.free2[c])) continue;
     const std::int32_t idx = std::min(static_cast<std::int32_t>(std::sqrt(r2) * a.inv_step), a.last_index);
-    const float v = a.table[2 * idx + (r2 > a.los2[c] ? 1 : 0)];
+    const float v = a.table[2 * idx + (kTest && r2 > a.los2[c] ? 1 : 0)];
     float& cell = a.row[c + a.offset];
     cell = ClampLogOdds(cell + v, a.limit);
     ++filled;
@@ -457,6 +460,7 @@ std::size_t FreeCellsScalar(const FreeRow& a, std::int64_t c0, std::int64_t c1) 
 
 // The same operations eight lanes at a time; lanes past c1 or outside the free reach are masked.
 // 'free2' and 'los2' must be readable up to c1 + 7.
+template <bool kTest>
 __attribute__((target("avx2"))) std::size_t FreeCellsAvx2(const FreeRow& a, std::int64_t c0, std::int64_t c1) {
   const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256 res = _mm256_set1_ps(a.resolution);
@@ -472,11 +476,12 @@ __attribute__((target("avx2"))) std::size_t FreeCellsAvx2(const FreeRow& a, std:
     const __m256i in_range = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<std::int32_t>(c1)), col);
     const __m256 qx = _mm256_add_ps(_mm256_mul_ps(_mm256_cvtepi32_ps(col), res), origin);
     const __m256 r2 = _mm256_add_ps(_mm256_mul_ps(qx, qx), qy2);
-    const __m256 free =
-        _mm256_and_ps(_mm256_cmp_ps(r2, _mm256_loadu_ps(a.free2 + c), _CMP_LE_OQ), _mm256_castsi256_ps(in_range));
+    const __m256 free = kTest ? _mm256_and_ps(_mm256_cmp_ps(r2, _mm256_loadu_ps(a.free2 + c), _CMP_LE_OQ),
+                                              _mm256_castsi256_ps(in_range))
+                              : _mm256_castsi256_ps(in_range);
     const int bits = _mm256_movemask_ps(free);
     if (bits == 0) continue;
-    const __m256 past = _mm256_cmp_ps(r2, _mm256_loadu_ps(a.los2 + c), _CMP_GT_OQ);
+    const __m256 past = kTest ? _mm256_cmp_ps(r2, _mm256_loadu_ps(a.los2 + c), _CMP_GT_OQ) : _mm256_setzero_ps();
     const __m256i idx = _mm256_min_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(_mm256_sqrt_ps(r2), inv_step)), last);
     const __m256i pair = _mm256_add_epi32(_mm256_add_epi32(idx, idx), _mm256_and_si256(_mm256_castps_si256(past), one));
     const __m256 v = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), a.table, pair, free, 4);
@@ -493,6 +498,7 @@ __attribute__((target("avx2"))) std::size_t FreeCellsAvx2(const FreeRow& a, std:
 PARMG_AVX512_BEGIN
 
 // FreeCellsAvx2 sixteen lanes at a time (the same operations lane by lane).
+template <bool kTest>
 __attribute__((target("avx512f"))) std::size_t FreeCellsAvx512(const FreeRow& a, std::int64_t c0, std::int64_t c1) {
   const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   const __m512 res = _mm512_set1_ps(a.resolution);
@@ -508,9 +514,11 @@ __attribute__((target("avx512f"))) std::size_t FreeCellsAvx512(const FreeRow& a,
     const __m512 qx = _mm512_add_ps(_mm512_mul_ps(_mm512_cvtepi32_ps(col), res), origin);
     const __m512 r2 = _mm512_add_ps(_mm512_mul_ps(qx, qx), qy2);
     const __mmask16 free =
-        _mm512_mask_cmp_ps_mask(in_range, r2, _mm512_maskz_loadu_ps(in_range, a.free2 + c), _CMP_LE_OQ);
+        kTest ? _mm512_mask_cmp_ps_mask(in_range, r2, _mm512_maskz_loadu_ps(in_range, a.free2 + c), _CMP_LE_OQ)
+              : in_range;
     if (free == 0) continue;
-    const __mmask16 past = _mm512_mask_cmp_ps_mask(free, r2, _mm512_maskz_loadu_ps(free, a.los2 + c), _CMP_GT_OQ);
+    const __mmask16 past =
+        kTest ? _mm512_mask_cmp_ps_mask(free, r2, _mm512_maskz_loadu_ps(free, a.los2 + c), _CMP_GT_OQ) : 0;
     const __m512i idx = _mm512_min_epi32(_mm512_cvttps_epi32(_mm512_mul_ps(_mm512_sqrt_ps(r2), inv_step)), last);
     const __m512i pair =
         _mm512_mask_add_epi32(_mm512_add_epi32(idx, idx), past, _mm512_add_epi32(idx, idx), _mm512_set1_epi32(1));
@@ -608,12 +616,11 @@ __attribute__((target("avx512f,avx512dq"))) std::size_t RowIntervalsAvx512(const
     }
     m &= _mm512_cmp_pd_mask(lo, hi, _CMP_LT_OQ);
     if (m == 0) continue;
+    const __m512i wedge = _mm512_add_epi64(lanes, _mm512_set1_epi64(static_cast<std::int64_t>(i)));
     // Compressed in registers, stored whole (the outputs have 8 spare slots; see SampleSpansAvx512).
     _mm512_storeu_si512(lo_out + n, _mm512_maskz_compress_epi64(m, _mm512_cvtpd_epi64(lo)));
     _mm512_storeu_si512(hi_out + n, _mm512_maskz_compress_epi64(m, _mm512_cvtpd_epi64(hi)));
-    _mm512_storeu_si512(
-        wedge_out + n,
-        _mm512_maskz_compress_epi64(m, _mm512_add_epi64(lanes, _mm512_set1_epi64(static_cast<std::int64_t>(i)))));
+    _mm512_storeu_si512(wedge_out + n, _mm512_maskz_compress_epi64(m, wedge));
     n += static_cast<std::size_t>(__builtin_popcount(m));
   }
   return n;
@@ -692,6 +699,11 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
   args.limit = limit;
   const bool avx2 = UseAvx2();
   const bool avx512 = UseAvx512();
+  // With one reach per wedge (the evidence past line of sight is the same as in it, or none),
+  // each wedge's interval is clipped to the cells within its reach, by the per-cell test itself
+  // (r² is unimodal along a row, so they are contiguous); the spans then hold only free cells
+  // in line of sight, and no per-column reaches are needed.
+  const bool clip = tables_->nlos_is_zero || tables_->nlos_equals_los;
   const std::int64_t wrap = side - col_base;  // window columns from here on sit at the ring's start
   std::size_t touched = 0;
   // A span of adjacent wedges' intervals in one row, window columns [c0, c1): one pass over it.
@@ -706,7 +718,15 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
       if (b >= e) continue;
       for (std::int64_t c = b; c < e; c += 16) __builtin_prefetch(ahead + c + offset, 1);
       args.offset = offset;
-      touched += avx512 ? FreeCellsAvx512(args, b, e) : avx2 ? FreeCellsAvx2(args, b, e) : FreeCellsScalar(args, b, e);
+      if (clip) {
+        touched += avx512 ? FreeCellsAvx512<false>(args, b, e)
+                   : avx2 ? FreeCellsAvx2<false>(args, b, e)
+                          : FreeCellsScalar<false>(args, b, e);
+      } else {
+        touched += avx512 ? FreeCellsAvx512<true>(args, b, e)
+                   : avx2 ? FreeCellsAvx2<true>(args, b, e)
+                          : FreeCellsScalar<true>(args, b, e);
+      }
     }
   };
 
@@ -794,11 +814,37 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     const std::int64_t ahead_ring = PositiveMod(ring_row + kAhead, side);
     const float* ahead = layers.static_layer() + static_cast<std::size_t>(ahead_ring * side);
     std::int64_t span0 = -1, span1 = -1;  // window columns; none yet
-    // One wedge's interval [lo, hi) of world columns in this row: its reaches into the row's
-    // per-column arrays, and into the current span if adjacent (else the span is filled first).
+    // Whether window column c of this row is within squared reach 'free2': FreeCells' own test.
+    auto within = [&](std::int64_t c, float free2) {
+      const float qx = static_cast<float>(c) * args.resolution + args.qx_origin;
+      return qx * qx + args.qy2 <= free2;
+    };
+    // One wedge's interval [lo, hi) of world columns in this row: clipped to its reach, or its
+    // reaches into the row's per-column arrays; into the current span if adjacent (else the span
+    // is filled first).
     auto take = [&](const Run& run, std::int64_t lo, std::int64_t hi) {
-      const std::int64_t c0 = lo - wx0, c1 = hi - wx0;
-      if (avx512) {
+      std::int64_t c0 = lo - wx0, c1 = hi - wx0;
+      if (clip) {
+        const bool first_in = within(c0, run.free2), last_in = within(c1 - 1, run.free2);
+        if (!(first_in && last_in)) {
+          // The cells within reach: around the column nearest the sensor, out to the disc's edge
+          // (estimated in double, then settled with the per-cell test).
+          const double half = std::sqrt(std::max(0.0, static_cast<double>(run.free2) - qy2));
+          const double foot = -static_cast<double>(args.qx_origin) * inv_res;  // column where qx = 0
+          std::int64_t b = first_in ? c0 : std::min(c1, std::max(c0, FastCeil(foot - half * inv_res)));
+          std::int64_t e = last_in ? c1 : std::max(b, std::min(c1, FastFloor(foot + half * inv_res) + 1));
+          if (!first_in) {
+            while (b > c0 && within(b - 1, run.free2)) --b;
+            while (b < e && !within(b, run.free2)) ++b;
+          }
+          if (!last_in) {
+            while (e < c1 && within(e, run.free2)) ++e;
+            while (e > b && !within(e - 1, run.free2)) --e;
+          }
+          if (b >= e) return;
+          c0 = b, c1 = e;
+        }
+      } else if (avx512) {
         SetReachesAvx512(row_free2_.data(), row_los2_.data(), c0, c1, run.free2, run.los2);
       } else if (avx2) {
         SetReachesAvx2(row_free2_.data(), row_los2_.data(), c0, c1, run.free2, run.los2);
