@@ -183,6 +183,42 @@ TEST(PolarRasterizer, FreeAreaMatchesThePerCellDefinition) {
               total_mismatches);
 }
 
+// With one reach per wedge the rasteriser clips each wedge's row interval to the reach; with
+// two it tests every cell against per-column reaches. A table past line of sight that differs
+// only in a range bin no wedge reaches forces the second path with the same meaning: both must
+// change the same cells to the same bits, at every SIMD level.
+TEST(PolarRasterizer, ClippedIntervalsFillWhatThePerCellTestFills) {
+  const PolarGrid grid = TestGrid();
+  const std::size_t last = grid.range_bins - 1;
+  std::uint32_t seed = 300;
+  for (const SensorPose2D& pose : Poses(grid)) {
+    for (const PastSight past : {PastSight::kSameTable, PastSight::kNothing}) {
+      const PolarEvidence clipped = RandomEvidence(++seed, past);
+      PolarEvidence tested = clipped;
+      ASSERT_LT(*std::max_element(clipped.free_reach_m.begin(), clipped.free_reach_m.end()),
+                static_cast<float>(last) * grid.range_step_m);
+      tested.free_nlos_log_odds[last] = -0.25F;  // never reached: only the path changes
+      if (past == PastSight::kNothing) {
+        // Past line of sight nothing, in both: the reach of the first is min(los, free).
+        for (std::size_t k = 0; k < grid.azimuth_bins; ++k) tested.free_reach_m[k] = tested.los_reach_m[k];
+      }
+      for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
+        LimitSimd(level);
+        ScrollingLayers a = WrappedWindow(), b = WrappedWindow();
+        PolarRasterizer ra(grid), rb(grid);
+        const RasterStats sa = ra.Apply(clipped, pose, a, 7.0F);
+        const RasterStats sb = rb.Apply(tested, pose, b, 7.0F);
+        const auto n = static_cast<std::size_t>(a.side_cells() * a.side_cells());
+        SCOPED_TRACE("seed " + std::to_string(seed) + ", level " + std::to_string(static_cast<int>(level)));
+        EXPECT_EQ(std::memcmp(a.static_layer(), b.static_layer(), n * sizeof(float)), 0);
+        EXPECT_EQ(sa.free_cells, sb.free_cells);
+        EXPECT_GT(sa.free_cells, 1000U);
+      }
+    }
+  }
+  LimitSimd(SimdLevel::kAvx512);
+}
+
 TEST(PolarRasterizer, RepeatedScansAddAndClamp) {
   const PolarGrid grid = TestGrid();
   const PolarEvidence e = RandomEvidence(99, PastSight::kOwnTable);
