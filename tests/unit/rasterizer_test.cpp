@@ -341,7 +341,8 @@ TEST(ScrollingLayers, StepsClearExactlyTheCellsThatEnterAndKeepTheRest) {
     for (std::int64_t gy = layers.origin_y(); gy < layers.origin_y() + kSide; ++gy) {
       for (std::int64_t gx = layers.origin_x(); gx < layers.origin_x() + kSide; ++gx) {
         layers.static_layer()[layers.Slot(gx, gy)] = mark(gx, gy);
-        layers.dynamic_layer()[layers.Slot(gx, gy)] = -mark(gx, gy);
+        layers.SetDynamic(layers.Slot(gx, gy), -mark(gx, gy));
+        layers.ActivateDynamic(layers.Slot(gx, gy));
       }
     }
   };
@@ -350,13 +351,16 @@ TEST(ScrollingLayers, StepsClearExactlyTheCellsThatEnterAndKeepTheRest) {
   for (const auto& [cx, cy] : {std::pair<std::int64_t, std::int64_t>{21, -3}, {21, 13}, {-2, 13}, {-2, -30}, {30, 0}}) {
     const std::int64_t old_x = layers.origin_x(), old_y = layers.origin_y();
     layers.CenterOnCell(cx, cy);
+    std::size_t kept_cells = 0;
     for (std::int64_t gy = layers.origin_y(); gy < layers.origin_y() + kSide; ++gy) {
       for (std::int64_t gx = layers.origin_x(); gx < layers.origin_x() + kSide; ++gx) {
         const bool kept = gx >= old_x && gx < old_x + kSide && gy >= old_y && gy < old_y + kSide;
         ASSERT_EQ(layers.static_layer()[layers.Slot(gx, gy)], kept ? mark(gx, gy) : 0.0F) << gx << ", " << gy;
         ASSERT_EQ(layers.dynamic_layer()[layers.Slot(gx, gy)], kept ? -mark(gx, gy) : 0.0F) << gx << ", " << gy;
+        kept_cells += kept ? 1 : 0;
       }
     }
+    EXPECT_EQ(layers.active_dynamic_cells(), kept_cells);  // the cells that entered are no longer tracked
     fill();
   }
 }

@@ -75,7 +75,9 @@ RasterStats PolarRasterizer::Apply(const PolarEvidence& evidence, const SensorPo
     }
   }
   stats.occupied_cells = touched_.size();
-  for (const Touched& t : touched_) slot_hash_[t.hash_bucket] = kEmptyBucket;  // ready for the next scan
+  for (const Touched& t : touched_) {  // ready for the next scan
+    if (t.hash_bucket != kEmptyBucket) slot_hash_[t.hash_bucket] = kEmptyBucket;
+  }
   return stats;
 }
 
@@ -85,7 +87,9 @@ PolarRasterizer::Touched& PolarRasterizer::TouchedCell(std::uint32_t slot) {
   if (2 * (touched_.size() + 1) > slot_hash_.size()) {
     slot_hash_.assign(std::max<std::size_t>(4096, 4 * slot_hash_.size()), kEmptyBucket);
     hash_shift_ = 32U - static_cast<std::uint32_t>(__builtin_ctzll(slot_hash_.size()));
-    for (std::uint32_t i = 0; i < touched_.size(); ++i) touched_[i].hash_bucket = Insert(touched_[i].slot, i);
+    for (std::uint32_t i = 0; i < touched_.size(); ++i) {
+      if (touched_[i].hash_bucket != kEmptyBucket) touched_[i].hash_bucket = Insert(touched_[i].slot, i);
+    }
   }
   const auto mask = static_cast<std::uint32_t>(slot_hash_.size() - 1);
   std::uint32_t bucket = Bucket(slot);
@@ -98,6 +102,13 @@ PolarRasterizer::Touched& PolarRasterizer::TouchedCell(std::uint32_t slot) {
   Touched& t = touched_.emplace_back();
   t.slot = slot;
   t.hash_bucket = bucket;
+  return t;
+}
+
+PolarRasterizer::Touched& PolarRasterizer::NewTouchedCell(std::uint32_t slot) {
+  Touched& t = touched_.emplace_back();
+  t.slot = slot;
+  t.hash_bucket = kEmptyBucket;  // not in the table
   return t;
 }
 
@@ -270,29 +281,60 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
   const auto sf = static_cast<float>(s);
   const bool avx2 = UseAvx2();
   const bool avx512 = UseAvx512();
-  for (const OccupiedPatch& patch : evidence.patches) {
+  // Each patch's detection in the map plane and the axis-aligned box of its annular sector: the
+  // corners, plus the outer arc's extreme points where the arc crosses a world axis. A patch
+  // whose box (with a cell of slack) meets no other's has cells no other patch has: they skip
+  // the table that merges overlapping ones.
+  const std::size_t n_patches = evidence.patches.size();
+  boxes_.resize(n_patches);
+  for (std::size_t i = 0; i < n_patches; ++i) {
+    const OccupiedPatch& patch = evidence.patches[i];
+    PatchBox& b = boxes_[i];
     const double r0 = patch.range0_m, a0 = patch.azimuth0_rad;
-    const double peak_r = patch.peak_range_m, peak_a = patch.peak_azimuth_rad;
     const double r_end = r0 + static_cast<double>(patch.range_step_m) * patch.range_bins;
     const double a_end = a0 + static_cast<double>(patch.azimuth_step_rad) * patch.azimuth_bins;
-    // The detection in the map plane, and the axis-aligned box of the patch's annular sector:
-    // its corners, plus the outer arc's extreme points where the arc crosses a world axis.
-    const double pu = peak_r * std::cos(peak_a);
-    const double pv = peak_r * std::sin(peak_a);
-    const double peak_x = pose.x_m + c * pu - s * pv;
-    const double peak_y = pose.y_m + s * pu + c * pv;
-    double x_lo = peak_x, x_hi = peak_x, y_lo = peak_y, y_hi = peak_y;
-    auto extend = [&](double r, double a) {
-      const double x = pose.x_m + r * std::cos(a + pose.yaw_rad);
-      const double y = pose.y_m + r * std::sin(a + pose.yaw_rad);
-      x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x), y_lo = std::min(y_lo, y), y_hi = std::max(y_hi, y);
+    const double pu = static_cast<double>(patch.peak_range_m) * std::cos(static_cast<double>(patch.peak_azimuth_rad));
+    const double pv = static_cast<double>(patch.peak_range_m) * std::sin(static_cast<double>(patch.peak_azimuth_rad));
+    b.peak_x = pose.x_m + c * pu - s * pv;
+    b.peak_y = pose.y_m + s * pu + c * pv;
+    b.x_lo = b.x_hi = b.peak_x, b.y_lo = b.y_hi = b.peak_y;
+    b.e0 = a0 + pose.yaw_rad, b.e1 = a_end + pose.yaw_rad;
+    b.d0x = std::cos(b.e0), b.d0y = std::sin(b.e0), b.d1x = std::cos(b.e1), b.d1y = std::sin(b.e1);
+    auto extend_xy = [&](double x, double y) {
+      b.x_lo = std::min(b.x_lo, x), b.x_hi = std::max(b.x_hi, x), b.y_lo = std::min(b.y_lo, y),
+      b.y_hi = std::max(b.y_hi, y);
     };
     const double r_in = std::max(0.0, r0);
-    extend(r_in, a0), extend(r_in, a_end), extend(r_end, a0), extend(r_end, a_end);
+    extend_xy(pose.x_m + r_in * b.d0x, pose.y_m + r_in * b.d0y),
+        extend_xy(pose.x_m + r_in * b.d1x, pose.y_m + r_in * b.d1y);
+    extend_xy(pose.x_m + r_end * b.d0x, pose.y_m + r_end * b.d0y),
+        extend_xy(pose.x_m + r_end * b.d1x, pose.y_m + r_end * b.d1y);
     for (int quadrant = -4; quadrant <= 4; ++quadrant) {
       const double a = quadrant * (M_PI / 2.0) - pose.yaw_rad;  // sensor azimuth of a world axis
-      if (a > a0 && a < a_end) extend(r_end, a);
+      if (a > a0 && a < a_end) {
+        extend_xy(pose.x_m + r_end * std::cos(a + pose.yaw_rad), pose.y_m + r_end * std::sin(a + pose.yaw_rad));
+      }
     }
+    b.isolated = true;
+  }
+  for (std::size_t i = 0; i < n_patches; ++i) {
+    PatchBox& a = boxes_[i];
+    for (std::size_t j = i + 1; j < n_patches; ++j) {
+      PatchBox& b = boxes_[j];
+      const double slack = 2.0 * res;
+      if (a.x_lo - slack <= b.x_hi && b.x_lo - slack <= a.x_hi && a.y_lo - slack <= b.y_hi &&
+          b.y_lo - slack <= a.y_hi) {
+        a.isolated = b.isolated = false;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n_patches; ++i) {
+    const OccupiedPatch& patch = evidence.patches[i];
+    const PatchBox& box = boxes_[i];
+    const double r0 = patch.range0_m;
+    const double r_end = r0 + static_cast<double>(patch.range_step_m) * patch.range_bins;
+    const double peak_x = box.peak_x, peak_y = box.peak_y;
+    const double x_lo = box.x_lo, x_hi = box.x_hi, y_lo = box.y_lo, y_hi = box.y_hi;
     const auto peak_gx = FastFloor(peak_x / res);
     const auto peak_gy = FastFloor(peak_y / res);
     const auto gy0 = FastFloor(y_lo / res);
@@ -304,12 +346,12 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
     const auto azimuth_bins = static_cast<float>(patch.azimuth_bins);
     // Per row, only the cells near the annular sector: the outer disc, the inner disc's gap and
     // the two edges bound the candidates (with a cell of slack); the per-cell test decides.
-    const double e0 = a0 + pose.yaw_rad, e1 = a_end + pose.yaw_rad;
-    const double d0x = std::cos(e0), d0y = std::sin(e0), d1x = std::cos(e1), d1y = std::sin(e1);
+    const double d0x = box.d0x, d0y = box.d0y, d1x = box.d1x, d1y = box.d1y;
     const double cot0 = d0y != 0.0 ? d0x / d0y : 0.0, cot1 = d1y != 0.0 ? d1x / d1y : 0.0;  // per patch, not per row
     const double inv_res = 1.0 / res;
     auto add = [&](std::int64_t gx, std::int64_t gy, float value) {
-      Touched& t = TouchedCell(static_cast<std::uint32_t>(layers.Slot(gx, gy)));
+      const auto slot = static_cast<std::uint32_t>(layers.Slot(gx, gy));
+      Touched& t = box.isolated ? NewTouchedCell(slot) : TouchedCell(slot);
       if (patch.dynamic) {
         t.dynamic_max = t.has_dynamic ? std::max(t.dynamic_max, value) : value;
         t.has_dynamic = true;

@@ -65,12 +65,11 @@ std::size_t ScrollingLayers::CenterOnCell(std::int64_t cx, std::int64_t cy) {
     reset = static_cast<std::size_t>(side_ * side_);
   } else {
     // Columns that enter: [old_end, new_end) moving +x, [new_begin, old_begin) moving -x.
-    if (dx > 0) ClearColumns(origin_x_ + side_, nx + side_);
-    if (dx < 0) ClearColumns(nx, origin_x_);
-    if (dy > 0) ClearRows(origin_y_ + side_, ny + side_);
-    if (dy < 0) ClearRows(ny, origin_y_);
+    const std::int64_t col_begin = dx > 0 ? origin_x_ + side_ : nx, row_begin = dy > 0 ? origin_y_ + side_ : ny;
+    ClearColumns(col_begin, col_begin + std::abs(dx));
+    ClearRows(row_begin, row_begin + std::abs(dy));
     reset = static_cast<std::size_t>((std::abs(dx) + std::abs(dy)) * side_ - std::abs(dx) * std::abs(dy));
-    DropClearedDynamic();
+    ForgetDynamic(PositiveMod(col_begin, side_), std::abs(dx), PositiveMod(row_begin, side_), std::abs(dy));
   }
   origin_x_ = nx;
   origin_y_ = ny;
@@ -78,19 +77,17 @@ std::size_t ScrollingLayers::CenterOnCell(std::int64_t cx, std::int64_t cy) {
 }
 
 void ScrollingLayers::ClearColumns(std::int64_t gx_begin, std::int64_t gx_end) {
-  // Row by row: the columns are contiguous in each row (in at most two pieces where the ring
-  // wraps), so a step of several columns clears each row's cache lines once.
+  // The static layer, row by row: the columns are contiguous in each row (in at most two pieces
+  // where the ring wraps), so a step of several columns clears each row's cache lines once.
   const auto side = static_cast<std::size_t>(side_);
   const auto first = static_cast<std::size_t>(PositiveMod(gx_begin, side_));
   const auto count = static_cast<std::size_t>(gx_end - gx_begin);
+  if (count == 0) return;
   const std::size_t head = std::min(count, side - first);
   for (std::size_t row = 0; row < side; ++row) {
     float* s = static_.data() + row * side;
-    float* d = dynamic_.data() + row * side;
     std::fill(s + first, s + first + head, 0.0F);
-    std::fill(d + first, d + first + head, 0.0F);
     std::fill(s, s + (count - head), 0.0F);
-    std::fill(d, d + (count - head), 0.0F);
   }
 }
 
@@ -99,17 +96,31 @@ void ScrollingLayers::ClearRows(std::int64_t gy_begin, std::int64_t gy_end) {
     const auto row = static_cast<std::size_t>(PositiveMod(gy, side_));
     const auto begin = static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(side_));
     std::fill(static_.begin() + begin, static_.begin() + begin + side_, 0.0F);
-    std::fill(dynamic_.begin() + begin, dynamic_.begin() + begin + side_, 0.0F);
   }
 }
 
-void ScrollingLayers::DropClearedDynamic() {
+void ScrollingLayers::ForgetDynamic(std::int64_t first_col, std::int64_t cols, std::int64_t first_row,
+                                    std::int64_t rows) {
+  // Only tracked slots hold a dynamic value: those in the columns or rows that entered are reset
+  // and dropped; the rest of the layer is 0 already (no pass over the entering columns, which
+  // would touch a cache line in every row).
+  const double inv_side = 1.0 / static_cast<double>(side_);
+  const auto side = static_cast<std::uint32_t>(side_);
+  auto in_ring = [&](std::uint32_t v, std::int64_t first, std::int64_t count) {
+    const std::int64_t d = static_cast<std::int64_t>(v) - first;
+    return (d < 0 ? d + side_ : d) < count;
+  };
   std::size_t keep = 0;
   for (const std::uint32_t slot : active_) {
-    if (dynamic_[slot] != 0.0F) {
-      active_[keep++] = slot;
-    } else {
+    auto row = static_cast<std::uint32_t>(static_cast<double>(slot) * inv_side);  // slot / side, then exact
+    if (row * side > slot) --row;
+    if ((row + 1) * side <= slot) ++row;
+    const std::uint32_t col = slot - row * side;
+    if (in_ring(col, first_col, cols) || in_ring(row, first_row, rows)) {
+      dynamic_[slot] = 0.0F;
       active_flag_[slot] = 0;
+    } else {
+      active_[keep++] = slot;
     }
   }
   active_.resize(keep);

@@ -78,7 +78,8 @@ class PolarRasterizer {
     bool has_dynamic = false;
   };
   static constexpr std::uint32_t kEmptyBucket = 0xFFFFFFFFU;
-  Touched& TouchedCell(std::uint32_t slot);  // the entry of 'slot', added if new
+  Touched& TouchedCell(std::uint32_t slot);     // the entry of 'slot', added if new
+  Touched& NewTouchedCell(std::uint32_t slot);  // a new entry, of a cell no other patch has (not in the table)
   std::uint32_t Insert(std::uint32_t slot, std::uint32_t index);
   // Fibonacci hashing: the product's high bits, which depend on every bit of the slot.
   [[nodiscard]] std::uint32_t Bucket(std::uint32_t slot) const { return (slot * 0x9E3779B1U) >> hash_shift_; }
@@ -119,6 +120,12 @@ class PolarRasterizer {
   std::vector<std::int64_t> entry_lo_, entry_hi_, entry_wedge_;  // one row's intervals
   std::vector<std::uint32_t> slot_hash_;  // open-addressed: slot -> index into touched_ (kEmptyBucket: none)
   std::vector<Touched> touched_;
+  struct PatchBox {  // a patch in the map plane, for one scan
+    double peak_x, peak_y, x_lo, x_hi, y_lo, y_hi;
+    double e0, e1, d0x, d0y, d1x, d1y;  // world azimuths of its edges and their directions
+    bool isolated;                      // its box meets no other patch's
+  };
+  std::vector<PatchBox> boxes_;
   // One patch's candidate row spans, and the cells with evidence: span, column, value.
   std::vector<PatchSpan> patch_spans_;
   std::vector<std::int32_t> hit_spans_, hit_cols_;

@@ -73,6 +73,7 @@ class ScrollingLayers {
   [[nodiscard]] const float* dynamic_layer() const { return dynamic_.data(); }
 
   /// Marks a dynamic slot as holding a non-zero value (so DecayDynamic visits it). Idempotent.
+  /// Every non-zero dynamic value must be marked: scrolling and decay visit only marked slots.
   void ActivateDynamic(std::size_t slot);
   /// Multiplies every non-zero dynamic value by 'factor' in (0, 1]; values whose magnitude falls
   /// below 'forget_below' become exactly 0 (unknown) and are no longer visited.
@@ -110,7 +111,9 @@ class ScrollingLayers {
  private:
   void ClearColumns(std::int64_t gx_begin, std::int64_t gx_end);
   void ClearRows(std::int64_t gy_begin, std::int64_t gy_end);
-  void DropClearedDynamic();
+  // Resets and stops tracking the dynamic slots in ring columns [first_col, first_col + cols)
+  // and ring rows [first_row, first_row + rows) (both wrapping).
+  void ForgetDynamic(std::int64_t first_col, std::int64_t cols, std::int64_t first_row, std::int64_t rows);
 
   double resolution_m_;
   std::int64_t side_;
