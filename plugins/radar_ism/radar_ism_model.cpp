@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "parmg/model/sensor_model.hpp"
 
 namespace parmg::plugins {
@@ -22,11 +24,6 @@ double LogitOf(double p) {
   return std::log(p / (1.0 - p));
 }
 
-// The same in float (the patch's storage precision): logf is about twice as fast as log, and a
-// scan computes a quarter of every 21 x 21 patch.
-float LogitOfFloat(double p) {
-  return std::log(static_cast<float>(p / (1.0 - p)));
-}
 double Sigmoid(double x) {
   return 1.0 / (1.0 + std::exp(-x));
 }
@@ -94,6 +91,18 @@ class RadarIsmModel final : public SensorModel {
     for (std::uint32_t i = 0; i < patch_bins_; ++i) {
       const double d = (i + 0.5) * 2.0 * p_.k_sigma / patch_bins_ - p_.k_sigma;  // in σ
       profile_[i] = std::exp(-d * d / 2.0);
+    }
+    // The Gaussian's distinct values over a patch, g(i, j) for i <= j < (n + 1) / 2 (the rest
+    // mirrors them), and 1 where it lies within the k·σ truncation (0 beyond: no evidence). Truncated at Mahalanobis
+    // distance k (95.6 % of the mass at k = 2.5; docs/radar-ism.md): g < exp(-k²/2) is nothing.
+    const std::uint32_t half = (patch_bins_ + 1) / 2;
+    const double g_min = std::exp(-p_.k_sigma * p_.k_sigma / 2.0) * (1.0 - 1e-9);
+    for (std::uint32_t i = 0; i < half; ++i) {
+      for (std::uint32_t j = i; j < half; ++j) {
+        unique_g_.push_back(profile_[i] * profile_[j]);
+        unique_kept_.conservativeResize(unique_kept_.size() + 1);
+        unique_kept_[unique_kept_.size() - 1] = unique_g_.back() >= g_min ? 1.0F : 0.0F;
+      }
     }
   }
 
@@ -302,24 +311,31 @@ class RadarIsmModel final : public SensorModel {
     // both axes, so a quarter of it is computed and mirrored. Truncated at Mahalanobis distance k
     // (95.6 % of the mass at k = 2.5; docs/radar-ism.md): g < exp(-k²/2) is no evidence at all.
     const double excess = (p_.p_hit - 0.5) * t.rcs_weight;
-    const double g_min = std::exp(-p_.k_sigma * p_.k_sigma / 2.0) * (1.0 - 1e-9);
+    const std::uint32_t half = (n + 1) / 2;
+    // The distinct values (g(i, j) = g(j, i): range and azimuth bins share the profile): their
+    // odds in double, then their logarithms in one vectorised pass (Eigen).
+    thread_local Eigen::ArrayXf unique;
+    const auto m = static_cast<Eigen::Index>(unique_g_.size());
+    unique.resize(m);
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const double q = std::clamp(0.5 + excess * unique_g_[static_cast<std::size_t>(k)], p_.p_min, p_.p_max);
+      unique[k] = static_cast<float>(q / (1.0 - q));
+    }
+    unique = unique.log() * unique_kept_;  // 0 outside the truncation
+    // A quarter of the patch from them, then every row: a quarter row and its mirror image.
+    thread_local std::vector<float> quarter;
+    quarter.resize(static_cast<std::size_t>(half) * half);
+    for (std::uint32_t i = 0, k = 0; i < half; ++i) {
+      for (std::uint32_t j = i; j < half; ++j, ++k) {
+        quarter[i * half + j] = quarter[j * half + i] = unique[k];
+      }
+    }
     out.patch_values.resize(patch.values_offset + static_cast<std::size_t>(n) * n);
     float* v = out.patch_values.data() + patch.values_offset;
-    const std::uint32_t half = (n + 1) / 2;
-    // Range and azimuth bins share the profile, so g(i, j) = g(j, i): each value is computed once
-    // and written to its (up to) eight places.
-    for (std::uint32_t i = 0; i < half; ++i) {
-      for (std::uint32_t j = i; j < half; ++j) {
-        const double g = profile_[i] * profile_[j];
-        const float value = g < g_min ? 0.0F : LogitOfFloat(std::clamp(0.5 + excess * g, p_.p_min, p_.p_max));
-        for (const auto& [a, b] : {std::pair<std::uint32_t, std::uint32_t>{i, j}, {j, i}}) {
-          const std::uint32_t ma = n - 1 - a, mb = n - 1 - b;
-          v[a * n + b] = value;
-          v[a * n + mb] = value;
-          v[ma * n + b] = value;
-          v[ma * n + mb] = value;
-        }
-      }
+    for (std::uint32_t a = 0; a < n; ++a, v += n) {
+      const float* row = quarter.data() + static_cast<std::size_t>(a < half ? a : n - 1 - a) * half;
+      std::copy(row, row + half, v);
+      std::reverse_copy(row, row + (n - half), v + half);
     }
     out.patches.push_back(patch);
   }
@@ -330,7 +346,9 @@ class RadarIsmModel final : public SensorModel {
   std::vector<float> free_los_;
   std::vector<float> free_nlos_;
   std::uint32_t patch_bins_ = 0;
-  std::vector<double> profile_;  // exp(-d²/2) at the bin centres, d in σ
+  std::vector<double> profile_;   // exp(-d²/2) at the bin centres, d in σ
+  std::vector<double> unique_g_;  // profile[i]·profile[j] for i <= j < (n + 1) / 2, row by row
+  Eigen::ArrayXf unique_kept_;    // 1 inside the truncation, 0 beyond
 };
 
 }  // namespace parmg::plugins
