@@ -281,6 +281,8 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
   const auto sf = static_cast<float>(s);
   const bool avx2 = UseAvx2();
   const bool avx512 = UseAvx512();
+  const std::int64_t side = layers.side_cells();
+  const auto side32 = static_cast<std::int32_t>(side);
   // Each patch's detection in the map plane and the axis-aligned box of its annular sector: the
   // corners, plus the outer arc's extreme points where the arc crosses a world axis. A patch
   // whose box (with a cell of slack) meets no other's has cells no other patch has: they skip
@@ -349,8 +351,7 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
     const double d0x = box.d0x, d0y = box.d0y, d1x = box.d1x, d1y = box.d1y;
     const double cot0 = d0y != 0.0 ? d0x / d0y : 0.0, cot1 = d1y != 0.0 ? d1x / d1y : 0.0;  // per patch, not per row
     const double inv_res = 1.0 / res;
-    auto add = [&](std::int64_t gx, std::int64_t gy, float value) {
-      const auto slot = static_cast<std::uint32_t>(layers.Slot(gx, gy));
+    auto add = [&](std::uint32_t slot, float value) {
       Touched& t = box.isolated ? NewTouchedCell(slot) : TouchedCell(slot);
       if (patch.dynamic) {
         t.dynamic_max = t.has_dynamic ? std::max(t.dynamic_max, value) : value;
@@ -366,7 +367,7 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
       const float fj = (patch.peak_azimuth_rad - patch.azimuth0_rad) * inv_azimuth_step;
       if (fi >= 0.0F && fj >= 0.0F && fi < range_bins && fj < azimuth_bins) {
         const float value = values[static_cast<std::size_t>(fi) * patch.azimuth_bins + static_cast<std::size_t>(fj)];
-        if (value != 0.0F) add(peak_gx, peak_gy, value);
+        if (value != 0.0F) add(static_cast<std::uint32_t>(layers.Slot(peak_gx, peak_gy)), value);
       }
     }
     PatchRow row{};
@@ -384,6 +385,7 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
       const double qy = (static_cast<double>(gy) + 0.5) * res - pose.y_m;
       const double qy2 = qy * qy;
       if (qy2 > r_end * r_end + 2.0 * res * r_end + res * res) continue;
+      const auto row_slot = static_cast<std::uint32_t>(PositiveMod(gy, side) * side);
       const double outer = std::sqrt(std::max(0.0, (r_end + res) * (r_end + res) - qy2));
       double lo = std::max(-outer, x_lo - pose.x_m - res), hi = std::min(outer, x_hi - pose.x_m + res);
       if (d0y > 0.0) hi = std::min(hi, cot0 * qy + res);
@@ -404,7 +406,8 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
         const auto n = static_cast<std::int32_t>(gx_end - gx_begin + 1);
         patch_spans_.push_back(PatchSpan{gx_begin, gy, n,
                                          static_cast<float>((static_cast<double>(gx_begin) + 0.5) * res - pose.x_m),
-                                         static_cast<float>(qy)});
+                                         static_cast<float>(qy), row_slot,
+                                         static_cast<std::int32_t>(PositiveMod(gx_begin, side))});
         span_cells += static_cast<std::size_t>(n);
       }
     }
@@ -420,8 +423,9 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
                                                          hit_cols_.data(), hit_values_.data());
     for (std::size_t h = 0; h < hits; ++h) {
       const PatchSpan& span = spans[hit_spans_[h]];
-      const std::int64_t gx = span.gx_begin + hit_cols_[h];
-      if (gx != peak_gx || span.gy != peak_gy) add(gx, span.gy, hit_values_[h]);
+      if (span.gx_begin + hit_cols_[h] == peak_gx && span.gy == peak_gy) continue;
+      const std::int32_t col = span.ring_col + hit_cols_[h];  // a span wraps around the ring at most once
+      add(span.row_slot + static_cast<std::uint32_t>(col >= side32 ? col - side32 : col), hit_values_[h]);
     }
   }
 }

@@ -55,7 +55,9 @@ class PolarRasterizer {
   struct PatchSpan {
     std::int64_t gx_begin, gy;
     std::int32_t n;
-    float qx0, qy;  // the first cell's centre relative to the sensor
+    float qx0, qy;           // the first cell's centre relative to the sensor
+    std::uint32_t row_slot;  // the layers' slot of ring column 0 in this row
+    std::int32_t ring_col;   // the ring column of gx_begin: slots without a division per cell
   };
 
   /// 'grid' is the sensor model's raster; its azimuth range must lie within (-90°, 90°).
