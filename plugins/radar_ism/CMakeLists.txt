@@ -1,5 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # The reference radar ISM, built as any vendor's model: one MODULE against the public headers.
-parmg_add_sensor_model(radar_ism SOURCES radar_ism_model.cpp INSTALL)
-# Eigen (header-only): the occupied patches' logarithms in one vectorised pass.
-target_link_libraries(parmg_plugin_radar_ism PRIVATE Eigen3::Eigen)
+parmg_add_sensor_model(radar_ism SOURCES radar_ism_model.cpp logit_kernel.cpp INSTALL)
+# The occupied patches' log-odds in one vectorised pass: GCC calls glibc's libmvec logf only
+# under -ffast-math, so that one small file gets it (its inputs are finite probabilities).
+set_source_files_properties(logit_kernel.cpp PROPERTIES COMPILE_OPTIONS "-ffast-math;-fopenmp-simd")
+target_link_libraries(parmg_plugin_radar_ism PRIVATE mvec)

@@ -11,8 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include <Eigen/Core>
-
+#include "logit_kernel.hpp"
 #include "parmg/model/sensor_model.hpp"
 
 namespace parmg::plugins {
@@ -92,18 +91,20 @@ class RadarIsmModel final : public SensorModel {
       const double d = (i + 0.5) * 2.0 * p_.k_sigma / patch_bins_ - p_.k_sigma;  // in σ
       profile_[i] = std::exp(-d * d / 2.0);
     }
-    // The Gaussian's distinct values over a patch, g(i, j) for i <= j < (n + 1) / 2 (the rest
-    // mirrors them), and 1 where it lies within the k·σ truncation (0 beyond: no evidence). Truncated at Mahalanobis
-    // distance k (95.6 % of the mass at k = 2.5; docs/radar-ism.md): g < exp(-k²/2) is nothing.
+    // The Gaussian's distinct values over a patch: g(i, j) for i <= j < (n + 1) / 2 (the patch is
+    // symmetric in both axes and g(i, j) = g(j, i)), and 1 where it lies within the k·σ
+    // truncation (0 beyond: no evidence; truncated at Mahalanobis distance k, 95.6 % of the mass
+    // at k = 2.5, docs/radar-ism.md: g < exp(-k²/2) is nothing).
     const std::uint32_t half = (patch_bins_ + 1) / 2;
     const double g_min = std::exp(-p_.k_sigma * p_.k_sigma / 2.0) * (1.0 - 1e-9);
     for (std::uint32_t i = 0; i < half; ++i) {
       for (std::uint32_t j = i; j < half; ++j) {
-        unique_g_.push_back(profile_[i] * profile_[j]);
-        unique_kept_.conservativeResize(unique_kept_.size() + 1);
-        unique_kept_[unique_kept_.size() - 1] = unique_g_.back() >= g_min ? 1.0F : 0.0F;
+        const double g = profile_[i] * profile_[j];
+        distinct_g_.push_back(static_cast<float>(g));
+        kept_.push_back(g >= g_min ? 1.0F : 0.0F);
       }
     }
+    p_min_ = static_cast<float>(p_.p_min), p_max_ = static_cast<float>(p_.p_max);
   }
 
   [[nodiscard]] PolarGrid Grid() const override { return grid_; }
@@ -141,8 +142,21 @@ class RadarIsmModel final : public SensorModel {
       targets.push_back(t);
     }
 
-    // Occupied area: a k·σ box of the separable Gaussian, p = 0.5 + (p_hit - 0.5)·w·g.
-    for (const Target& t : targets) AddPatch(t, out);
+    // Occupied area: a k·σ box of the separable Gaussian, p = 0.5 + (p_hit - 0.5)·w·g, as
+    // log-odds: the distinct values of every target's patch in one vectorised pass (Eigen), a
+    // column per target; 0 outside the truncation.
+    thread_local std::vector<float> logits;
+    const std::size_t m = distinct_g_.size();
+    logits.resize(m * targets.size());
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      const auto excess = static_cast<float>((p_.p_hit - 0.5) * targets[i].rcs_weight);
+      for (std::size_t k = 0; k < m; ++k)
+        logits[i * m + k] = std::clamp(0.5F + excess * distinct_g_[k], p_min_, p_max_);
+    }
+    LogitInPlace(logits.data(), logits.size());
+    thread_local std::vector<float> quarter;
+    quarter.resize(static_cast<std::size_t>((patch_bins_ + 1) / 2) * ((patch_bins_ + 1) / 2));
+    for (std::size_t i = 0; i < targets.size(); ++i) AddPatch(targets[i], logits.data() + i * m, quarter.data(), out);
 
     // Empty area, beams: up to r_i - kσ_r within kσ_θ of every target; the nearest one blocks sight.
     for (const Target& t : targets) {
@@ -294,7 +308,8 @@ class RadarIsmModel final : public SensorModel {
     return order;
   }
 
-  void AddPatch(const Target& t, PolarEvidence& out) const {
+  // 'quarter': scratch for (n + 1)² / 4 values.
+  void AddPatch(const Target& t, const float* distinct, float* quarter, PolarEvidence& out) const {
     const std::uint32_t n = patch_bins_;
     OccupiedPatch patch;
     patch.range0_m = static_cast<float>(t.range_m - p_.k_sigma * t.sigma_range_m);
@@ -307,33 +322,18 @@ class RadarIsmModel final : public SensorModel {
     patch.peak_azimuth_rad = static_cast<float>(t.azimuth_rad);
     patch.dynamic = t.dynamic;
     patch.values_offset = out.patch_values.size();
-    // Bins are σ-sized, so g = profile[i]·profile[j] for every target; the patch is symmetric in
-    // both axes, so a quarter of it is computed and mirrored. Truncated at Mahalanobis distance k
-    // (95.6 % of the mass at k = 2.5; docs/radar-ism.md): g < exp(-k²/2) is no evidence at all.
-    const double excess = (p_.p_hit - 0.5) * t.rcs_weight;
+    // Bins are σ-sized, so g = profile[i]·profile[j] for every target: the values are the
+    // target's distinct ones (Evaluate computes them), 0 outside the truncation. A quarter of the
+    // patch from them, then every row: a quarter row and its mirror image.
     const std::uint32_t half = (n + 1) / 2;
-    // The distinct values (g(i, j) = g(j, i): range and azimuth bins share the profile): their
-    // odds in double, then their logarithms in one vectorised pass (Eigen).
-    thread_local Eigen::ArrayXf unique;
-    const auto m = static_cast<Eigen::Index>(unique_g_.size());
-    unique.resize(m);
-    for (Eigen::Index k = 0; k < m; ++k) {
-      const double q = std::clamp(0.5 + excess * unique_g_[static_cast<std::size_t>(k)], p_.p_min, p_.p_max);
-      unique[k] = static_cast<float>(q / (1.0 - q));
-    }
-    unique = unique.log() * unique_kept_;  // 0 outside the truncation
-    // A quarter of the patch from them, then every row: a quarter row and its mirror image.
-    thread_local std::vector<float> quarter;
-    quarter.resize(static_cast<std::size_t>(half) * half);
     for (std::uint32_t i = 0, k = 0; i < half; ++i) {
-      for (std::uint32_t j = i; j < half; ++j, ++k) {
-        quarter[i * half + j] = quarter[j * half + i] = unique[k];
-      }
+      for (std::uint32_t j = i; j < half; ++j, ++k)
+        quarter[i * half + j] = quarter[j * half + i] = distinct[k] * kept_[k];
     }
     out.patch_values.resize(patch.values_offset + static_cast<std::size_t>(n) * n);
     float* v = out.patch_values.data() + patch.values_offset;
     for (std::uint32_t a = 0; a < n; ++a, v += n) {
-      const float* row = quarter.data() + static_cast<std::size_t>(a < half ? a : n - 1 - a) * half;
+      const float* row = quarter + static_cast<std::size_t>(a < half ? a : n - 1 - a) * half;
       std::copy(row, row + half, v);
       std::reverse_copy(row, row + (n - half), v + half);
     }
@@ -346,9 +346,10 @@ class RadarIsmModel final : public SensorModel {
   std::vector<float> free_los_;
   std::vector<float> free_nlos_;
   std::uint32_t patch_bins_ = 0;
-  std::vector<double> profile_;   // exp(-d²/2) at the bin centres, d in σ
-  std::vector<double> unique_g_;  // profile[i]·profile[j] for i <= j < (n + 1) / 2, row by row
-  Eigen::ArrayXf unique_kept_;    // 1 inside the truncation, 0 beyond
+  std::vector<double> profile_;    // exp(-d²/2) at the bin centres, d in σ
+  std::vector<float> distinct_g_;  // profile[i]·profile[j] for i <= j < (n + 1) / 2, row by row
+  std::vector<float> kept_;        // 1 inside the truncation, 0 beyond
+  float p_min_ = 0.0F, p_max_ = 1.0F;
 };
 
 }  // namespace parmg::plugins

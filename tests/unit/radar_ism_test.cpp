@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The reference radar ISM through the plugin ABI and the core's rasteriser, on hand-computable
 // cases: one target, and the thesis's figure 4.3 scene.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -29,6 +31,47 @@ std::pair<float, float> RadialBounds(double sigmas) {
   const double lo = std::abs(sigmas) + 0.15, hi = std::max(0.0, std::abs(sigmas) - 0.15);
   return {static_cast<float>(Logit(0.5 + 0.2 * std::exp(-lo * lo / 2))),
           static_cast<float>(Logit(0.5 + 0.2 * std::exp(-hi * hi / 2)))};
+}
+
+// Every value of every patch against the model's formula in double: p = 0.5 + (p_hit - 0.5)·w·g,
+// g the Gaussian at the bin centre in σ, log-odds clamped to [p_min, p_max], 0 beyond 2.5σ
+// (Mahalanobis). The plugin computes them in float through a vectorised log.
+TEST(RadarIsm, EveryPatchValueIsTheFormulasLogOdds) {
+  const auto model = SimpleIsm(kSigmaR, kSigmaADeg);
+  std::vector<RadarDetection> detections;
+  for (int i = 0; i < 24; ++i) {  // RCS from -30 to 39 dBsm: weights from 0.5 to 1.5
+    detections.push_back(Polar(5.0 + 3.0 * i, -0.6 + 0.05 * i, static_cast<float>(-30 + 3 * i)));
+  }
+  const RadarScan scan = Scan("R", 0, detections);
+  PolarEvidence e;
+  e.Reset(model->Grid());
+  model->Evaluate(scan, std::vector<std::uint8_t>(detections.size(), 0), e);
+  ASSERT_EQ(e.patches.size(), detections.size());
+  double worst = 0.0;
+  std::size_t zeros = 0;
+  for (std::size_t t = 0; t < e.patches.size(); ++t) {
+    const OccupiedPatch& p = e.patches[t];
+    ASSERT_EQ(p.range_bins, 21U);
+    const double weight = 0.5 + 1.0 / (1.0 + std::exp(-static_cast<double>(detections[t].rcs_dbsm) / 5.0));
+    for (std::uint32_t i = 0; i < p.range_bins; ++i) {
+      for (std::uint32_t j = 0; j < p.azimuth_bins; ++j) {
+        const double di = (i + 0.5) * 5.0 / 21.0 - 2.5, dj = (j + 0.5) * 5.0 / 21.0 - 2.5;  // in σ
+        const double g = std::exp(-di * di / 2.0) * std::exp(-dj * dj / 2.0);
+        const bool inside = g >= std::exp(-2.5 * 2.5 / 2.0) * (1.0 - 1e-9);
+        const double expected = inside ? Logit(std::clamp(0.5 + 0.2 * weight * g, 9e-4, 0.9991)) : 0.0;
+        const float got = e.patch_values[p.values_offset + i * p.azimuth_bins + j];
+        if (!inside) {
+          ASSERT_EQ(got, 0.0F) << t << " " << i << " " << j;
+          ++zeros;
+          continue;
+        }
+        worst = std::max(worst, std::abs(static_cast<double>(got) - expected));
+      }
+    }
+  }
+  EXPECT_LT(worst, 1e-6);       // float rounding of p (6e-8, times dlogit/dp <= 5) and of the logarithm
+  EXPECT_EQ(zeros, 24U * 92U);  // per patch, the 92 bins of the 21 x 21 box beyond 2.5σ
+  std::printf("patch log-odds: worst |error| %.2g over %zu values\n", worst, e.patches.size() * 441);
 }
 
 TEST(RadarIsm, OneTargetPeakFootprintAndTruncation) {

@@ -404,10 +404,9 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
         const auto gx_end = std::min(win_x1 - 1, FastFloor((span_hi + pose.x_m) * inv_res));
         if (gx_begin > gx_end) continue;
         const auto n = static_cast<std::int32_t>(gx_end - gx_begin + 1);
-        patch_spans_.push_back(PatchSpan{gx_begin, gy, n,
-                                         static_cast<float>((static_cast<double>(gx_begin) + 0.5) * res - pose.x_m),
-                                         static_cast<float>(qy), row_slot,
-                                         static_cast<std::int32_t>(PositiveMod(gx_begin, side))});
+        patch_spans_.push_back(
+            PatchSpan{gx_begin, gy, n, static_cast<float>((static_cast<double>(gx_begin) + 0.5) * res - pose.x_m),
+                      static_cast<float>(qy), row_slot, static_cast<std::int32_t>(PositiveMod(gx_begin, side))});
         span_cells += static_cast<std::size_t>(n);
       }
     }
