@@ -605,6 +605,7 @@ __attribute__((target("avx2"))) void SetReachesAvx2(float* free2, float* los2, s
 // operations lane by lane (floor and ceil are exact either way), so the same integers come out.
 struct WedgeRowConstants {
   double sx_cells, inv_res, res, win_lo, win_hi;
+  bool disc;  // bound long intervals by the reach disc (else the caller clips them exactly)
 };
 
 PARMG_AVX512_BEGIN
@@ -646,7 +647,8 @@ __attribute__((target("avx512f,avx512dq"))) std::size_t RowIntervalsAvx512(const
     __m512d hi = _mm512_mask_min_pd(win_hi, start_hi, win_hi, after0);
     lo = _mm512_mask_max_pd(lo, end_lo, lo, after1);
     hi = _mm512_mask_min_pd(hi, static_cast<__mmask8>(~end_lo), hi, ceil1);
-    const __mmask8 long_ones = m & _mm512_cmp_pd_mask(_mm512_sub_pd(hi, lo), _mm512_set1_pd(24.0), _CMP_GT_OQ);
+    const __mmask8 long_ones =
+        k.disc ? m & _mm512_cmp_pd_mask(_mm512_sub_pd(hi, lo), _mm512_set1_pd(24.0), _CMP_GT_OQ) : 0;
     if (long_ones != 0) {
       const __m512d half = _mm512_add_pd(
           _mm512_sqrt_pd(_mm512_add_pd(_mm512_max_pd(_mm512_sub_pd(free2, _mm512_set1_pd(qy2)), _mm512_setzero_pd()),
@@ -809,7 +811,8 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     }
     entry_lo_.resize(runs_.size() + 8), entry_hi_.resize(runs_.size() + 8), entry_wedge_.resize(runs_.size() + 8);
   }
-  const WedgeRowConstants constants{sx_cells, inv_res, res, static_cast<double>(wx0), static_cast<double>(wx0 + side)};
+  const WedgeRowConstants constants{sx_cells, inv_res, res, static_cast<double>(wx0), static_cast<double>(wx0 + side),
+                                    !clip};
   // Where an edge crosses row qy, in cells: slope·qy + sx_cells, clamped to just outside the
   // window (a near-level edge's slope is huge; the clamp keeps it in range and changes no interval).
   const double crossing_lo = static_cast<double>(wx0) - 1.0, crossing_hi = static_cast<double>(wx0 + side) + 1.0;
@@ -909,8 +912,9 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     // The scalar interval, with the reach disc for long ones.
     auto scalar_interval = [&](const Run& run, std::int64_t& lo, std::int64_t& hi) {
       interval(run, qy, lo, hi);
-      if (hi - lo > 24) {
-        // A long interval: the disc bounds it, with some slack; the per-cell r² test decides.
+      if (!clip && hi - lo > 24) {
+        // A long interval: the disc bounds it, with some slack; the per-cell r² test decides
+        // (with one reach per wedge, 'take' clips it exactly instead).
         const double half =
             std::sqrt(std::max(0.0, static_cast<double>(run.free2) - qy2) + 1e-6 * run.free2) + 1e-3 * res;
         lo = std::max(lo, first_at_or_after(-half));
