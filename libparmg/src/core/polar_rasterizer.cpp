@@ -449,6 +449,97 @@ void PolarRasterizer::BuildRuns(const PolarEvidence& evidence) {
   }
 }
 
+void PolarRasterizer::BuildWholeRows(double sensor_y_m, double resolution_m, std::int64_t rows_begin,
+                                     std::int64_t rows_end) {
+  scratch_events_.clear();
+  edge_list_.clear();
+  whole_bits_.assign((runs_.size() + 63) / 64, 0);
+  break_bits_.assign(whole_bits_.size(), 0);
+  for (std::uint32_t i = 0; i < runs_.size(); ++i) {
+    if (i + 1 == runs_.size() || runs_[i].last_edge != runs_[i + 1].first_edge) {
+      break_bits_[i >> 6] |= std::uint64_t{1} << (i & 63U);
+    }
+  }
+  const double inv_res = 1.0 / resolution_m, margin = 0.01 * resolution_m;
+  for (std::uint32_t i = 0; i < runs_.size(); ++i) {
+    const Run& run = runs_[i];
+    if (run.gy_begin >= run.gy_end) continue;
+    std::int64_t whole_begin = 0, whole_end = 0;
+    const double d0y = edge_dy_[run.first_edge], d1y = edge_dy_[run.last_edge];
+    const bool up = d0y > 0.0 && d1y > 0.0, down = d0y < 0.0 && d1y < 0.0;
+    if (!run.level_edge && (up || down)) {
+      // Both edges cross the rows on one side: a row's farthest cell of the wedge lies at an edge
+      // crossing, |qy| / |sin| from the sensor, so the wedge is whole up to |qy| = reach · min |sin|
+      // (less a margin well above the rounding of the per-cell test); rows through the sensor never are.
+      const double q = static_cast<double>(run.free_m) * std::min(std::abs(d0y), std::abs(d1y)) * (1.0 - 1e-5) - margin;
+      if (q > margin) {
+        const double q_lo = up ? margin : -q, q_hi = up ? q : -margin;  // row centres qy = (gy + 0.5)·res - y
+        whole_begin = std::max(run.gy_begin, FastCeil((q_lo + sensor_y_m) * inv_res - 0.5));
+        whole_end = std::min(run.gy_end, FastFloor((q_hi + sensor_y_m) * inv_res - 0.5) + 1);
+      }
+    }
+    scratch_events_.push_back(RowEvent{run.gy_begin, i, 0});
+    if (whole_begin < whole_end) {
+      scratch_events_.push_back(RowEvent{whole_begin, i, 1});
+      scratch_events_.push_back(RowEvent{whole_end, i, 2});
+    }
+    scratch_events_.push_back(RowEvent{run.gy_end, i, 3});
+  }
+  // By row, then kind: a counting sort over the scan's rows (all events lie in [begin, end]).
+  const auto key = [&](const RowEvent& e) { return static_cast<std::size_t>(4 * (e.gy - rows_begin) + e.kind); };
+  event_counts_.assign(static_cast<std::size_t>(4 * (rows_end - rows_begin + 1)) + 1, 0);
+  for (const RowEvent& e : scratch_events_) ++event_counts_[key(e) + 1];
+  for (std::size_t k = 1; k < event_counts_.size(); ++k) event_counts_[k] += event_counts_[k - 1];
+  events_.resize(scratch_events_.size());
+  for (const RowEvent& e : scratch_events_) events_[event_counts_[key(e)]++] = e;
+}
+
+std::uint32_t PolarRasterizer::WholeRunEnd(std::uint32_t first) const {
+  const auto n = static_cast<std::uint32_t>(runs_.size());
+  for (std::size_t word = first >> 6; word < whole_bits_.size(); ++word) {
+    // Bit p: wedge p + 1 is whole (from this word and the next).
+    const std::uint64_t next_whole =
+        (whole_bits_[word] >> 1) | (word + 1 < whole_bits_.size() ? whole_bits_[word + 1] << 63 : 0);
+    std::uint64_t stop = ~next_whole | break_bits_[word];
+    if (word == (first >> 6)) stop &= ~std::uint64_t{0} << (first & 63U);
+    if (stop != 0)
+      return std::min(n - 1, static_cast<std::uint32_t>(word << 6) + static_cast<std::uint32_t>(__builtin_ctzll(stop)));
+  }
+  return n - 1;
+}
+
+void PolarRasterizer::ApplyEvent(const RowEvent& event) {
+  const std::uint32_t w = event.wedge;
+  const std::uint64_t bit = std::uint64_t{1} << (w & 63U);
+  auto at = std::lower_bound(edge_list_.begin(), edge_list_.end(), w);
+  switch (event.kind) {
+    case 0:  // reaches the row: an edge wedge
+      edge_list_.insert(at, w);
+      break;
+    case 1:  // whole from here on
+      edge_list_.erase(at);
+      whole_bits_[w >> 6] |= bit;
+      break;
+    case 2:  // an edge wedge again
+      whole_bits_[w >> 6] &= ~bit;
+      edge_list_.insert(at, w);
+      break;
+    default:  // past its last row
+      edge_list_.erase(at);
+      break;
+  }
+}
+
+std::uint32_t PolarRasterizer::NextWhole(std::uint32_t from) const {
+  const auto n = static_cast<std::uint32_t>(runs_.size());
+  for (std::uint32_t word = from >> 6; from < n && word < whole_bits_.size(); ++word) {
+    const std::uint64_t bits = whole_bits_[word] & (~std::uint64_t{0} << (from & 63U));
+    if (bits != 0) return std::min(n, (word << 6) + static_cast<std::uint32_t>(__builtin_ctzll(bits)));
+    from = (word + 1) << 6;
+  }
+  return n;
+}
+
 void PolarRasterizer::RefreshRangeTables(const PolarEvidence& evidence) {
   RangeTables& t = *tables_;
   if (t.source_los == evidence.free_los_log_odds && t.source_nlos == evidence.free_nlos_log_odds) return;
@@ -789,7 +880,7 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     run.free2 = run.free_m * run.free_m;
     run.los2 = run.los_m * run.los_m;
   }
-  if (avx512) {  // the wedges' row constants side by side, eight per block, for the vector interval
+  if (avx512 && !clip) {  // the wedges' row constants side by side, eight per block, for the vector interval
     const std::size_t blocks = (runs_.size() + 7) / 8;
     WedgeSoA& w = wedges_;
     for (auto* v : {&w.start_slope, &w.end_slope, &w.free2}) v->assign(8 * blocks, 0.0);
@@ -811,6 +902,8 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     }
     entry_lo_.resize(runs_.size() + 8), entry_hi_.resize(runs_.size() + 8), entry_wedge_.resize(runs_.size() + 8);
   }
+  if (clip) BuildWholeRows(sy, res, rows_begin, rows_end);
+  std::size_t next_event = 0;
   const WedgeRowConstants constants{sx_cells, inv_res, res, static_cast<double>(wx0), static_cast<double>(wx0 + side),
                                     !clip};
   // Where an edge crosses row qy, in cells: slope·qy + sx_cells, clamped to just outside the
@@ -867,9 +960,19 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
       const float qx = static_cast<float>(c) * args.resolution + args.qx_origin;
       return qx * qx + args.qy2 <= free2;
     };
+    // Window columns [c0, c1) into the current span if adjacent, else the span is filled first.
+    auto add_span = [&](std::int64_t c0, std::int64_t c1) {
+      if (c0 == span1) {
+        span1 = c1;
+      } else if (c1 == span0) {
+        span0 = c0;
+      } else {
+        flush(span0, span1, row, ahead);
+        span0 = c0, span1 = c1;
+      }
+    };
     // One wedge's interval [lo, hi) of world columns in this row: clipped to its reach, or its
-    // reaches into the row's per-column arrays; into the current span if adjacent (else the span
-    // is filled first).
+    // reaches into the row's per-column arrays; then into the spans.
     auto take = [&](const Run& run, std::int64_t lo, std::int64_t hi) {
       std::int64_t c0 = lo - wx0, c1 = hi - wx0;
       if (clip) {
@@ -900,14 +1003,7 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
         std::fill(row_free2_.begin() + c0, row_free2_.begin() + c1, run.free2);
         std::fill(row_los2_.begin() + c0, row_los2_.begin() + c1, run.los2);
       }
-      if (c0 == span1) {
-        span1 = c1;
-      } else if (c1 == span0) {
-        span0 = c0;
-      } else {
-        flush(span0, span1, row, ahead);
-        span0 = c0, span1 = c1;
-      }
+      add_span(c0, c1);
     };
     // The scalar interval, with the reach disc for long ones.
     auto scalar_interval = [&](const Run& run, std::int64_t& lo, std::int64_t& hi) {
@@ -921,6 +1017,34 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
         hi = std::min(hi, first_after(half));
       }
     };
+    if (clip) {
+      // Wedges and runs of whole wedges in azimuth order: the edge wedges of the row (the list),
+      // merged with the runs of adjacent whole ones (the bits).
+      while (next_event < events_.size() && events_[next_event].gy <= gy) ApplyEvent(events_[next_event++]);
+      std::size_t b = 0;
+      std::uint32_t w = NextWhole(0);
+      const auto n_runs = static_cast<std::uint32_t>(runs_.size());
+      while (b < edge_list_.size() || w < n_runs) {
+        if (b < edge_list_.size() && (w >= n_runs || edge_list_[b] < w)) {
+          const Run& run = runs_[edge_list_[b++]];
+          if (qy2_low > run.free2) continue;
+          std::int64_t lo = 0, hi = 0;
+          interval(run, qy, lo, hi);
+          if (lo < hi) take(run, lo, hi);
+          continue;
+        }
+        const std::uint32_t v = WholeRunEnd(w);  // the run of whole wedges w..v, each sharing an edge with the next
+        Run outer = runs_[w];                    // its interval: that of its outer edges
+        outer.last_edge = runs_[v].last_edge, outer.end_slope = runs_[v].end_slope;
+        outer.end_bounds_lo = runs_[v].end_bounds_lo;
+        std::int64_t lo = 0, hi = 0;
+        interval(outer, qy, lo, hi);
+        if (lo < hi) add_span(lo - wx0, hi - wx0);
+        w = NextWhole(v + 1);
+      }
+      flush(span0, span1, row, ahead);
+      continue;
+    }
     if (avx512) {
       const std::size_t n = RowIntervalsAvx512(wedges_, gy, qy, qy2, static_cast<double>(qy2_low), constants,
                                                entry_lo_.data(), entry_hi_.data(), entry_wedge_.data());

@@ -104,6 +104,23 @@ class PolarRasterizer {
     float free2 = 0.0F, los2 = 0.0F;            // reaches squared
   };
   void BuildRuns(const PolarEvidence& evidence);
+
+  // With one reach per wedge: in which rows each wedge lies wholly within its reach ("whole":
+  // no clipping, and adjacent whole wedges form one interval, that of their outer edges) and in
+  // which it reaches the row only in part (an "edge" wedge), as events along the rows.
+  struct RowEvent {
+    std::int64_t gy;
+    std::uint32_t wedge;
+    std::uint8_t kind;  // in this order at one row: 0 reaches, 1 whole, 2 no longer whole, 3 gone
+  };
+  void BuildWholeRows(double sensor_y_m, double resolution_m, std::int64_t rows_begin, std::int64_t rows_end);
+  void ApplyEvent(const RowEvent& event);
+  [[nodiscard]] bool IsWhole(std::uint32_t wedge) const {
+    return ((whole_bits_[wedge >> 6] >> (wedge & 63U)) & 1U) != 0;
+  }
+  [[nodiscard]] std::uint32_t NextWhole(std::uint32_t from) const;  // the first whole wedge >= from, or the count
+  // The last wedge of the run of whole ones from 'first': the next is not whole or not adjacent.
+  [[nodiscard]] std::uint32_t WholeRunEnd(std::uint32_t first) const;
   void RefreshRangeTables(const PolarEvidence& evidence);
 
   PolarGrid grid_;
@@ -120,6 +137,11 @@ class PolarRasterizer {
   WedgeSoA wedges_;
   std::vector<std::uint32_t> level_wedges_;                      // wedges with an edge along the rows (scalar code)
   std::vector<std::int64_t> entry_lo_, entry_hi_, entry_wedge_;  // one row's intervals
+  std::vector<RowEvent> events_, scratch_events_;                // by row, then kind
+  std::vector<std::uint32_t> edge_list_;                         // edge wedges of the row, in azimuth order
+  std::vector<std::uint64_t> whole_bits_;                        // whole wedges of the row
+  std::vector<std::uint64_t> break_bits_;                        // wedges without a neighbour after them
+  std::vector<std::uint32_t> event_counts_;                      // for sorting the events
   std::vector<std::uint32_t> slot_hash_;  // open-addressed: slot -> index into touched_ (kEmptyBucket: none)
   std::vector<Touched> touched_;
   struct PatchBox {  // a patch in the map plane, for one scan
