@@ -784,11 +784,13 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
   edge_cot_.resize(edge_rad_.size());
   // Rotated by the sensor's heading: four products per edge instead of a cos and a sin.
   const double cy = std::cos(pose.yaw_rad), sy_ = std::sin(pose.yaw_rad);
-  for (std::size_t k = 0; k < edge_rad_.size(); ++k) {
+  // Only the wedges' edges are used (a few per detection, of hundreds of bin edges).
+  auto direction = [&](std::size_t k) {
     edge_dx_[k] = cy * edge_cos_[k] - sy_ * edge_sin_[k];
     edge_dy_[k] = sy_ * edge_cos_[k] + cy * edge_sin_[k];
     edge_cot_[k] = edge_dy_[k] != 0.0 ? edge_dx_[k] / edge_dy_[k] : 0.0;  // edge crosses row qy at qx = cot·qy
-  }
+  };
+  for (const Run& run : runs_) direction(run.first_edge), direction(run.last_edge);
   // Cell gx has its centre at qx = (gx + 0.5)·res - sx: these map qx bounds to cell indices.
   const double inv_res = 1.0 / res;
   const double sx_cells = sx * inv_res - 0.5;
@@ -951,8 +953,9 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     const std::int64_t ring_row = row_base + (gy - wy0);
     float* row =
         layers.static_layer() + static_cast<std::size_t>((ring_row >= side ? ring_row - side : ring_row) * side);
-    constexpr std::int64_t kAhead = 2;  // rows
-    const std::int64_t ahead_ring = PositiveMod(ring_row + kAhead, side);
+    constexpr std::int64_t kAhead = 2;            // rows
+    std::int64_t ahead_ring = ring_row + kAhead;  // in [0, 2·side + kAhead): no division per row
+    while (ahead_ring >= side) ahead_ring -= side;
     const float* ahead = layers.static_layer() + static_cast<std::size_t>(ahead_ring * side);
     std::int64_t span0 = -1, span1 = -1;  // window columns; none yet
     // Whether window column c of this row is within squared reach 'free2': FreeCells' own test.
