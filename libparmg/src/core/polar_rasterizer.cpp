@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 
 #include <immintrin.h>
 #include <limits>
@@ -542,7 +543,11 @@ std::uint32_t PolarRasterizer::NextWhole(std::uint32_t from) const {
 
 void PolarRasterizer::RefreshRangeTables(const PolarEvidence& evidence) {
   RangeTables& t = *tables_;
-  if (t.source_los == evidence.free_los_log_odds && t.source_nlos == evidence.free_nlos_log_odds) return;
+  // Bit for bit (memcmp: a float == loop is several times slower, and runs every scan).
+  auto same = [](const std::vector<float>& a, const std::vector<float>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+  };
+  if (same(t.source_los, evidence.free_los_log_odds) && same(t.source_nlos, evidence.free_nlos_log_odds)) return;
   t.source_los = evidence.free_los_log_odds;
   t.source_nlos = evidence.free_nlos_log_odds;
   t.by_range.resize(2 * static_cast<std::size_t>(grid_.range_bins));
