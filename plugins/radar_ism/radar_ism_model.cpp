@@ -100,11 +100,10 @@ class RadarIsmModel final : public SensorModel {
     for (std::uint32_t i = 0; i < half; ++i) {
       for (std::uint32_t j = i; j < half; ++j) {
         const double g = profile_[i] * profile_[j];
-        distinct_g_.push_back(static_cast<float>(g));
-        kept_.push_back(g >= g_min ? 1.0F : 0.0F);
+        distinct_g_.push_back(g);
+        kept_.push_back(g >= g_min ? 1 : 0);
       }
     }
-    p_min_ = static_cast<float>(p_.p_min), p_max_ = static_cast<float>(p_.p_max);
   }
 
   [[nodiscard]] PolarGrid Grid() const override { return grid_; }
@@ -143,17 +142,15 @@ class RadarIsmModel final : public SensorModel {
     }
 
     // Occupied area: a k·σ box of the separable Gaussian, p = 0.5 + (p_hit - 0.5)·w·g, as
-    // log-odds: the distinct values of every target's patch in one vectorised pass (Eigen), a
-    // column per target; 0 outside the truncation.
+    // log-odds: the distinct values of every target's patch in one vectorised pass (libmvec),
+    // a row of them per target; AddPatch puts 0 outside the truncation.
     thread_local std::vector<float> logits;
+    thread_local std::vector<double> excess;
     const std::size_t m = distinct_g_.size();
     logits.resize(m * targets.size());
-    for (std::size_t i = 0; i < targets.size(); ++i) {
-      const auto excess = static_cast<float>((p_.p_hit - 0.5) * targets[i].rcs_weight);
-      for (std::size_t k = 0; k < m; ++k)
-        logits[i * m + k] = std::clamp(0.5F + excess * distinct_g_[k], p_min_, p_max_);
-    }
-    LogitInPlace(logits.data(), logits.size());
+    excess.resize(targets.size());
+    for (std::size_t i = 0; i < targets.size(); ++i) excess[i] = (p_.p_hit - 0.5) * targets[i].rcs_weight;
+    PatchLogOdds(distinct_g_.data(), m, excess.data(), targets.size(), p_.p_min, p_.p_max, logits.data());
     thread_local std::vector<float> quarter;
     quarter.resize(static_cast<std::size_t>((patch_bins_ + 1) / 2) * ((patch_bins_ + 1) / 2));
     for (std::size_t i = 0; i < targets.size(); ++i) AddPatch(targets[i], logits.data() + i * m, quarter.data(), out);
@@ -328,7 +325,7 @@ class RadarIsmModel final : public SensorModel {
     const std::uint32_t half = (n + 1) / 2;
     for (std::uint32_t i = 0, k = 0; i < half; ++i) {
       for (std::uint32_t j = i; j < half; ++j, ++k)
-        quarter[i * half + j] = quarter[j * half + i] = distinct[k] * kept_[k];
+        quarter[i * half + j] = quarter[j * half + i] = kept_[k] != 0 ? distinct[k] : 0.0F;
     }
     out.patch_values.resize(patch.values_offset + static_cast<std::size_t>(n) * n);
     float* v = out.patch_values.data() + patch.values_offset;
@@ -346,10 +343,9 @@ class RadarIsmModel final : public SensorModel {
   std::vector<float> free_los_;
   std::vector<float> free_nlos_;
   std::uint32_t patch_bins_ = 0;
-  std::vector<double> profile_;    // exp(-d²/2) at the bin centres, d in σ
-  std::vector<float> distinct_g_;  // profile[i]·profile[j] for i <= j < (n + 1) / 2, row by row
-  std::vector<float> kept_;        // 1 inside the truncation, 0 beyond
-  float p_min_ = 0.0F, p_max_ = 1.0F;
+  std::vector<double> profile_;      // exp(-d²/2) at the bin centres, d in σ
+  std::vector<double> distinct_g_;   // profile[i]·profile[j] for i <= j < (n + 1) / 2, row by row
+  std::vector<unsigned char> kept_;  // 1 inside the truncation, 0 beyond
 };
 
 }  // namespace parmg::plugins

@@ -62,10 +62,10 @@ TEST(EgoView, DynamicMarksShowOverTheStaticMapOnly) {
   layers.CenterOnCell(0, 0);
   Put(layers, 2.5, 0.5, -3.0F);  // free in the static layer ...
   const std::size_t slot = layers.Slot(2, 0);
-  layers.dynamic_layer()[slot] = 1.5F;  // ... with a moving car on it
+  layers.SetDynamic(slot, 1.5F);  // ... with a moving car on it
   layers.ActivateDynamic(slot);
   Put(layers, 4.5, 0.5, 5.0F);  // static wall stronger than the dynamic mark on it
-  layers.dynamic_layer()[layers.Slot(4, 0)] = 1.0F;
+  layers.SetDynamic(layers.Slot(4, 0), 1.0F);
   layers.ActivateDynamic(layers.Slot(4, 0));
   EgoGrid view;
   RenderEgoView(layers, 0.5, 0.5, 0.0, 11, view);
@@ -91,7 +91,7 @@ struct MarkedAndFolded {
       folded.static_layer()[i] = st;
       if ((next() >> 8) % 7 != 0) continue;  // one cell in seven has a moving object on it
       const float d = static_cast<float>((next() >> 8) % 7001) / 1000.0F;
-      with_marks.dynamic_layer()[i] = d;
+      with_marks.SetDynamic(i, d);
       with_marks.ActivateDynamic(i);
       if (d > 0.0F && d > st) folded.static_layer()[i] = d, ++marks;
     }

@@ -35,43 +35,65 @@ std::pair<float, float> RadialBounds(double sigmas) {
 
 // Every value of every patch against the model's formula in double: p = 0.5 + (p_hit - 0.5)·w·g,
 // g the Gaussian at the bin centre in σ, log-odds clamped to [p_min, p_max], 0 beyond 2.5σ
-// (Mahalanobis). The plugin computes them in float through a vectorised log.
+// (Mahalanobis). The plugin computes the odds in double and their logarithm in float through a
+// vectorised log: at the defaults and where most bins hit a clamp just below 1.
 TEST(RadarIsm, EveryPatchValueIsTheFormulasLogOdds) {
-  const auto model = SimpleIsm(kSigmaR, kSigmaADeg);
-  std::vector<RadarDetection> detections;
-  for (int i = 0; i < 24; ++i) {  // RCS from -30 to 39 dBsm: weights from 0.5 to 1.5
-    detections.push_back(Polar(5.0 + 3.0 * i, -0.6 + 0.05 * i, static_cast<float>(-30 + 3 * i)));
-  }
-  const RadarScan scan = Scan("R", 0, detections);
-  PolarEvidence e;
-  e.Reset(model->Grid());
-  model->Evaluate(scan, std::vector<std::uint8_t>(detections.size(), 0), e);
-  ASSERT_EQ(e.patches.size(), detections.size());
-  double worst = 0.0;
-  std::size_t zeros = 0;
-  for (std::size_t t = 0; t < e.patches.size(); ++t) {
-    const OccupiedPatch& p = e.patches[t];
-    ASSERT_EQ(p.range_bins, 21U);
-    const double weight = 0.5 + 1.0 / (1.0 + std::exp(-static_cast<double>(detections[t].rcs_dbsm) / 5.0));
-    for (std::uint32_t i = 0; i < p.range_bins; ++i) {
-      for (std::uint32_t j = 0; j < p.azimuth_bins; ++j) {
-        const double di = (i + 0.5) * 5.0 / 21.0 - 2.5, dj = (j + 0.5) * 5.0 / 21.0 - 2.5;  // in σ
-        const double g = std::exp(-di * di / 2.0) * std::exp(-dj * dj / 2.0);
-        const bool inside = g >= std::exp(-2.5 * 2.5 / 2.0) * (1.0 - 1e-9);
-        const double expected = inside ? Logit(std::clamp(0.5 + 0.2 * weight * g, 9e-4, 0.9991)) : 0.0;
-        const float got = e.patch_values[p.values_offset + i * p.azimuth_bins + j];
-        if (!inside) {
-          ASSERT_EQ(got, 0.0F) << t << " " << i << " " << j;
-          ++zeros;
-          continue;
+  struct Case {
+    double p_hit, p_max;
+  };
+  for (const Case c : {Case{0.7, 0.9991}, Case{0.99, 1.0 - 1e-12}}) {
+    const auto model = RadarIsm({{"sigma_range_near_m", {kSigmaR}},
+                                 {"sigma_azimuth_near_at_deg", {0.0}},
+                                 {"sigma_azimuth_near_deg", {kSigmaADeg}},
+                                 {"near_half_fov_deg", {80.0}},
+                                 {"near_range_at_deg", {0.0}},
+                                 {"near_range_m", {100.0}},
+                                 {"far_half_fov_deg", {1.0}},
+                                 {"p_hit", {c.p_hit}},
+                                 {"p_max", {c.p_max}}});
+    std::vector<RadarDetection> detections;
+    for (int i = 0; i < 24; ++i) {  // RCS from -30 to 39 dBsm: weights from 0.5 to 1.5
+      detections.push_back(Polar(5.0 + 3.0 * i, -0.6 + 0.05 * i, static_cast<float>(-30 + 3 * i)));
+    }
+    const RadarScan scan = Scan("R", 0, detections);
+    PolarEvidence e;
+    e.Reset(model->Grid());
+    model->Evaluate(scan, std::vector<std::uint8_t>(detections.size(), 0), e);
+    ASSERT_EQ(e.patches.size(), detections.size());
+    double worst = 0.0;
+    std::size_t zeros = 0, clamped = 0;
+    for (std::size_t t = 0; t < e.patches.size(); ++t) {
+      const OccupiedPatch& p = e.patches[t];
+      ASSERT_EQ(p.range_bins, 21U);
+      const double weight = 0.5 + 1.0 / (1.0 + std::exp(-static_cast<double>(detections[t].rcs_dbsm) / 5.0));
+      for (std::uint32_t i = 0; i < p.range_bins; ++i) {
+        for (std::uint32_t j = 0; j < p.azimuth_bins; ++j) {
+          const double di = (i + 0.5) * 5.0 / 21.0 - 2.5, dj = (j + 0.5) * 5.0 / 21.0 - 2.5;  // in σ
+          const double g = std::exp(-di * di / 2.0) * std::exp(-dj * dj / 2.0);
+          const bool inside = g >= std::exp(-2.5 * 2.5 / 2.0) * (1.0 - 1e-9);
+          const double q = 0.5 + (c.p_hit - 0.5) * weight * g;
+          clamped += inside && q >= c.p_max ? 1 : 0;
+          const double expected = inside ? Logit(std::clamp(q, 9e-4, c.p_max)) : 0.0;
+          const float got = e.patch_values[p.values_offset + i * p.azimuth_bins + j];
+          ASSERT_TRUE(std::isfinite(got)) << t << " " << i << " " << j;
+          if (!inside) {
+            ASSERT_EQ(got, 0.0F) << t << " " << i << " " << j;
+            ++zeros;
+            continue;
+          }
+          worst = std::max(worst, std::abs(static_cast<double>(got) - expected) / std::max(1.0, std::abs(expected)));
         }
-        worst = std::max(worst, std::abs(static_cast<double>(got) - expected));
       }
     }
+    SCOPED_TRACE("p_hit " + std::to_string(c.p_hit));
+    EXPECT_LT(worst, 1e-6);       // relative: the float rounding of the odds and of the logarithm
+    EXPECT_EQ(zeros, 24U * 92U);  // per patch, the 92 bins of the 21 x 21 box beyond 2.5σ
+    if (c.p_hit > 0.9) {
+      EXPECT_GT(clamped, 24U);  // the clamp near 1 is reached and stays finite
+    }
+    std::printf("patch log-odds (p_hit %.2f): worst relative error %.2g over %zu values, %zu clamped\n", c.p_hit, worst,
+                e.patches.size() * 441, clamped);
   }
-  EXPECT_LT(worst, 1e-6);       // float rounding of p (6e-8, times dlogit/dp <= 5) and of the logarithm
-  EXPECT_EQ(zeros, 24U * 92U);  // per patch, the 92 bins of the 21 x 21 box beyond 2.5σ
-  std::printf("patch log-odds: worst |error| %.2g over %zu values\n", worst, e.patches.size() * 441);
 }
 
 TEST(RadarIsm, OneTargetPeakFootprintAndTruncation) {

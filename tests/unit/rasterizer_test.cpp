@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -219,6 +220,22 @@ TEST(PolarRasterizer, ClippedIntervalsFillWhatThePerCellTestFills) {
   LimitSimd(SimdLevel::kAvx512);
 }
 
+TEST(PolarRasterizer, BadGridsAndScansThatMissTheWindow) {
+  PolarGrid infinite = TestGrid();
+  infinite.range_step_m = 1e38F;  // range_step · bins overflows to infinity
+  EXPECT_THROW(PolarRasterizer{infinite}, std::invalid_argument);
+  // A sensor far outside the window: no wedge reaches one of its rows; nothing changes.
+  const PolarEvidence e = RandomEvidence(5, PastSight::kSameTable);
+  for (const SensorPose2D& pose : {SensorPose2D{0.0, 500.0, 0.0}, SensorPose2D{500.0, 0.0, M_PI}}) {
+    ScrollingLayers layers = WrappedWindow();
+    PolarRasterizer rasterizer(TestGrid());
+    const RasterStats stats = rasterizer.Apply(e, pose, layers, 7.0F);
+    EXPECT_EQ(stats.free_cells, 0U);
+    const auto n = static_cast<std::size_t>(layers.side_cells() * layers.side_cells());
+    EXPECT_TRUE(std::all_of(layers.static_layer(), layers.static_layer() + n, [](float v) { return v == 0.0F; }));
+  }
+}
+
 TEST(PolarRasterizer, RepeatedScansAddAndClamp) {
   const PolarGrid grid = TestGrid();
   const PolarEvidence e = RandomEvidence(99, PastSight::kOwnTable);
@@ -294,7 +311,7 @@ TEST(ScrollingLayers, DeferredDecayGivesTheValuesOfTheEagerOne) {
       const std::size_t slot = slot_of(rng) % 700;  // a few hundred slots, written again and again
       const float v = w == 0 ? 9.0F : value(rng);   // one write a step runs into the clamp
       const float a = ClampLogOdds(eager.dynamic_layer()[slot] + v, kLimit);
-      eager.dynamic_layer()[slot] = a;
+      eager.SetDynamic(slot, a);  // (no decay deferred in this one: the raw value)
       if (a != 0.0F) eager.ActivateDynamic(slot);
       const float b = ClampLogOdds(deferred.DynamicValue(slot) + v, kLimit);
       deferred.SetDynamic(slot, b);

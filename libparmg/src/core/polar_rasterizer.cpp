@@ -41,6 +41,9 @@ PolarRasterizer::PolarRasterizer(const PolarGrid& grid, std::shared_ptr<RangeTab
   if (!(grid.azimuth_bins > 0 && grid.azimuth_step_rad > 0.0F && grid.range_bins > 0 && grid.range_step_m > 0.0F)) {
     throw std::invalid_argument("sensor model grid: bins and steps must be positive");
   }
+  if (!std::isfinite(grid.max_range_m())) {
+    throw std::invalid_argument("sensor model grid: range_step_m · range_bins must be finite");
+  }
   if (a0 < -kMaxHalfFovRad || a1 > kMaxHalfFovRad) {
     throw std::invalid_argument("sensor model grid: azimuth range must lie within (-89°, 89°)");
   }
@@ -822,6 +825,7 @@ std::size_t PolarRasterizer::ApplyFree(const PolarEvidence& evidence, const Sens
     rows_begin = std::min(rows_begin, run.gy_begin);
     rows_end = std::max(rows_end, run.gy_end);
   }
+  if (rows_begin >= rows_end) return 0;  // no wedge reaches a row of the window
   // Wedges enter the active list at their first row and leave after their last; the list stays
   // in azimuth order, which is the order of their intervals along a row (either direction).
   by_first_row_.resize(runs_.size());

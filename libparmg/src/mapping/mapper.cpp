@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include "parmg/core/error.hpp"
@@ -147,12 +148,12 @@ void Mapper::CheckEvidence(const Sensor& sensor) const {
     throw InputError(who() + "arrays do not match its grid");
   }
   const float max_range = g.max_range_m();
-  // 0 <= los <= free <= max_range (which also rules out NaN and infinities), tested branch-free
+  // 0 <= los <= free <= max_range, free finite (so NaN and infinities fail), tested branch-free
   // over all bins (it vectorises); the bin is looked for only when one fails.
   bool reaches_ok = true;
   for (std::size_t k = 0; k < g.azimuth_bins; ++k) {
     const float los = e.los_reach_m[k], fr = e.free_reach_m[k];
-    reaches_ok &= (los >= 0.0F) & (fr >= los) & (fr <= max_range);
+    reaches_ok &= (los >= 0.0F) & (fr >= los) & (fr <= max_range) & (fr < std::numeric_limits<float>::infinity());
   }
   for (std::size_t k = 0; !reaches_ok && k < g.azimuth_bins; ++k) {
     const float los = e.los_reach_m[k], fr = e.free_reach_m[k];

@@ -69,7 +69,9 @@ class ScrollingLayers {
 
   [[nodiscard]] float* static_layer() { return static_.data(); }
   [[nodiscard]] const float* static_layer() const { return static_.data(); }
-  [[nodiscard]] float* dynamic_layer() { return dynamic_.data(); }
+  /// The dynamic layer's raw values: the decayed values divided by deferred_decay() (they are the
+  /// values themselves when no decay is deferred). Written only through SetDynamic, so that every
+  /// non-zero value is tracked (ActivateDynamic) and read right while a decay is deferred.
   [[nodiscard]] const float* dynamic_layer() const { return dynamic_.data(); }
 
   /// Marks a dynamic slot as holding a non-zero value (so DecayDynamic visits it). Idempotent.

@@ -85,7 +85,10 @@ class Mapper {
   void RenderEgoView(const Eigen::Isometry3d& world_from_ego, EgoGrid& out) const;
 
   [[nodiscard]] std::int64_t ego_size_cells() const { return ego_size_; }
-  /// The accumulated layers, with the dynamic layer decayed to the last integrated scan.
+  /// The accumulated layers, with the dynamic layer decayed to the last integrated scan. The
+  /// reference holds until the next Integrate (which may defer a decay again). This and the ego
+  /// views apply the deferred decay, so, although const, they must not run concurrently with
+  /// each other on one Mapper (the Mapper is not meant to be shared between threads).
   [[nodiscard]] const ScrollingLayers& layers() const {
     layers_.ApplyDeferredDecay();
     return layers_;
