@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <new>
 
 #include <sys/mman.h>
@@ -133,10 +134,14 @@ void ScrollingLayers::ActivateDynamic(std::size_t slot) {
 }
 
 void ScrollingLayers::DecayDynamic(float factor, float forget_below) {
+  ScaleTracked(factor, forget_below, -std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity());
+}
+
+void ScrollingLayers::ScaleTracked(float factor, float forget_below, float lo, float hi) {
   std::size_t keep = 0;
   for (const std::uint32_t slot : active_) {
     float& value = dynamic_[slot];
-    value *= factor;
+    value = std::min(std::max(value * factor, lo), hi);
     if (std::abs(value) < forget_below) {
       value = 0.0F;
       active_flag_[slot] = 0;
@@ -147,10 +152,6 @@ void ScrollingLayers::DecayDynamic(float factor, float forget_below) {
   active_.resize(keep);
 }
 
-}  // namespace parmg
-
-namespace parmg {
-
 void ScrollingLayers::DeferDecay(float factor, float forget_below, float limit) {
   deferred_ *= factor;
   deferred_forget_below_ = forget_below;
@@ -160,20 +161,8 @@ void ScrollingLayers::DeferDecay(float factor, float forget_below, float limit) 
 
 void ScrollingLayers::ApplyDeferredDecay() {
   if (deferred_ == 1.0F) return;
-  const float factor = deferred_, lo = -deferred_limit_, hi = deferred_limit_;
-  std::size_t keep = 0;
-  for (const std::uint32_t slot : active_) {
-    float& value = dynamic_[slot];
-    // (value / factor) · factor can exceed a clamped value by a rounding step: clamp again.
-    value = std::min(std::max(value * factor, lo), hi);
-    if (std::abs(value) < deferred_forget_below_) {
-      value = 0.0F;
-      active_flag_[slot] = 0;
-    } else {
-      active_[keep++] = slot;
-    }
-  }
-  active_.resize(keep);
+  // (value / factor) · factor can exceed a clamped value by a rounding step: clamp again.
+  ScaleTracked(deferred_, deferred_forget_below_, -deferred_limit_, deferred_limit_);
   deferred_ = 1.0F;
 }
 

@@ -116,6 +116,8 @@ class ScrollingLayers {
   // Resets and stops tracking the dynamic slots in ring columns [first_col, first_col + cols)
   // and ring rows [first_row, first_row + rows) (both wrapping).
   void ForgetDynamic(std::int64_t first_col, std::int64_t cols, std::int64_t first_row, std::int64_t rows);
+  // Tracked values <- clamp(value · factor, lo, hi); those below forget_below become 0, untracked.
+  void ScaleTracked(float factor, float forget_below, float lo, float hi);
 
   double resolution_m_;
   std::int64_t side_;
