@@ -218,39 +218,57 @@ __attribute__((target("avx512f,avx512dq"))) std::size_t SampleSpansAvx512(PatchR
   const __m512 azimuth0 = _mm512_set1_ps(p.azimuth0), inv_azimuth_step = _mm512_set1_ps(p.inv_azimuth_step);
   const __m512 range_bins = _mm512_set1_ps(p.range_bins), azimuth_bins = _mm512_set1_ps(p.azimuth_bins);
   const __m512i azimuth_bins_i = _mm512_set1_epi32(static_cast<std::int32_t>(p.azimuth_bins_u));
+  // Sixteen cells of one span, or two spans of at most eight cells each in the two halves (most
+  // of a patch's spans are short): the same operations per lane either way.
+  const __m512 pair_idx = _mm512_setr_ps(0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7);
+  const __m512i pair_col = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7);
+  constexpr __mmask16 kHigh = 0xFF00;
   std::size_t hits = 0;
-  for (std::size_t k = 0; k < count; ++k) {
+  std::size_t k = 0;
+  std::int32_t i0 = 0;  // the first cell of span k not sampled yet
+  while (k < count) {
     const PatchSpan& span = spans[k];
-    const __m512 qx0 = _mm512_set1_ps(span.qx0);
-    const __m512 s_qy = _mm512_set1_ps(p.sin_yaw * span.qy), c_qy = _mm512_set1_ps(p.cos_yaw * span.qy);
-    const __m512 n = _mm512_set1_ps(static_cast<float>(span.n));
-    for (std::int32_t i0 = 0; i0 < span.n; i0 += 16) {
-      const __m512 idx = _mm512_add_ps(_mm512_set1_ps(static_cast<float>(i0)), lanes);
-      const __m512 qx = _mm512_add_ps(qx0, _mm512_mul_ps(idx, res));
-      const __m512 u = _mm512_add_ps(_mm512_mul_ps(c, qx), s_qy);
-      const __m512 v = _mm512_add_ps(_mm512_mul_ps(ns, qx), c_qy);
-      const __m512 r = _mm512_sqrt_ps(_mm512_add_ps(_mm512_mul_ps(u, u), _mm512_mul_ps(v, v)));
-      const __m512 a = detail::FastAtan2Avx512(v, u);
-      const __m512 fi = _mm512_mul_ps(_mm512_sub_ps(r, range0), inv_range_step);
-      const __m512 fj = _mm512_mul_ps(_mm512_sub_ps(a, azimuth0), inv_azimuth_step);
-      const __mmask16 inside = _mm512_cmp_ps_mask(fi, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(fj, zero, _CMP_GE_OQ) &
-                               _mm512_cmp_ps_mask(fi, range_bins, _CMP_LT_OQ) &
-                               _mm512_cmp_ps_mask(fj, azimuth_bins, _CMP_LT_OQ) &
-                               _mm512_cmp_ps_mask(idx, n, _CMP_LT_OQ);
-      if (inside == 0) continue;
-      const __m512i bin =
-          _mm512_add_epi32(_mm512_mullo_epi32(_mm512_cvttps_epi32(fi), azimuth_bins_i), _mm512_cvttps_epi32(fj));
-      const __m512 value = _mm512_mask_i32gather_ps(zero, inside, bin, p.values, 4);
-      const __mmask16 nonzero = _mm512_mask_cmp_ps_mask(inside, value, zero, _CMP_NEQ_UQ);  // as `!(v == 0)`
-      if (nonzero == 0) continue;
-      // Compressed in registers and stored whole (the outputs have 16 spare slots): a masked
-      // compress straight to memory is several times slower on Intel cores.
-      _mm512_storeu_ps(hit_value + hits, _mm512_maskz_compress_ps(nonzero, value));
-      _mm512_storeu_si512(hit_col + hits,
-                          _mm512_maskz_compress_epi32(nonzero, _mm512_add_epi32(_mm512_set1_epi32(i0), lane_i)));
-      _mm512_storeu_si512(hit_span + hits, _mm512_set1_epi32(static_cast<std::int32_t>(k)));
-      hits += static_cast<std::size_t>(__builtin_popcount(nonzero));
+    __m512 idx = _mm512_add_ps(_mm512_set1_ps(static_cast<float>(i0)), lanes);
+    __m512 qx0 = _mm512_set1_ps(span.qx0);
+    __m512 s_qy = _mm512_set1_ps(p.sin_yaw * span.qy), c_qy = _mm512_set1_ps(p.cos_yaw * span.qy);
+    __m512 n = _mm512_set1_ps(static_cast<float>(span.n));
+    __m512i col = _mm512_add_epi32(_mm512_set1_epi32(i0), lane_i);
+    __m512i id = _mm512_set1_epi32(static_cast<std::int32_t>(k));
+    if (i0 == 0 && span.n <= 8 && k + 1 < count && spans[k + 1].n <= 8) {
+      const PatchSpan& next = spans[k + 1];
+      idx = pair_idx, col = pair_col;
+      qx0 = _mm512_mask_mov_ps(qx0, kHigh, _mm512_set1_ps(next.qx0));
+      s_qy = _mm512_mask_mov_ps(s_qy, kHigh, _mm512_set1_ps(p.sin_yaw * next.qy));
+      c_qy = _mm512_mask_mov_ps(c_qy, kHigh, _mm512_set1_ps(p.cos_yaw * next.qy));
+      n = _mm512_mask_mov_ps(n, kHigh, _mm512_set1_ps(static_cast<float>(next.n)));
+      id = _mm512_mask_mov_epi32(id, kHigh, _mm512_set1_epi32(static_cast<std::int32_t>(k + 1)));
+      k += 2;
+    } else if ((i0 += 16) >= span.n) {
+      ++k, i0 = 0;
     }
+    const __m512 qx = _mm512_add_ps(qx0, _mm512_mul_ps(idx, res));
+    const __m512 u = _mm512_add_ps(_mm512_mul_ps(c, qx), s_qy);
+    const __m512 v = _mm512_add_ps(_mm512_mul_ps(ns, qx), c_qy);
+    const __m512 r = _mm512_sqrt_ps(_mm512_add_ps(_mm512_mul_ps(u, u), _mm512_mul_ps(v, v)));
+    const __m512 a = detail::FastAtan2Avx512(v, u);
+    const __m512 fi = _mm512_mul_ps(_mm512_sub_ps(r, range0), inv_range_step);
+    const __m512 fj = _mm512_mul_ps(_mm512_sub_ps(a, azimuth0), inv_azimuth_step);
+    const __mmask16 inside = _mm512_cmp_ps_mask(fi, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(fj, zero, _CMP_GE_OQ) &
+                             _mm512_cmp_ps_mask(fi, range_bins, _CMP_LT_OQ) &
+                             _mm512_cmp_ps_mask(fj, azimuth_bins, _CMP_LT_OQ) & _mm512_cmp_ps_mask(idx, n, _CMP_LT_OQ);
+    if (inside == 0) continue;
+    const __m512i bin =
+        _mm512_add_epi32(_mm512_mullo_epi32(_mm512_cvttps_epi32(fi), azimuth_bins_i), _mm512_cvttps_epi32(fj));
+    const __m512 value = _mm512_mask_i32gather_ps(zero, inside, bin, p.values, 4);
+    const __mmask16 nonzero = _mm512_mask_cmp_ps_mask(inside, value, zero, _CMP_NEQ_UQ);  // as `!(v == 0)`
+    if (nonzero == 0) continue;
+    // Compressed in registers and stored whole (the outputs have 16 spare slots): a masked
+    // compress straight to memory is several times slower on Intel cores. Lane order is span
+    // order, then column order, as in the scalar code.
+    _mm512_storeu_ps(hit_value + hits, _mm512_maskz_compress_ps(nonzero, value));
+    _mm512_storeu_si512(hit_col + hits, _mm512_maskz_compress_epi32(nonzero, col));
+    _mm512_storeu_si512(hit_span + hits, _mm512_maskz_compress_epi32(nonzero, id));
+    hits += static_cast<std::size_t>(__builtin_popcount(nonzero));
   }
   return hits;
 }
