@@ -121,19 +121,21 @@ Action RegisterBench(CLI::App& app) {
       "Time the engine on a synthetic five-radar load (integration and ego view), with OctoMap and MRPT "
       "on the same detections; one core");
   sub->add_flag("--json", opt->json, "Print the results as JSON (schema in docs/bench-json.md)");
-  sub->add_option("--resolution", opt->resolution_m,
-                  "Cell edge in metres; default: the sweep 101, 201, 401, 601, 801, 1601 cells per side");
+  CLI::Option* resolution =
+      sub->add_option("--resolution", opt->resolution_m,
+                      "Cell edge in metres; default: the sweep 101, 201, 401, 601, 801, 1601 cells per side");
   sub->add_option("--edge", opt->edge_m, "Ego-view edge in metres")->capture_default_str();
   sub->add_option("--frames", opt->frames, "Fused frames (five scans each) per size")->capture_default_str();
   sub->add_option("--config", opt->config, "Config with the sensor model and radar mounts")->capture_default_str();
   sub->add_option("--seed", opt->seed, "Seed of the synthetic load")->capture_default_str();
   sub->add_flag("--no-peers", opt->no_peers, "Skip OctoMap and MRPT");
 
-  return [opt]() {
+  return [opt, resolution]() {
     if (opt->frames < 1) throw InputError("--frames: must be at least 1, got " + std::to_string(opt->frames));
     if (!(opt->edge_m > 0.0) || !std::isfinite(opt->edge_m)) throw InputError("--edge: must be a positive number");
-    if (opt->resolution_m < 0.0 || !std::isfinite(opt->resolution_m)) {
-      throw InputError("--resolution: must be a positive number");
+    const bool one_resolution = resolution->count() > 0;  // given, even as 0: then it must be valid
+    if (one_resolution && !(opt->resolution_m > 0.0 && std::isfinite(opt->resolution_m))) {
+      throw InputError("--resolution: must be a positive number, got " + std::to_string(opt->resolution_m));
     }
     const ConfigFile config = LoadConfigFile(opt->config);
     if (config.sensors.empty()) throw InputError(opt->config + ": sensors: the bench needs radar mounts");
@@ -144,7 +146,7 @@ Action RegisterBench(CLI::App& app) {
     const std::vector<bench::LoadFrame> load = bench::MakeLoad(config.sensors, spec);
 
     std::vector<double> resolutions;
-    if (opt->resolution_m > 0.0) {
+    if (one_resolution) {
       resolutions.push_back(opt->resolution_m);
     } else {
       for (const int cells : {101, 201, 401, 601, 801, 1601}) resolutions.push_back(opt->edge_m / (cells - 1));

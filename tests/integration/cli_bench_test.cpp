@@ -40,8 +40,12 @@ TEST(CliBench, TextTableAndBadOptions) {
   r = RunParmg("bench --frames 0");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("--frames: must be at least 1"), std::string::npos) << r.err;
-  r = RunParmg("bench --resolution -1");
-  EXPECT_EQ(r.exit_code, 1);
+  for (const char* bad : {"-1", "0", "nan"}) {  // 0 is not "the default sweep"
+    r = RunParmg(std::string("bench --frames 1 --no-peers --resolution ") + bad);
+    EXPECT_EQ(r.exit_code, 1) << bad;
+    EXPECT_NE(r.err.find("--resolution: must be a positive number"), std::string::npos) << bad << ": " << r.err;
+    EXPECT_EQ(r.out, "") << bad;
+  }
   r = RunParmg("bench --config /nonexistent.yaml --frames 1");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("/nonexistent.yaml: no such config file"), std::string::npos) << r.err;
