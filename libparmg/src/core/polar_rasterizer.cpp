@@ -322,8 +322,8 @@ void PolarRasterizer::CollectOccupied(const PolarEvidence& evidence, const Senso
     b.peak_x = pose.x_m + c * pu - s * pv;
     b.peak_y = pose.y_m + s * pu + c * pv;
     b.x_lo = b.x_hi = b.peak_x, b.y_lo = b.y_hi = b.peak_y;
-    b.e0 = a0 + pose.yaw_rad, b.e1 = a_end + pose.yaw_rad;
-    b.d0x = std::cos(b.e0), b.d0y = std::sin(b.e0), b.d1x = std::cos(b.e1), b.d1y = std::sin(b.e1);
+    const double e0 = a0 + pose.yaw_rad, e1 = a_end + pose.yaw_rad;  // world azimuths of its edges
+    b.d0x = std::cos(e0), b.d0y = std::sin(e0), b.d1x = std::cos(e1), b.d1y = std::sin(e1);
     auto extend_xy = [&](double x, double y) {
       b.x_lo = std::min(b.x_lo, x), b.x_hi = std::max(b.x_hi, x), b.y_lo = std::min(b.y_lo, y),
       b.y_hi = std::max(b.y_hi, y);

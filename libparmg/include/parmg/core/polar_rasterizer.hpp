@@ -146,8 +146,8 @@ class PolarRasterizer {
   std::vector<Touched> touched_;
   struct PatchBox {  // a patch in the map plane, for one scan
     double peak_x, peak_y, x_lo, x_hi, y_lo, y_hi;
-    double e0, e1, d0x, d0y, d1x, d1y;  // world azimuths of its edges and their directions
-    bool isolated;                      // its box meets no other patch's
+    double d0x, d0y, d1x, d1y;  // directions of its edges in the world
+    bool isolated;              // its box meets no other patch's
   };
   std::vector<PatchBox> boxes_;
   // One patch's candidate row spans, and the cells with evidence: span, column, value.
