@@ -10,6 +10,7 @@ add_executable(parmg
   map_scene.cpp
   simulate_command.cpp
   plugins_command.cpp
+  quality_bench.cpp
   report.cpp
 )
 parmg_target_defaults(parmg)

@@ -23,6 +23,7 @@
 #include "commands.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
+#include "quality_bench.hpp"
 
 namespace parmg::cli {
 namespace {
@@ -112,8 +113,10 @@ Action RegisterBench(CLI::App& app) {
     double edge_m = 100.0;
     int frames = 100;
     bool no_peers = false;
-    std::string config = DefaultConfig();
+    std::vector<std::string> configs;
     std::uint32_t seed = 1;
+    bool quality = false;
+    QualityOptions q;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -126,19 +129,39 @@ Action RegisterBench(CLI::App& app) {
                       "Cell edge in metres; default: the sweep 101, 201, 401, 601, 801, 1601 cells per side");
   sub->add_option("--edge", opt->edge_m, "Ego-view edge in metres")->capture_default_str();
   sub->add_option("--frames", opt->frames, "Fused frames (five scans each) per size")->capture_default_str();
-  sub->add_option("--config", opt->config, "Config with the sensor model and radar mounts")->capture_default_str();
+  sub->add_option("--config", opt->configs,
+                  "Config with the sensor model and radar mounts (default nuscenes); with --quality, the "
+                  "configurations to compare (repeatable; default thesis, line_of_sight, nuscenes)");
+  sub->add_flag("--quality", opt->quality,
+                "Compare configurations on simulated scenes against their visible ground truth instead of timing");
+  sub->add_option("--seeds", opt->q.seeds, "With --quality: simulator seeds, e.g. 101-108 or 1,4,7-9")
+      ->capture_default_str();
+  sub->add_option("--duration", opt->q.duration_s, "With --quality: seconds per simulated scene")
+      ->capture_default_str();
+  sub->add_option("--set", opt->q.sets, "With --quality: override a config key in every configuration (repeatable)");
+  sub->add_option("--jobs", opt->q.jobs, "With --quality: scenes mapped in parallel")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
   sub->add_option("--seed", opt->seed, "Seed of the synthetic load")->capture_default_str();
   sub->add_flag("--no-peers", opt->no_peers, "Skip OctoMap and MRPT");
 
   return [opt, resolution]() {
+    if (opt->quality) {
+      opt->q.json = opt->json;
+      opt->q.configs = opt->configs;
+      if (resolution->count() > 0) opt->q.resolution_m = opt->resolution_m;
+      return RunQualityBench(opt->q);
+    }
+    if (opt->configs.size() > 1) throw InputError("--config: one config for the timing bench (several: --quality)");
+    const std::string config_path = opt->configs.empty() ? DefaultConfig() : ResolveConfig(opt->configs.front());
     if (opt->frames < 1) throw InputError("--frames: must be at least 1, got " + std::to_string(opt->frames));
     if (!(opt->edge_m > 0.0) || !std::isfinite(opt->edge_m)) throw InputError("--edge: must be a positive number");
     const bool one_resolution = resolution->count() > 0;  // given, even as 0: then it must be valid
     if (one_resolution && !(opt->resolution_m > 0.0 && std::isfinite(opt->resolution_m))) {
       throw InputError("--resolution: must be a positive number, got " + std::to_string(opt->resolution_m));
     }
-    const ConfigFile config = LoadConfigFile(opt->config);
-    if (config.sensors.empty()) throw InputError(opt->config + ": sensors: the bench needs radar mounts");
+    const ConfigFile config = LoadConfigFile(config_path);
+    if (config.sensors.empty()) throw InputError(config_path + ": sensors: the bench needs radar mounts");
     bench::LoadSpec spec;
     spec.frames = opt->frames;
     spec.seed = opt->seed;
@@ -153,7 +176,7 @@ Action RegisterBench(CLI::App& app) {
     }
     std::cerr << fmt::format("bench: parmg ({} size(s), {} frames) in a process of its own ...\n", resolutions.size(),
                              spec.frames);
-    const Json engine = RunEngineProcess(opt->config, opt->edge_m, spec.frames, spec.seed, resolutions);
+    const Json engine = RunEngineProcess(config_path, opt->edge_m, spec.frames, spec.seed, resolutions);
     const double baseline_rss = engine["baseline_rss_mb"].get<double>();
     Json results = Json::array();
     for (std::size_t k = 0; k < resolutions.size(); ++k) {
@@ -204,7 +227,7 @@ Action RegisterBench(CLI::App& app) {
                    {"speed_mps", spec.speed_mps},
                    {"yaw_rate_radps", spec.yaw_rate_radps},
                    {"seed", spec.seed},
-                   {"config", opt->config}};
+                   {"config", config_path}};
     doc["edge_m"] = opt->edge_m;
     doc["baseline_rss_mb"] = baseline_rss;
     doc["results"] = results;

@@ -17,6 +17,10 @@ std::string ConfigDir();
 /// ConfigDir() + "/nuscenes.yaml", the default config of every command.
 std::string DefaultConfig();
 
+/// A config file's path, or a bare preset name ("thesis") resolved to ConfigDir()/<name>.yaml;
+/// InputError naming the value when it is neither.
+std::string ResolveConfig(const std::string& name_or_path);
+
 /// The radars of a config's `sensors:` list, as the simulator places them (simulate_command.cpp).
 std::vector<sim::SimRadar> RadarsFromConfig(const std::string& config_path);
 

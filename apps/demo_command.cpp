@@ -92,70 +92,95 @@ Action RegisterDemo(CLI::App& app) {
     extras.ground_truth = std::make_shared<const GroundTruth>(extras.ground_truth_path);
     MapVideo video(out / "demo.mp4", so.radar.cycle_hz);
     const std::int64_t start_us = in.cycles.front().stamp_us;
-    extras.on_view = [&](const EgoGrid& view, const Cycle& cycle) {
-      if (cycle.sensor != "RADAR_FRONT") return;
-      video.Add(view, fmt::format("{} (simulated)  t = {:4.1f} s  {:.3g} m cells", scene.name,
-                                  static_cast<double>(cycle.stamp_us - start_us) * 1e-6, view.resolution_m));
-    };
     Progress progress;
     progress.scenes = 1;
     std::cerr << fmt::format("mapping {} scans at {} m ...\n", in.cycles.size(), opt->resolution_m);
     const std::shared_ptr<const SensorModel> model = MakeSensorModel(config.model);
+    EgoGrid final_default;
+    const auto keep_final = [&in](EgoGrid& into) {
+      return [&in, &into](const EgoGrid& view, const Cycle& cycle) {
+        if (&cycle == &in.cycles.back()) into = view;
+      };
+    };
+    extras.on_view = [&, keep = keep_final(final_default)](const EgoGrid& view, const Cycle& cycle) {
+      keep(view, cycle);
+      if (cycle.sensor != "RADAR_FRONT") return;
+      video.Add(view, fmt::format("{} (simulated)  t = {:4.1f} s  {:.3g} m cells", scene.name,
+                                  static_cast<double>(cycle.stamp_us - start_us) * 1e-6, view.resolution_m));
+    };
     const Json s = MapScene(in, config, model, out, mo, dataset.string(), progress, extras);
     video.Close();
-    // The same scene with the LiDAR-style empty area, for comparison.
-    std::cerr << "mapping it again with the line-of-sight empty area ...\n";
-    const ConfigFile los_config = LoadConfigFile(opt->config, {fmt::format("grid.resolution_m={}", opt->resolution_m),
-                                                               "sensor_model.params.empty_area=line_of_sight"});
-    SceneExtras los_extras;
-    los_extras.ground_truth = extras.ground_truth;
-    los_extras.ground_truth_path = extras.ground_truth_path;
-    fs::create_directories(out / "line_of_sight", ec);
-    const Json l = MapScene(in, los_config, MakeSensorModel(los_config.model), out / "line_of_sight", mo,
-                            dataset.string(), progress, los_extras);
+    // The same scene with the thesis's model and with the LiDAR-style empty area, for comparison.
+    struct Comparison {
+      std::string preset, label;
+      Json summary;
+      EgoGrid final_view;
+    };
+    std::vector<Comparison> others = {{"thesis", "thesis", {}, {}}, {"line_of_sight", "line of sight", {}, {}}};
+    for (Comparison& o : others) {
+      std::cerr << fmt::format("mapping it again with config/{}.yaml ...\n", o.preset);
+      const ConfigFile other =
+          LoadConfigFile(ResolveConfig(o.preset), {fmt::format("grid.resolution_m={}", opt->resolution_m)});
+      SceneExtras other_extras;
+      other_extras.ground_truth = extras.ground_truth;
+      other_extras.ground_truth_path = extras.ground_truth_path;
+      other_extras.on_view = keep_final(o.final_view);
+      fs::create_directories(out / o.preset, ec);
+      o.summary = MapScene(in, other, MakeSensorModel(other.model), out / o.preset, mo, dataset.string(), progress,
+                           other_extras);
+    }
+    WritePngSideBySide(out / "compare.png", {&final_default, &others[0].final_view, &others[1].final_view},
+                       {"PARMG default", "thesis (penetrating)", "line of sight"});
     const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     // 3. What came out.
     const Json& m = s["final_metrics"];
     const Json& raw = s["final_raw_metrics"];
-    const Json& acc = s["accuracy"]["final"];
-    const Json& mean = s["accuracy"]["mean_over_frames"];
     const auto cells = s["grid"]["size_cells"].get<long long>();
     const double edge_m = static_cast<double>(cells - 1) * opt->resolution_m;
     fmt::print(
         "\nPARMG demo: a simulated {:.0f} s street scene (seed {}), five ARS 408-21 radars, {} sweeps,\n"
         "mapped at {} m: {} x {} cells = {:.0f} m x {:.0f} m around the vehicle.\n\n",
         opt->duration_s, opt->seed, scene.radar_sweeps, opt->resolution_m, cells, cells, edge_m, edge_m);
-    const Json& lm = l["final_metrics"];
-    const Json& lacc = l["accuracy"]["final"];
-    const Json& lmean = l["accuracy"]["mean_over_frames"];
-    const auto row = [](const std::string& label, const std::string& a, const std::string& b, const std::string& c) {
-      fmt::print("{:<46}{:>12}{:>14}{:>15}\n", label, a, b, c);
-    };
-    row("at the end of the scene", "raw radar", "PARMG", "line of sight");
+    const Json& tm = others[0].summary["final_metrics"];
+    const Json& lm = others[1].summary["final_metrics"];
+    const auto row = [](const std::string& label, const std::string& a, const std::string& b, const std::string& c,
+                        const std::string& d) { fmt::print("{:<40}{:>12}{:>16}{:>16}{:>16}\n", label, a, b, c, d); };
+    row("at the end of the scene", "raw radar", "PARMG", "thesis", "line of sight");
     row("points per fused frame, kept (all ranges)",
-        fmt::format("{:.0f} ± {:.0f}", scene.fused_kept_mean, scene.fused_kept_sd), "", "");
+        fmt::format("{:.0f} ± {:.0f}", scene.fused_kept_mean, scene.fused_kept_sd), "", "", "");
     row("points per fused frame, kept, within 50 m",
-        fmt::format("{:.0f} ± {:.0f}", scene.fused_kept_50m_mean, scene.fused_kept_50m_sd), "", "");
+        fmt::format("{:.0f} ± {:.0f}", scene.fused_kept_50m_mean, scene.fused_kept_50m_sd), "", "", "");
     auto count = [](const Json& v) { return std::to_string(v.get<long long>()); };
-    row("occupied cells", count(raw["occupied"]), count(m["occupied"]), count(lm["occupied"]));
-    row("empty cells", count(raw["empty"]), count(m["empty"]), count(lm["empty"]));
+    row("occupied cells", count(raw["occupied"]), count(m["occupied"]), count(tm["occupied"]), count(lm["occupied"]));
+    row("empty cells", count(raw["empty"]), count(m["empty"]), count(tm["empty"]), count(lm["empty"]));
     row("sparsity (share of unknown cells)", Fixed(raw["sparsity"], 4), Fixed(m["sparsity"], 4),
-        Fixed(lm["sparsity"], 4));
-    row("entropy [bit per cell]", Fixed(raw["entropy"], 4), Fixed(m["entropy"], 4), Fixed(lm["entropy"], 4));
-    fmt::print("\naccuracy against the ground truth, last frame (mean over the {} key frames)\n",
-               s["accuracy"]["frames_scored"].get<long long>());
-    auto both = [](const Json& last, const Json& avg) { return Fixed(last, 3) + " (" + Fixed(avg, 3) + ")"; };
-    for (const auto& [label, key] : std::vector<std::pair<std::string, std::string>>{
-             {"occupied precision (within 1 cell)", "occupied_precision"},
-             {"occupied recall (surfaces the map observed)", "occupied_recall"},
-             {"free-space precision", "free_precision"},
-             {"ROC AUC of the probabilities", "roc_auc"}}) {
-      row(label, "", both(acc[key], mean[key]), both(lacc[key], lmean[key]));
+        Fixed(tm["sparsity"], 4), Fixed(lm["sparsity"], 4));
+    row("entropy [bit per cell]", Fixed(raw["entropy"], 4), Fixed(m["entropy"], 4), Fixed(tm["entropy"], 4),
+        Fixed(lm["entropy"], 4));
+    fmt::print(
+        "\naccuracy against what the ground truth lets the radars see, last key frame (mean over the {} key frames)\n",
+        s["accuracy"]["frames_scored"].get<long long>());
+    auto both = [](const Json& acc, const std::string& key) {
+      return Fixed(acc["final"][key], 3) + " (" + Fixed(acc["mean_over_frames"][key], 3) + ")";
+    };
+    for (const auto& [label, key] :
+         std::vector<std::pair<std::string, std::string>>{{"occupied precision (within 1 cell)", "occupied_precision"},
+                                                          {"occupied recall (visible surfaces)", "occupied_recall"},
+                                                          {"occupied F1", "occupied_f1"},
+                                                          {"free precision", "free_precision"},
+                                                          {"free recall", "free_recall"},
+                                                          {"coverage (visible cells known)", "coverage"},
+                                                          {"IoU occupied", "iou_occupied"},
+                                                          {"IoU free", "iou_free"},
+                                                          {"mIoU", "miou"},
+                                                          {"ROC AUC (unknown at 0.5)", "roc_auc"}}) {
+      row(label, "", both(s["accuracy"], key), both(others[0].summary["accuracy"], key),
+          both(others[1].summary["accuracy"], key));
     }
     fmt::print(
-        "PARMG: the thesis's penetration-aware empty area (config default); line of sight: the same model with\n"
-        "sensor_model.params.empty_area=line_of_sight (LiDAR-style, beams end at the first target).\n");
+        "PARMG: config/nuscenes.yaml (the default, docs/radar-ism.md says why); thesis: config/thesis.yaml (the\n"
+        "thesis's penetration-aware empty area exactly); line of sight: config/line_of_sight.yaml (LiDAR-style).\n");
     const double per_scan = s["timings"]["update_ms_median"].get<double>();
     const double per_frame = s["timings"]["update_ms_total"].get<double>() /
                              static_cast<double>(std::max<std::size_t>(1, scene.fused_frames));
@@ -165,8 +190,8 @@ Action RegisterDemo(CLI::App& app) {
         per_scan, per_frame, std::chrono::duration<double>(t_sim - t0).count(), total_s);
     fmt::print(
         "wrote {}: frames/ ({} key frames as PNG, NPY, PGM + YAML), demo.mp4 ({} frames), metrics.csv,\n"
-        "summary.json, final.png, final.pcd, final.bt, final.ot, line_of_sight/; the simulated nuScenes dataset in "
-        "{}\n",
+        "summary.json, final.png, final.pcd, final.bt, final.ot, compare.png (the three final maps), thesis/,\n"
+        "line_of_sight/; the simulated nuScenes dataset in {}\n",
         out.string(), s["counts"]["frames"].get<long long>(), video.frames(), dataset.string());
     return 0;
   };

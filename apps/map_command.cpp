@@ -79,12 +79,7 @@ Action RegisterMap(CLI::App& app) {
   return [opt]() {
     // A bare name picks a preset from config/.
     std::error_code ec;
-    std::string config_path = opt->config;
-    if (!fs::exists(config_path, ec) && config_path.find('/') == std::string::npos) {
-      const fs::path preset = fs::path(ConfigDir()) / (config_path + ".yaml");
-      if (fs::exists(preset, ec)) config_path = preset.string();
-    }
-    const ConfigFile config = LoadConfigFile(config_path, opt->sets);
+    const ConfigFile config = LoadConfigFile(ResolveConfig(opt->config), opt->sets);
     const fs::path input = opt->input;
     if (!fs::exists(input, ec)) throw InputError(input.string() + ": no such file or folder");
     fs::create_directories(opt->out, ec);

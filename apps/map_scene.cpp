@@ -114,7 +114,12 @@ Json ConfigJson(const ConfigFile& c) {
       {"layers",
        {{"log_odds_limit", m.log_odds_limit},
         {"dynamic_tau_s", m.dynamic_tau_s},
-        {"dynamic_forget_below", m.dynamic_forget_below}}},
+        {"dynamic_forget_below", m.dynamic_forget_below},
+        {"hit_priority_s", m.hit_priority_s},
+        {"shield_above_log_odds", m.shield_above},
+        {"shield_max_drop_log_odds", m.shield_max_drop},
+        {"occlusion_above_log_odds", m.occlusion_above},
+        {"occlusion_margin_m", m.occlusion_margin_m}}},
       {"split",
        {{"method", m.split == DynamicSplit::kVelocity ? "velocity" : "dyn_prop"},
         {"v_dynamic_mps", m.v_dynamic_mps},
@@ -137,15 +142,35 @@ Json Rate(double v) {
   return std::isnan(v) ? Json(nullptr) : Json(v);
 }
 
+}  // namespace
+
+const std::vector<std::pair<const char*, double AccuracyMetrics::*>>& AccuracyScores() {
+  static const std::vector<std::pair<const char*, double AccuracyMetrics::*>> scores = {
+      {"occupied_precision", &AccuracyMetrics::occupied_precision},
+      {"occupied_recall", &AccuracyMetrics::occupied_recall},
+      {"occupied_f1", &AccuracyMetrics::occupied_f1},
+      {"free_precision", &AccuracyMetrics::free_precision},
+      {"free_recall", &AccuracyMetrics::free_recall},
+      {"coverage", &AccuracyMetrics::coverage},
+      {"iou_occupied", &AccuracyMetrics::iou_occupied},
+      {"iou_free", &AccuracyMetrics::iou_free},
+      {"miou", &AccuracyMetrics::miou},
+      {"roc_auc", &AccuracyMetrics::roc_auc}};
+  return scores;
+}
+
+namespace {
+
 Json AccuracyJson(const AccuracyMetrics& a) {
-  return {{"occupied_precision", Rate(a.occupied_precision)},
-          {"occupied_recall", Rate(a.occupied_recall)},
-          {"free_precision", Rate(a.free_precision)},
-          {"roc_auc", Rate(a.roc_auc)},
-          {"map_occupied", a.map_occupied},
-          {"map_empty", a.map_empty},
-          {"surface_observed", a.surface_observed},
-          {"scored_cells", a.scored_cells}};
+  Json j;
+  for (const auto& [name, member] : AccuracyScores()) j[name] = Rate(a.*member);
+  j["visible_surface"] = a.visible_surface;
+  j["visible_free"] = a.visible_free;
+  j["map_occupied"] = a.map_occupied;
+  j["map_empty"] = a.map_empty;
+  j["map_known"] = a.map_known;
+  j["surface_empty"] = a.surface_empty;
+  return j;
 }
 
 // Mean of the defined (non-NaN) values.
@@ -181,7 +206,7 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
   const auto t_start = Clock::now();
   const fs::path frames = dir / "frames";
   std::error_code ec;
-  fs::create_directories(frames, ec);
+  if (!opt.scores_only) fs::create_directories(frames, ec);
   if (ec) throw InputError(frames.string() + ": cannot create: " + ec.message());
 
   // Sensors: a sensor's own model from the config, else the one a sequence names for it (with no
@@ -216,15 +241,24 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
   const RadarFilter filter(config.mapper.filter);
   const auto occupied_z = static_cast<float>(config.mapper.reference_view_in_ego.z());
 
+  // Scores against what the ground truth lets the radars see (docs/map-outputs.md, "Accuracy").
+  std::unique_ptr<VisibleGroundTruth> visible;
+  if (extras.ground_truth) {
+    RadarFieldOfView fov;
+    fov.range_gate_m = config.mapper.filter.max_range_m;
+    visible = std::make_unique<VisibleGroundTruth>(extras.ground_truth, config.mapper.resolution_m, fov);
+  }
+  const bool full = !opt.scores_only;
   std::ostringstream csv;
   csv << "timestamp_us,sensor,points_in,points_kept,dynamic,occupied,empty,unknown,sparsity,entropy,"
-         "raw_occupied,raw_sparsity,raw_entropy,emitted,gt_occupied_precision,gt_occupied_recall,"
-         "gt_free_precision,gt_roc_auc,update_ms\n";
+         "raw_occupied,raw_sparsity,raw_entropy,emitted";
+  for (const auto& score : AccuracyScores()) csv << ",gt_" << score.first;
+  csv << ",update_ms\n";
   std::vector<std::uint8_t> labels;
   AccuracyMetrics accuracy;
   std::size_t frames_scored = 0;
   bool last_scored = false;  // the last scan's view was scored already: its scores are the final ones
-  RateMean mean_precision, mean_recall, mean_free, mean_auc;
+  std::vector<RateMean> means(AccuracyScores().size());
   std::map<std::string, std::vector<Eigen::Vector3d>> last_world_detections;  // the raw baseline
   std::vector<RadarDetection> kept;
   EgoGrid view;
@@ -251,26 +285,13 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
     update_ms.push_back(ms);
     points_in += stats.detections_in;
     points_kept += stats.detections_kept;
-
-    // The raw baseline: the latest kept detections of every radar, on the same ego grid.
-    filter.Apply(scan.detections, kept);
-    auto& world = last_world_detections[c.sensor];
-    world.clear();
     const auto mount =
         std::find_if(sensors.begin(), sensors.end(), [&](const SensorSetup& s) { return s.name == c.sensor; });
-    for (const RadarDetection& d : kept)
-      world.push_back(c.world_from_ego * mount->ego_from_sensor * Eigen::Vector3d(d.x_m, d.y_m, d.z_m));
-    mapper.RenderEgoView(view);
-    const Eigen::Isometry3d ego_from_world = c.world_from_ego.inverse();
-    std::vector<std::pair<float, float>> raw;
-    for (const auto& [sensor, points] : last_world_detections) {
-      for (const Eigen::Vector3d& p : points) {
-        const Eigen::Vector3d e = ego_from_world * p - config.mapper.reference_view_in_ego;
-        raw.emplace_back(static_cast<float>(e.x()), static_cast<float>(e.y()));
-      }
+    if (visible) {
+      const Eigen::Isometry3d world_from_sensor = c.world_from_ego * mount->ego_from_sensor;
+      visible->AddScan(c.stamp_us, world_from_sensor.translation().x(), world_from_sensor.translation().y(),
+                       YawOf(world_from_sensor));
     }
-    map_metrics = ComputeMetrics(view.probability);
-    raw_metrics = RawDetectionMetrics(raw, view.size_cells, view.resolution_m);
 
     bool emit = false;
     if (by_key_frames) {
@@ -279,42 +300,61 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
       emit = true;
       while (next_emit <= c.stamp_us) next_emit += cadence_us;
     }
-    if (emit) {
+    if (full || emit || i + 1 == in.cycles.size()) mapper.RenderEgoView(view);
+    if (full) {
+      // The raw baseline: the latest kept detections of every radar, on the same ego grid.
+      filter.Apply(scan.detections, kept);
+      auto& world = last_world_detections[c.sensor];
+      world.clear();
+      for (const RadarDetection& d : kept)
+        world.push_back(c.world_from_ego * mount->ego_from_sensor * Eigen::Vector3d(d.x_m, d.y_m, d.z_m));
+      const Eigen::Isometry3d ego_from_world = c.world_from_ego.inverse();
+      std::vector<std::pair<float, float>> raw;
+      for (const auto& [sensor, points] : last_world_detections) {
+        for (const Eigen::Vector3d& p : points) {
+          const Eigen::Vector3d e = ego_from_world * p - config.mapper.reference_view_in_ego;
+          raw.emplace_back(static_cast<float>(e.x()), static_cast<float>(e.y()));
+        }
+      }
+      map_metrics = ComputeMetrics(view.probability);
+      raw_metrics = RawDetectionMetrics(raw, view.size_cells, view.resolution_m);
+    }
+    if (emit && full) {
       WriteFrame(frames, std::to_string(c.stamp_us), view, occupied_z, opt.frames_3d, mapper.layers());
       ++frames_written;
     }
-    const bool scored = emit && extras.ground_truth;
+    const bool scored = emit && visible;
     last_scored = scored;
     if (scored) {
-      extras.ground_truth->Label(view, labels);
-      accuracy = ScoreAgainstGroundTruth(view.probability, labels, view.size_cells);
+      visible->Label(view, labels);
+      accuracy = ScoreAgainstVisibleTruth(view.probability, labels, view.size_cells);
       ++frames_scored;
-      mean_precision.Add(accuracy.occupied_precision);
-      mean_recall.Add(accuracy.occupied_recall);
-      mean_free.Add(accuracy.free_precision);
-      mean_auc.Add(accuracy.roc_auc);
+      for (std::size_t k = 0; k < means.size(); ++k) means[k].Add(accuracy.*(AccuracyScores()[k].second));
     }
     if (extras.on_view) extras.on_view(view, c);
-    csv << c.stamp_us << ',' << c.sensor << ',' << stats.detections_in << ',' << stats.detections_kept << ','
-        << stats.dynamic_detections << ',' << map_metrics.occupied << ',' << map_metrics.empty << ','
-        << map_metrics.unknown << ',' << Csv(map_metrics.sparsity) << ',' << Csv(map_metrics.entropy) << ','
-        << raw_metrics.occupied << ',' << Csv(raw_metrics.sparsity) << ',' << Csv(raw_metrics.entropy) << ','
-        << (emit ? 1 : 0) << ',';
-    if (scored) {
-      csv << CsvRate(accuracy.occupied_precision) << ',' << CsvRate(accuracy.occupied_recall) << ','
-          << CsvRate(accuracy.free_precision) << ',' << CsvRate(accuracy.roc_auc);
-    } else {
-      csv << ",,,";
+    if (full) {
+      csv << c.stamp_us << ',' << c.sensor << ',' << stats.detections_in << ',' << stats.detections_kept << ','
+          << stats.dynamic_detections << ',' << map_metrics.occupied << ',' << map_metrics.empty << ','
+          << map_metrics.unknown << ',' << Csv(map_metrics.sparsity) << ',' << Csv(map_metrics.entropy) << ','
+          << raw_metrics.occupied << ',' << Csv(raw_metrics.sparsity) << ',' << Csv(raw_metrics.entropy) << ','
+          << (emit ? 1 : 0);
+      for (const auto& score : AccuracyScores()) csv << ',' << (scored ? CsvRate(accuracy.*(score.second)) : "");
+      csv << ',' << Csv(ms) << '\n';
     }
-    csv << ',' << Csv(ms) << '\n';
     const double elapsed = std::chrono::duration<double>(Clock::now() - t_loop).count();
     if (i % 25 == 0)
       progress.Status(in.name, i + 1, in.cycles.size(), elapsed > 0 ? static_cast<double>(i + 1) / elapsed : 0.0);
   }
+  if (visible && frames_scored == 0) {
+    throw InputError("scene " + in.name + ": no frame to score against " + extras.ground_truth_path +
+                     (by_key_frames ? " (the scene has no key frame)" : ""));
+  }
 
   // Once per scene: the final view and the 3D exports of the accumulated map.
-  WriteFrame(dir, "final", view, occupied_z, true, mapper.layers());
-  WriteFileAtomically(dir / "metrics.csv", [&](std::ostream& o) { o << csv.str(); });
+  if (full) {
+    WriteFrame(dir, "final", view, occupied_z, true, mapper.layers());
+    WriteFileAtomically(dir / "metrics.csv", [&](std::ostream& o) { o << csv.str(); });
+  }
 
   std::sort(update_ms.begin(), update_ms.end());
   Json summary;
@@ -343,25 +383,32 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
                         {"update_ms_total", std::accumulate(update_ms.begin(), update_ms.end(), 0.0)}};
   summary["final_metrics"] = MetricsJson(map_metrics);
   summary["final_raw_metrics"] = MetricsJson(raw_metrics);
-  if (extras.ground_truth) {
+  if (visible) {
     if (!last_scored) {
-      extras.ground_truth->Label(view, labels);
-      accuracy = ScoreAgainstGroundTruth(view.probability, labels, view.size_cells);
+      visible->Label(view, labels);
+      accuracy = ScoreAgainstVisibleTruth(view.probability, labels, view.size_cells);
     }
+    if (full) {
+      // What the map is scored against, drawn like a map: surfaces occupied, visible free empty.
+      EgoGrid truth = view;
+      for (std::size_t k = 0; k < labels.size(); ++k)
+        truth.probability[k] = labels[k] == kVisibleSurface ? 1.0F : labels[k] == kVisibleFree ? 0.0F : 0.5F;
+      WritePng(dir / "final_visible_truth.png", truth);
+      WriteNpy(dir / "final_visible_truth.npy", truth);
+    }
+    Json mean;
+    for (std::size_t k = 0; k < means.size(); ++k) mean[AccuracyScores()[k].first] = means[k].Value();
     summary["accuracy"] = {{"ground_truth", extras.ground_truth_path},
+                           {"definition", "visible ground truth, ray-cast from the radars (docs/map-outputs.md)"},
                            {"tolerance_cells", 1},
                            {"frames_scored", frames_scored},
                            {"final", AccuracyJson(accuracy)},
-                           {"mean_over_frames",
-                            {{"occupied_precision", mean_precision.Value()},
-                             {"occupied_recall", mean_recall.Value()},
-                             {"free_precision", mean_free.Value()},
-                             {"roc_auc", mean_auc.Value()}}}};
+                           {"mean_over_frames", mean}};
   } else {
     summary["accuracy"] = nullptr;
   }
   summary["complete"] = true;
-  WriteFileAtomically(dir / "summary.json", [&](std::ostream& o) { o << summary.dump(2) << "\n"; });
+  if (full) WriteFileAtomically(dir / "summary.json", [&](std::ostream& o) { o << summary.dump(2) << "\n"; });
   return summary;
 }
 

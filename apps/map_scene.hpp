@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "parmg/core/accuracy.hpp"
 #include "parmg/core/radar_scan.hpp"
 #include "parmg/io/config_file.hpp"
 #include "parmg/io/ground_truth.hpp"
@@ -36,6 +37,7 @@ struct MapOptions {
   double cadence_hz = 0.0;  // 0: every key frame (nuScenes), 2 Hz (sequences)
   bool frames_3d = false;
   bool ground_truth = true;  // score against parmg_ground_truth/<scene>/ when the dataroot has it
+  bool scores_only = false;  // write nothing, render only the scored views (parmg bench --quality)
 };
 
 // One radar cycle of a scene, with what is needed to read and place it.
@@ -86,6 +88,9 @@ struct SceneExtras {
   // Called after every integrated scan with the ego view of the accumulated map.
   std::function<void(const EgoGrid& view, const Cycle& cycle)> on_view;
 };
+
+// The accuracy scores, by name, in the order of metrics.csv and summary.json.
+const std::vector<std::pair<const char*, double AccuracyMetrics::*>>& AccuracyScores();
 
 // Maps one scene into 'dir' (frames/, metrics.csv, summary.json, final.*); returns its summary.
 nlohmann::ordered_json MapScene(const SceneInput& in, const ConfigFile& config,

@@ -1,5 +1,8 @@
 # PARMG preset: the nuScenes vehicle (Renault Zoe) with five Continental ARS 408-21 radars.
-# Every key is optional; a missing key takes the default shown here. Units are in the key names.
+# Every key is optional; a missing key takes the built-in default, which is the thesis's model
+# (config/thesis.yaml lists it). The keys marked [Q] differ from it: chosen with
+# `parmg bench --quality` on simulator seeds 1-8 and reported on seeds 101-108 (docs/radar-ism.md,
+# "Map quality"). Units are in the key names.
 # Sources: [DS] Continental ARS 408-21 Premium Long Range Radar Sensor 77 GHz, technical data
 # sheet (table "Measuring performance"); [ISM] shared/docs/RADAR_ISM.md; [T] the thesis, ch. 4-5.
 
@@ -12,6 +15,11 @@ layers:
   log_odds_limit: 7.0       # clamp to [-7, 7], i.e. p in [9e-4, 0.9991] [T 4.3.1]
   dynamic_tau_s: 0.1        # dynamic layer forgets by exp(-dt/tau): 10 % after three 13 Hz cycles [T fig 4.4]
   dynamic_forget_below: 0.001  # |L_d| below this becomes exactly unknown
+  hit_priority_s: 0.0       # a cell a detection hit less than this ago gets no free update from another scan (0: off; measured, no gain)
+  shield_above_log_odds: 0.0     # static cells at least this sure lose at most ... (0: off; measured, no gain)
+  shield_max_drop_log_odds: 0.0  # ... this much to the free evidence of one scan
+  occlusion_above_log_odds: 1.0  # [Q] drop detections behind a cell at least this sure (ghosts, through-car returns; 0: off)
+  occlusion_margin_m: 1.5        # ... unless that cell lies within this of the detection (its own surface)
 
 split:
   method: velocity          # velocity: |v_comp| > v_dynamic_mps is dynamic; dyn_prop: by class [ISM 2]
@@ -46,14 +54,20 @@ sensor_model:
     far_range_m: 250.0                # [DS] far range: 0.20-250 m
     max_range_m: 100.0                # evidence raster reach (detections beyond filter.max_range_m are gated anyway)
     k_sigma: 2.5                      # truncation of the Gaussian, > 95 % of its mass [T 4.3.1]
-    p_hit: 0.7                        # peak occupancy of a unit-weight target [ISM 3]
+    p_hit: 0.6                        # [Q] peak occupancy of a unit-weight target (thesis reading 0.7 [ISM 3])
     rcs_0_dbsm: 0.0                   # RCS weight 0.5 + sigmoid((rcs - rcs_0) / rcs_scale) in (0.5, 1.5) [T, ISM 3]
     rcs_scale_db: 5.0
-    p_free_near: 0.35                 # p_free(r) = 0.5 - (0.5 - p_free_near) exp(-r / free_range_scale) [ISM 3]
+    p_free_near: 0.45                 # [Q] p_free(r) = 0.5 - (0.5 - p_free_near) exp(-r / free_range_scale) (0.35 [ISM 3])
     free_range_scale_m: 25.0
-    max_cone_gap_deg: 30.0            # widest cone between azimuth neighbours [ISM 3; thesis fig 4.3 has 23 deg]
+    max_cone_gap_deg: 2.0             # [Q] widest cone between azimuth neighbours (30 [ISM 3]; thesis fig 4.3 has 23 deg)
+    free_beam_k_sigma: 0.5            # [Q] half-width of a free beam in sigma_azimuth (k_sigma, 2.5, in the thesis)
+    occupied_k_sigma: 2.5             # truncation of the occupied area (<= k_sigma)
+    spread_sigma_azimuth_deg: 0.7     # [Q] occupied evidence x min(1, this / sigma_azimuth): wide footprints hold less (.inf: off)
+    accuracy: datasheet               # datasheet | rms_codes (sigma from x_rms/y_rms; measured, rejected)
     penetration: 1.0                  # weight of free evidence past a nearer target: 1 thesis, 0 LiDAR-style
-    empty_area: penetrating           # penetrating | line_of_sight (LiDAR-style, forces penetration 0)
+    empty_area: line_of_sight         # [Q] penetrating (the thesis) | line_of_sight (LiDAR-style, forces penetration 0)
+    block_rcs_dbsm: .inf              # with penetrating: targets at least this strong block the wave (measured, rejected)
+    beam_min_rcs_dbsm: -.inf          # targets weaker than this free nothing (no beam, no cone; measured, rejected)
     p_min: 0.0009                     # per-scan probability clamp [T 4.3.1]
     p_max: 0.9991
     azimuth_step_deg: 0.1             # azimuth bin of the free-space raster

@@ -27,6 +27,13 @@ double Sigmoid(double x) {
   return 1.0 / (1.0 + std::exp(-x));
 }
 
+// ARS 408-21 Cluster_2_Quality: DistLong_rms / DistLat_rms codes 0 ... 30 are upper bounds of the
+// standard deviation in metres (Continental ARS 408 technical documentation, table of the linear
+// RMS values); 31 is invalid.
+constexpr double kRmsCodeMetres[31] = {0.005, 0.006, 0.008, 0.011, 0.014, 0.018, 0.023, 0.029, 0.038, 0.049, 0.063,
+                                       0.081, 0.105, 0.135, 0.174, 0.224, 0.288, 0.371, 0.478, 0.616, 0.794, 1.023,
+                                       1.317, 1.697, 2.187, 2.817, 3.630, 4.676, 6.025, 7.762, 10.000};
+
 // Piecewise-linear y(x) through (xs, ys), constant beyond the ends; xs ascending.
 double Interpolate(const std::vector<double>& xs, const std::vector<double>& ys, double x) {
   if (x <= xs.front()) return ys.front();
@@ -59,7 +66,25 @@ struct RadarIsmParams {
   double p_free_near = 0.35;
   double free_range_scale_m = 25.0;
   double max_cone_gap_deg = 30.0;
+  // Half-width of a free beam in σ_θ of its target; NaN (the default, the thesis): k_sigma, as
+  // wide as the occupied area.
+  double free_beam_k_sigma = std::numeric_limits<double>::quiet_NaN();
+  // Truncation of the occupied area at this Mahalanobis distance (<= k_sigma); NaN (the default,
+  // the thesis): k_sigma.
+  double occupied_k_sigma = std::numeric_limits<double>::quiet_NaN();
+  // A target whose azimuth σ exceeds this gives occupied evidence weighted by (this / σ_θ): its
+  // footprint is spread over more cells, so each holds less. +inf (the default, the thesis): off.
+  double spread_sigma_azimuth_deg = std::numeric_limits<double>::infinity();
   double penetration = 1.0;
+  // Targets at least this strong block the wave: no free evidence past them (beams and cones).
+  // +inf (the default, the thesis): every target lets the wave through.
+  double block_rcs_dbsm = std::numeric_limits<double>::infinity();
+  // Targets weaker than this (clutter, multipath ghosts) give occupied evidence only: no beam and
+  // no cone. -inf (the default, the thesis): every target frees the space before it.
+  double beam_min_rcs_dbsm = -std::numeric_limits<double>::infinity();
+  // datasheet: σ from the datasheet tables; rms_codes: from the detection's x_rms / y_rms codes
+  // where they are present (valid and not all zero), rotated into range and azimuth.
+  bool accuracy_from_rms = false;
   double p_min = 9e-4;
   double p_max = 0.9991;
   double azimuth_step_deg = 0.1;
@@ -96,7 +121,8 @@ class RadarIsmModel final : public SensorModel {
     // truncation (0 beyond: no evidence; truncated at Mahalanobis distance k, 95.6 % of the mass
     // at k = 2.5, docs/radar-ism.md: g < exp(-k²/2) is nothing).
     const std::uint32_t half = (patch_bins_ + 1) / 2;
-    const double g_min = std::exp(-p_.k_sigma * p_.k_sigma / 2.0) * (1.0 - 1e-9);
+    const double k_occ = std::min(p_.occupied_k_sigma, p_.k_sigma);
+    const double g_min = std::exp(-k_occ * k_occ / 2.0) * (1.0 - 1e-9);
     for (std::uint32_t i = 0; i < half; ++i) {
       for (std::uint32_t j = i; j < half; ++j) {
         const double g = profile_[i] * profile_[j];
@@ -116,8 +142,10 @@ class RadarIsmModel final : public SensorModel {
     thread_local std::vector<Target> targets;
     thread_local std::vector<float> block;
     thread_local std::vector<float> cone_los;
+    thread_local std::vector<float> opaque;  // per bin: the nearest reach of a blocking target
     targets.clear();
     block.assign(bins, std::numeric_limits<float>::infinity());
+    opaque.assign(bins, std::numeric_limits<float>::infinity());
     cone_los.assign(bins, 0.0F);
 
     for (std::size_t i = 0; i < scan.detections.size(); ++i) {
@@ -136,8 +164,18 @@ class RadarIsmModel final : public SensorModel {
       t.sigma_azimuth_rad = (near ? Interpolate(p_.sigma_azimuth_near_at_deg, p_.sigma_azimuth_near_deg, abs_deg)
                                   : p_.sigma_azimuth_far_deg) *
                             kDegToRad;
+      if (p_.accuracy_from_rms && d.x_rms >= 0 && d.x_rms < 31 && d.y_rms >= 0 && d.y_rms < 31 &&
+          (d.x_rms != 0 || d.y_rms != 0)) {
+        // Var along the bearing and across it from the sensor-frame x/y deviations.
+        const double sx = kRmsCodeMetres[d.x_rms], sy = kRmsCodeMetres[d.y_rms];
+        const double c = std::cos(a), s = std::sin(a);
+        t.sigma_range_m = std::sqrt(c * c * sx * sx + s * s * sy * sy);
+        t.sigma_azimuth_rad = std::sqrt(s * s * sx * sx + c * c * sy * sy) / r;
+      }
       t.rcs_weight = 0.5 + Sigmoid((static_cast<double>(d.rcs_dbsm) - p_.rcs_0_dbsm) / p_.rcs_scale_db);
       t.dynamic = i < dynamic.size() && dynamic[i] != 0;
+      t.blocks = static_cast<double>(d.rcs_dbsm) >= p_.block_rcs_dbsm;
+      t.frees = static_cast<double>(d.rcs_dbsm) >= p_.beam_min_rcs_dbsm;
       targets.push_back(t);
     }
 
@@ -149,7 +187,11 @@ class RadarIsmModel final : public SensorModel {
     const std::size_t m = distinct_g_.size();
     logits.resize(m * targets.size());
     excess.resize(targets.size());
-    for (std::size_t i = 0; i < targets.size(); ++i) excess[i] = (p_.p_hit - 0.5) * targets[i].rcs_weight;
+    const double spread_rad = p_.spread_sigma_azimuth_deg * kDegToRad;
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      const double spread = std::min(1.0, spread_rad / targets[i].sigma_azimuth_rad);
+      excess[i] = (p_.p_hit - 0.5) * targets[i].rcs_weight * spread;
+    }
     PatchLogOdds(distinct_g_.data(), m, excess.data(), targets.size(), p_.p_min, p_.p_max, logits.data());
     thread_local std::vector<float> quarter;
     quarter.resize(static_cast<std::size_t>((patch_bins_ + 1) / 2) * ((patch_bins_ + 1) / 2));
@@ -157,24 +199,30 @@ class RadarIsmModel final : public SensorModel {
 
     // Empty area, beams: up to r_i - kσ_r within kσ_θ of every target; the nearest one blocks sight.
     for (const Target& t : targets) {
+      if (!t.frees) continue;
       const auto reach = static_cast<float>(std::max(0.0, t.range_m - p_.k_sigma * t.sigma_range_m));
-      ForBins(t.azimuth_rad - p_.k_sigma * t.sigma_azimuth_rad, t.azimuth_rad + p_.k_sigma * t.sigma_azimuth_rad,
-              [&](std::uint32_t k) {
-                out.free_reach_m[k] = std::max(out.free_reach_m[k], reach);
-                block[k] = std::min(block[k], reach);
-              });
+      const double half_width = p_.free_beam_k_sigma * t.sigma_azimuth_rad;
+      ForBins(t.azimuth_rad - half_width, t.azimuth_rad + half_width, [&](std::uint32_t k) {
+        out.free_reach_m[k] = std::max(out.free_reach_m[k], reach);
+        block[k] = std::min(block[k], reach);
+        if (t.blocks) opaque[k] = std::min(opaque[k], reach);
+      });
     }
     // Cones between azimuth neighbours with nothing between them, up to the farther target
     // (penetration) and, in line of sight, up to the nearer one.
-    std::vector<std::size_t>& order = Order(targets);
+    std::vector<std::size_t>& order = Order(targets);  // of the targets that free space
+    order.erase(std::remove_if(order.begin(), order.end(), [&](std::size_t i) { return !targets[i].frees; }),
+                order.end());
     for (std::size_t n = 1; n < order.size(); ++n) {
       const Target& a = targets[order[n - 1]];
       const Target& b = targets[order[n]];
       if (b.azimuth_rad - a.azimuth_rad > p_.max_cone_gap_deg * kDegToRad) continue;
       const Target& farther = a.range_m >= b.range_m ? a : b;
       const Target& nearer = a.range_m >= b.range_m ? b : a;
-      const auto reach = static_cast<float>(std::max(0.0, farther.range_m - p_.k_sigma * farther.sigma_range_m));
       const auto los = static_cast<float>(std::max(0.0, nearer.range_m - p_.k_sigma * nearer.sigma_range_m));
+      // A blocking nearer target ends the cone at itself: nothing is seen past it.
+      const auto reach =
+          nearer.blocks ? los : static_cast<float>(std::max(0.0, farther.range_m - p_.k_sigma * farther.sigma_range_m));
       ForBins(a.azimuth_rad, b.azimuth_rad, [&](std::uint32_t k) {
         out.free_reach_m[k] = std::max(out.free_reach_m[k], reach);
         cone_los[k] = std::max(cone_los[k], los);
@@ -187,6 +235,8 @@ class RadarIsmModel final : public SensorModel {
       if (beam) los = std::min(los, block[k]);
       out.free_reach_m[k] = std::min(out.free_reach_m[k], coverage_m_[k]);
       out.los_reach_m[k] = std::min(los, out.free_reach_m[k]);
+      // Past a blocking target in this bin the wave does not go on (line of sight still holds).
+      out.free_reach_m[k] = std::max(out.los_reach_m[k], std::min(out.free_reach_m[k], opaque[k]));
     }
   }
 
@@ -194,6 +244,8 @@ class RadarIsmModel final : public SensorModel {
   struct Target {
     double range_m, azimuth_rad, sigma_range_m, sigma_azimuth_rad, rcs_weight;
     bool dynamic;
+    bool blocks;  // rcs >= block_rcs_dbsm
+    bool frees;   // rcs >= beam_min_rcs_dbsm
   };
 
   static RadarIsmParams Read(const ModelParams& in) {
@@ -216,12 +268,23 @@ class RadarIsmModel final : public SensorModel {
     p.p_free_near = in.Number("p_free_near", p.p_free_near);
     p.free_range_scale_m = in.Number("free_range_scale_m", p.free_range_scale_m);
     p.max_cone_gap_deg = in.Number("max_cone_gap_deg", p.max_cone_gap_deg);
+    p.free_beam_k_sigma = in.Number("free_beam_k_sigma", p.k_sigma);
+    p.occupied_k_sigma = in.Number("occupied_k_sigma", p.k_sigma);
+    p.spread_sigma_azimuth_deg = in.Number("spread_sigma_azimuth_deg", p.spread_sigma_azimuth_deg);
     p.penetration = in.Number("penetration", p.penetration);
+    p.block_rcs_dbsm = in.Number("block_rcs_dbsm", p.block_rcs_dbsm);
+    p.beam_min_rcs_dbsm = in.Number("beam_min_rcs_dbsm", p.beam_min_rcs_dbsm);
     const std::string empty_area = in.String("empty_area", "penetrating");
     if (empty_area == "line_of_sight") {
       p.penetration = 0.0;  // the LiDAR-style empty area: beams end at the first target
     } else if (empty_area != "penetrating") {
       in.Throw("empty_area", "must be 'penetrating' or 'line_of_sight', got '" + empty_area + "'");
+    }
+    const std::string accuracy = in.String("accuracy", "datasheet");
+    if (accuracy == "rms_codes") {
+      p.accuracy_from_rms = true;
+    } else if (accuracy != "datasheet") {
+      in.Throw("accuracy", "must be 'datasheet' or 'rms_codes', got '" + accuracy + "'");
     }
     p.p_min = in.Number("p_min", p.p_min);
     p.p_max = in.Number("p_max", p.p_max);
@@ -248,6 +311,11 @@ class RadarIsmModel final : public SensorModel {
     positive("range_step_m", p.range_step_m);
     positive("patch_bins_per_sigma", p.patch_bins_per_sigma);
     positive("max_cone_gap_deg", p.max_cone_gap_deg);
+    positive("free_beam_k_sigma", p.free_beam_k_sigma);
+    positive("occupied_k_sigma", p.occupied_k_sigma);
+    if (!(p.spread_sigma_azimuth_deg > 0.0))
+      in.Throw("spread_sigma_azimuth_deg", "must be a positive number of degrees (.inf: off)");
+    if (p.occupied_k_sigma > p.k_sigma) in.Throw("occupied_k_sigma", "must not exceed k_sigma");
     if (std::max(p.near_half_fov_deg, p.far_half_fov_deg) >= 89.0) in.Throw("near_half_fov_deg", "must be below 89");
     if (!(p.p_hit > 0.5 && p.p_hit < 1.0)) in.Throw("p_hit", "must lie in (0.5, 1)");
     if (!(p.p_free_near > 0.0 && p.p_free_near < 0.5)) in.Throw("p_free_near", "must lie in (0, 0.5)");
@@ -255,6 +323,9 @@ class RadarIsmModel final : public SensorModel {
     if (!(p.p_min > 0.0 && p.p_min < 0.5 && p.p_max > 0.5 && p.p_max < 1.0))
       in.Throw("p_min", "p_min, p_max must bracket 0.5 within (0, 1)");
     if (!std::isfinite(p.rcs_0_dbsm)) in.Throw("rcs_0_dbsm", "must be finite");
+    if (std::isnan(p.block_rcs_dbsm)) in.Throw("block_rcs_dbsm", "must be a number of dBsm (.inf: nothing blocks)");
+    if (std::isnan(p.beam_min_rcs_dbsm))
+      in.Throw("beam_min_rcs_dbsm", "must be a number of dBsm (-.inf: every target frees space)");
     auto table = [&](const char* xs_key, const std::vector<double>& xs, const char* ys_key,
                      const std::vector<double>& ys) {
       if (xs.empty() || xs.size() != ys.size()) in.Throw(ys_key, std::string("needs one value per entry of ") + xs_key);

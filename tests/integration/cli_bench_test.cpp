@@ -1,5 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // `parmg bench` as a user runs it: a small run, the JSON document, bad options.
+#include <algorithm>
+#include <cmath>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -49,6 +52,54 @@ TEST(CliBench, TextTableAndBadOptions) {
   r = RunParmg("bench --config /nonexistent.yaml --frames 1");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("/nonexistent.yaml: no such config file"), std::string::npos) << r.err;
+}
+
+TEST(CliBench, QualityComparesTheThreeConfigurationsOverScenes) {
+  const CommandResult r = RunParmg("bench --quality --seeds 301-302 --duration 3 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["schema"], "parmg.bench-quality/1");
+  EXPECT_EQ(j["seeds"], nlohmann::json({301, 302}));
+  ASSERT_EQ(j["configs"].size(), 3U);
+  EXPECT_EQ(j["configs"][0]["name"], "thesis");
+  EXPECT_EQ(j["configs"][1]["name"], "line_of_sight");
+  EXPECT_EQ(j["configs"][2]["name"], "nuscenes");
+  for (const auto& c : j["configs"]) {
+    for (const char* key : {"occupied_precision", "occupied_recall", "occupied_f1", "free_precision", "free_recall",
+                            "coverage", "iou_occupied", "iou_free", "miou", "roc_auc"}) {
+      const auto& s = c["scores"][key];
+      ASSERT_EQ(s["per_scene"].size(), 2U) << key;
+      EXPECT_EQ(s["scenes"], 2) << key;
+      const double a = s["per_scene"][0].get<double>(), b = s["per_scene"][1].get<double>();
+      EXPECT_NEAR(s["mean"].get<double>(), (a + b) / 2, 1e-12) << key;
+      EXPECT_NEAR(s["sd"].get<double>(), std::abs(a - b) / std::sqrt(2.0), 1e-12) << key;  // n - 1 = 1
+      EXPECT_GE(a, 0.0) << key;
+      EXPECT_LE(a, 1.0) << key;
+    }
+  }
+  // The text table names every configuration and score.
+  const CommandResult text = RunParmg("bench --quality --seeds 303 --duration 2 --config thesis --config nuscenes");
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("roc_auc"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("thesis"), std::string::npos) << text.out;
+}
+
+TEST(CliBench, QualityBadInputIsOneLineAndNothingElse) {
+  for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"--seeds 8-1", "--seeds 8-1: the range 8-1 runs backwards"},
+           {"--seeds a-b", "--seeds a-b: expected whole numbers"},
+           {"--seeds 1,,2", "--seeds 1,,2: expected whole numbers"},
+           {"--config no_such_preset", "--config no_such_preset: no such config file"},
+           {"--duration 0", "--duration 0: must lie in [1, 3600] s"}}) {
+    const CommandResult r = RunParmg("bench --quality " + args);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+    EXPECT_EQ(r.out, "") << args;
+  }
+  const CommandResult two = RunParmg("bench --config thesis --config nuscenes --frames 1");
+  EXPECT_EQ(two.exit_code, 1);
+  EXPECT_NE(two.err.find("one config for the timing bench"), std::string::npos) << two.err;
 }
 
 }  // namespace

@@ -80,41 +80,47 @@ TEST_F(CliSimulate, BadOptionsAreOneLineErrors) {
 }
 
 TEST_F(CliSimulate, MapScoresEveryKeyFrameAgainstTheGroundTruth) {
-  ASSERT_EQ(RunParmg("simulate --out " + Q(dir_ / "d") + " --duration 12 --no-lidar").exit_code, 0);
+  // Seed 201: neither among the seeds the default was tuned on (1-8) nor those it is reported on.
+  ASSERT_EQ(RunParmg("simulate --out " + Q(dir_ / "d") + " --duration 12 --no-lidar --seed 201").exit_code, 0);
   auto map = [&](const std::string& name, const std::string& extra) {
     const CommandResult r = RunParmg("map " + Q(dir_ / "d") + " --out " + Q(dir_ / name) + " " + extra);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     std::ifstream in(dir_ / name / "scene-0001" / "summary.json");
     return nlohmann::json::parse(in);
   };
-  const auto pen = map("pen", "");
-  const auto los = map("los", "--set sensor_model.params.empty_area=line_of_sight");
-  ASSERT_TRUE(pen["accuracy"].is_object());
-  EXPECT_EQ(pen["accuracy"]["frames_scored"], 24);  // 2 Hz key frames over 12 s
-  for (const auto* s : {&pen, &los}) {
-    for (const char* key : {"occupied_precision", "occupied_recall", "free_precision", "roc_auc"}) {
-      const double v = (*s)["accuracy"]["final"][key].get<double>();
-      EXPECT_GT(v, 0.1) << key;
-      EXPECT_LE(v, 1.0) << key;
+  const auto def = map("default", "");
+  const auto thesis = map("thesis", "--config thesis");
+  ASSERT_TRUE(def["accuracy"].is_object());
+  EXPECT_EQ(def["accuracy"]["frames_scored"], 24);  // 2 Hz key frames over 12 s
+  const char* scores[] = {"occupied_precision", "occupied_recall", "occupied_f1", "free_precision", "free_recall",
+                          "coverage",           "iou_occupied",    "iou_free",    "miou",           "roc_auc"};
+  for (const auto* s : {&def, &thesis}) {
+    const auto& f = (*s)["accuracy"]["final"];
+    for (const char* key : scores) {
+      ASSERT_TRUE(f[key].is_number()) << key;
+      EXPECT_GE(f[key].get<double>(), 0.0) << key;
+      EXPECT_LE(f[key].get<double>(), 1.0) << key;
     }
-    // Radar detections land on things: most occupied cells are within a cell of the truth.
-    EXPECT_GT((*s)["accuracy"]["final"]["occupied_precision"].get<double>(), 0.5);
+    EXPECT_GT(f["visible_surface"].get<int>(), 100);  // a street has facades and cars in view
+    EXPECT_GT(f["visible_free"].get<int>(), f["visible_surface"].get<int>());
   }
-  // Free space behind targets (penetration) reaches into buildings; line of sight does not.
-  EXPECT_GT(los["accuracy"]["final"]["free_precision"].get<double>(),
-            pen["accuracy"]["final"]["free_precision"].get<double>() + 0.03);
-  EXPECT_GT(los["accuracy"]["final"]["occupied_recall"].get<double>(),
-            pen["accuracy"]["final"]["occupied_recall"].get<double>());
-  // metrics.csv: the four scores on emitted rows, empty elsewhere.
-  std::ifstream csv(dir_ / "pen" / "scene-0001" / "metrics.csv");
+  // What docs/radar-ism.md reports over 8 held-out scenes (AUC +0.27, F1 +0.39, free precision
+  // +0.015, each many standard deviations of a scene): the default beats the thesis's model on all three.
+  for (const char* key : {"roc_auc", "occupied_f1", "free_precision"}) {
+    EXPECT_GT(def["accuracy"]["mean_over_frames"][key].get<double>(),
+              thesis["accuracy"]["mean_over_frames"][key].get<double>())
+        << key;
+  }
+  // metrics.csv: every score on the emitted rows, empty elsewhere.
+  std::ifstream csv(dir_ / "default" / "scene-0001" / "metrics.csv");
   std::string line;
   std::getline(csv, line);
-  EXPECT_NE(line.find(",emitted,gt_occupied_precision,gt_occupied_recall,gt_free_precision,gt_roc_auc,update_ms"),
-            std::string::npos)
-      << line;
+  std::string header = ",emitted";
+  for (const char* key : scores) header += std::string(",gt_") + key;
+  EXPECT_NE(line.find(header + ",update_ms"), std::string::npos) << line;
   int emitted = 0, blank = 0;
   while (std::getline(csv, line)) {
-    if (line.find(",0,,,,,") != std::string::npos) {
+    if (line.find(",0,,,,,,,,,,,") != std::string::npos) {
       ++blank;
     } else {
       ++emitted;
@@ -122,6 +128,42 @@ TEST_F(CliSimulate, MapScoresEveryKeyFrameAgainstTheGroundTruth) {
   }
   EXPECT_EQ(emitted, 24);
   EXPECT_GT(blank, 300);
+  EXPECT_TRUE(fs::exists(dir_ / "default" / "scene-0001" / "final_visible_truth.png"));
+}
+
+TEST_F(CliSimulate, GroundTruthThatMissesTheSceneOrAnUnscorableSceneIsAnError) {
+  ASSERT_EQ(RunParmg("simulate --out " + Q(dir_ / "d") + " --duration 2 --no-lidar").exit_code, 0);
+  const fs::path gt = dir_ / "d" / "parmg_ground_truth" / "scene-0001";
+  // The raster moved 10 km away: it does not cover where the radars look.
+  std::string yaml;
+  {
+    std::ifstream in(gt / "static.yaml");
+    yaml.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::size_t origin = yaml.find("origin: [");
+  ASSERT_NE(origin, std::string::npos);
+  std::ofstream(gt / "static.yaml") << yaml.substr(0, origin) << "origin: [10000.0, 10000.0, 0.0]\n"
+                                    << yaml.substr(yaml.find('\n', origin) + 1);
+  CommandResult r = RunParmg("map " + Q(dir_ / "d") + " --out " + Q(dir_ / "far"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("static.yaml: the ground truth covers"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("does not cover the scene"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "far" / "scene-0001" / "summary.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "far" / "scene-0001" / "metrics.csv"));
+  std::ofstream(gt / "static.yaml") << yaml;
+  // No key frame at all: nothing to score.
+  const fs::path table = dir_ / "d" / "v1.0-mini" / "sample_data.json";
+  nlohmann::json sd;
+  {
+    std::ifstream in(table);
+    sd = nlohmann::json::parse(in);
+  }
+  for (auto& record : sd) record["is_key_frame"] = false;
+  std::ofstream(table) << sd.dump();
+  r = RunParmg("map " + Q(dir_ / "d") + " --out " + Q(dir_ / "nokey"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("scene-0001: no frame to score against"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "nokey" / "scene-0001" / "summary.json"));
 }
 
 TEST_F(CliSimulate, DemoWritesMapsAnimationMetricsAndExports) {
@@ -129,12 +171,13 @@ TEST_F(CliSimulate, DemoWritesMapsAnimationMetricsAndExports) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* row :
        {"points per fused frame, kept (all ranges)", "sparsity (share of unknown cells)", "entropy [bit per cell]",
-        "occupied precision (within 1 cell)", "ROC AUC of the probabilities", "ms per fused five-radar frame"}) {
+        "occupied precision (within 1 cell)", "ROC AUC (unknown at 0.5)", "mIoU", "ms per fused five-radar frame"}) {
     EXPECT_NE(r.out.find(row), std::string::npos) << row << "\n" << r.out;
   }
   const fs::path d = dir_ / "demo";
   for (const char* f : {"metrics.csv", "summary.json", "final.png", "final.pcd", "final.bt", "final.ot", "demo.mp4",
-                        "line_of_sight/summary.json", "dataset/v1.0-mini/scene.json"}) {
+                        "line_of_sight/summary.json", "thesis/summary.json", "compare.png", "final_visible_truth.png",
+                        "dataset/v1.0-mini/scene.json"}) {
     EXPECT_TRUE(fs::is_regular_file(d / f)) << f;
   }
   std::size_t pngs = 0;

@@ -1,25 +1,27 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Scores against ground truth on grids small enough to count by hand.
+// Scores against the visible ground truth on grids small enough to count by hand.
 #include "parmg/core/accuracy.hpp"
 
 #include <cmath>
+#include <string>
 
 #include <gtest/gtest.h>
 
 namespace parmg {
 namespace {
 
-// A 6 × 6 grid from a picture: ground truth '#' occupied, '.' free; map 'O' occupied (0.9),
-// 'E' empty (0.1), '?' unknown (0.5), 'w' weakly occupied (0.6), 'e' weakly empty (0.4).
+// A grid from two pictures. Truth: '#' visible surface, '.' visible free, 'x' unseen. Map: 'O'
+// occupied (0.9), 'E' empty (0.1), '?' unknown (0.5), 'w' weakly occupied (0.6), 'e' weakly empty (0.4).
 struct Case {
   std::vector<float> p;
-  std::vector<std::uint8_t> gt;
+  std::vector<std::uint8_t> labels;
 };
 
 Case Make(const std::vector<std::string>& truth, const std::vector<std::string>& map) {
   Case c;
-  for (const std::string& row : truth)
-    for (const char ch : row) c.gt.push_back(ch == '#' ? 1 : 0);
+  for (const std::string& row : truth) {
+    for (const char ch : row) c.labels.push_back(ch == '#' ? kVisibleSurface : ch == '.' ? kVisibleFree : kUnseen);
+  }
   for (const std::string& row : map) {
     for (const char ch : row) {
       c.p.push_back(ch == 'O' ? 0.9F : ch == 'E' ? 0.1F : ch == 'w' ? 0.6F : ch == 'e' ? 0.4F : 0.5F);
@@ -28,47 +30,75 @@ Case Make(const std::vector<std::string>& truth, const std::vector<std::string>&
   return c;
 }
 
-TEST(Accuracy, PrecisionRecallFreePrecisionByHand) {
-  // A wall in column 3, two cells thick in rows 4-5.
-  const Case c = Make({"...#..", "...#..", "...#..", "...#..", "...##.", "...##."},
-                      {"EEEO??", "EEEO??", "EEE???", "EEOE??", "OEE???", "??????"});
-  const AccuracyMetrics m = ScoreAgainstGroundTruth(c.p, c.gt, 6);
-  // Map occupied: (0,3), (1,3), (3,2), (4,0); the first three are within one cell of the wall.
-  EXPECT_EQ(m.map_occupied, 4U);
-  EXPECT_DOUBLE_EQ(m.occupied_precision, 3.0 / 4.0);
-  // Map empty: 3 + 3 + 3 + 3 + 2 = 14 cells, of which (3,3) lies on the wall.
-  EXPECT_EQ(m.map_empty, 14U);
-  EXPECT_DOUBLE_EQ(m.free_precision, 13.0 / 14.0);
-  // All 8 wall cells are surface cells (a free 4-neighbour each); (5,4) has no known cell within
-  // one cell, so 7 are observed. A map-occupied cell within one cell: (0,3), (1,3), (2,3), (3,3)
-  // and (4,3) (the last three through (1,3) or (3,2)); not (4,4) or (5,3).
-  EXPECT_EQ(m.surface_observed, 7U);
-  EXPECT_DOUBLE_EQ(m.occupied_recall, 5.0 / 7.0);
+TEST(Accuracy, EveryScoreByHand) {
+  // A wall in column 2 seen from the left; the cells behind it are unseen.
+  const Case c = Make({"..#x", "..#x", "..#x", "...."},  //
+                      {"EEOO", "EE??", "EEE?", "OEE?"});
+  const AccuracyMetrics m = ScoreAgainstVisibleTruth(c.p, c.labels, 4);
+  EXPECT_EQ(m.visible_surface, 3U);
+  EXPECT_EQ(m.visible_free, 10U);
+  // Map-occupied cells of V: (0,2) on the wall and (3,0) far from it; (0,3) is unseen, not scored.
+  EXPECT_EQ(m.map_occupied, 2U);
+  EXPECT_DOUBLE_EQ(m.occupied_precision, 1.0 / 2.0);
+  // Surfaces with a map-occupied cell within one cell: (0,2) itself, (1,2) through (0,2) or the
+  // unseen (0,3); (2,2) has none (it is marked empty).
+  EXPECT_DOUBLE_EQ(m.occupied_recall, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(m.occupied_f1, 4.0 / 7.0);
+  // Map-empty cells of V: 8 on visible free cells and (2,2) on the wall.
+  EXPECT_EQ(m.map_empty, 9U);
+  EXPECT_EQ(m.surface_empty, 1U);
+  EXPECT_DOUBLE_EQ(m.free_precision, 8.0 / 9.0);
+  EXPECT_DOUBLE_EQ(m.free_recall, 8.0 / 10.0);
+  EXPECT_EQ(m.map_known, 11U);
+  EXPECT_DOUBLE_EQ(m.coverage, 11.0 / 13.0);
+  // IoU without tolerance: occupied 1 / (1 + 1 false + 2 missed); free 8 / (9 + 10 - 8).
+  EXPECT_DOUBLE_EQ(m.iou_occupied, 1.0 / 4.0);
+  EXPECT_DOUBLE_EQ(m.iou_free, 8.0 / 11.0);
+  EXPECT_DOUBLE_EQ(m.miou, (1.0 / 4.0 + 8.0 / 11.0) / 2.0);
+  // Positives 0.9, 0.5, 0.1 against negatives 0.1 × 8, 0.9, 0.5: 9.5 + 8.5 + 4 of 30.
+  EXPECT_DOUBLE_EQ(m.roc_auc, 22.0 / 30.0);
 }
 
-TEST(Accuracy, RocAucWithTiesByHand) {
-  // One row of 5 known cells: truth occupied at 0 and 2 (surface: they have free neighbours).
-  std::vector<std::uint8_t> gt = {1, 0, 1, 0, 0};
-  std::vector<float> p = {0.9F, 0.6F, 0.6F, 0.1F, 0.1F};
-  // 5 × 5 grid: put the row in row 0, everything else unknown and free.
-  std::vector<std::uint8_t> g(25, 0);
-  std::vector<float> q(25, 0.5F);
-  for (int i = 0; i < 5; ++i) g[i] = gt[i], q[i] = p[i];
-  const AccuracyMetrics m = ScoreAgainstGroundTruth(q, g, 5);
-  // Positives 0.9, 0.6; negatives 0.6, 0.1, 0.1: 0.9 beats 3; 0.6 ties 1 (0.5) and beats 2. 5.5 / 6.
-  EXPECT_EQ(m.scored_cells, 5U);
-  EXPECT_DOUBLE_EQ(m.roc_auc, 5.5 / 6.0);
-}
-
-TEST(Accuracy, UndefinedRatesAreNaNAndSizesAreChecked) {
-  const std::vector<float> unknown(16, 0.5F);
-  const std::vector<std::uint8_t> free(16, 0);
-  const AccuracyMetrics m = ScoreAgainstGroundTruth(unknown, free, 4);
-  EXPECT_TRUE(std::isnan(m.occupied_precision));
-  EXPECT_TRUE(std::isnan(m.occupied_recall));
+TEST(Accuracy, AModelOfOccupiedEvidenceOnlyLosesRecallForTheSurfacesItMisses) {
+  // A wall of five surface cells; the model marks two of them and says nothing else.
+  const Case c = Make({".....", ".....", "#####", "xxxxx", "xxxxx"},  //
+                      {"?????", "?????", "O???O", "?????", "?????"});
+  const AccuracyMetrics m = ScoreAgainstVisibleTruth(c.p, c.labels, 5);
+  EXPECT_DOUBLE_EQ(m.occupied_precision, 1.0);
+  // (2,0), (2,1) through (2,0); (2,3), (2,4) through (2,4); (2,2) has none within one cell.
+  EXPECT_DOUBLE_EQ(m.occupied_recall, 4.0 / 5.0);
   EXPECT_TRUE(std::isnan(m.free_precision));
-  EXPECT_TRUE(std::isnan(m.roc_auc));
-  EXPECT_THROW(ScoreAgainstGroundTruth(unknown, free, 3), std::invalid_argument);
+  EXPECT_DOUBLE_EQ(m.free_recall, 0.0);
+  EXPECT_DOUBLE_EQ(m.coverage, 2.0 / 15.0);
+  EXPECT_DOUBLE_EQ(m.iou_occupied, 2.0 / 5.0);
+  EXPECT_DOUBLE_EQ(m.iou_free, 0.0);
+  // Two positives at 0.9 beat all 10 negatives; three at 0.5 tie them: (20 + 15) / 50.
+  EXPECT_DOUBLE_EQ(m.roc_auc, 35.0 / 50.0);
+}
+
+TEST(Accuracy, AnAllUnknownMapCoversNothingAndRanksAtChance) {
+  const Case c = Make({"..#", "..#", "xxx"}, {"???", "???", "???"});
+  const AccuracyMetrics m = ScoreAgainstVisibleTruth(c.p, c.labels, 3);
+  EXPECT_DOUBLE_EQ(m.coverage, 0.0);
+  EXPECT_DOUBLE_EQ(m.roc_auc, 0.5);
+  EXPECT_DOUBLE_EQ(m.occupied_recall, 0.0);
+  EXPECT_DOUBLE_EQ(m.free_recall, 0.0);
+  EXPECT_TRUE(std::isnan(m.occupied_precision));
+  EXPECT_TRUE(std::isnan(m.free_precision));
+  EXPECT_DOUBLE_EQ(m.miou, 0.0);
+}
+
+TEST(Accuracy, UnseenCellsAreNotScoredAndSizesAreChecked) {
+  // Everything the map claims lies where no ray went.
+  const Case c = Make({"xxx", "x.x", "xxx"}, {"OOO", "O?O", "EEE"});
+  const AccuracyMetrics m = ScoreAgainstVisibleTruth(c.p, c.labels, 3);
+  EXPECT_EQ(m.map_occupied, 0U);
+  EXPECT_EQ(m.map_empty, 0U);
+  EXPECT_TRUE(std::isnan(m.occupied_precision));
+  EXPECT_TRUE(std::isnan(m.occupied_recall));  // no surface seen
+  EXPECT_TRUE(std::isnan(m.roc_auc));          // one class only
+  EXPECT_DOUBLE_EQ(m.coverage, 0.0);
+  EXPECT_THROW(ScoreAgainstVisibleTruth(c.p, c.labels, 4), std::invalid_argument);
 }
 
 }  // namespace

@@ -88,3 +88,59 @@ TEST(ConfigFile, ClosestKey) {
 
 }  // namespace
 }  // namespace parmg
+
+namespace parmg {
+namespace {
+
+TEST(ConfigFile, ExtendsMergesOntoItsBaseKeyByKey) {
+  const fs::path base = WriteConfig("base.yaml",
+                                    "grid: {resolution_m: 0.5, edge_m: 60.0}\n"
+                                    "sensor_model: {params: {p_hit: 0.8, penetration: 0.5}}\n");
+  const fs::path child = WriteConfig("child.yaml", "extends: " + base.filename().string() +
+                                                       "\ngrid: {resolution_m: 0.25}\n"
+                                                       "sensor_model: {params: {penetration: 0.0}}\n"
+                                                       "layers: {occlusion_above_log_odds: 1.5}\n");
+  const ConfigFile c = LoadConfigFile(child, {"sensor_model.params.p_free_near=0.4"});
+  EXPECT_DOUBLE_EQ(c.mapper.resolution_m, 0.25);  // the child's
+  EXPECT_DOUBLE_EQ(c.mapper.edge_m, 60.0);        // the base's, kept beside it
+  EXPECT_FLOAT_EQ(c.mapper.occlusion_above, 1.5F);
+  EXPECT_DOUBLE_EQ(c.model.params.Number("p_hit", 0.0), 0.8);
+  EXPECT_DOUBLE_EQ(c.model.params.Number("penetration", 1.0), 0.0);
+  EXPECT_DOUBLE_EQ(c.model.params.Number("p_free_near", 0.0), 0.4);  // --set comes last
+  fs::remove(base);
+  fs::remove(child);
+}
+
+TEST(ConfigFile, ExtendsThatCannotBeFollowedNameTheFile) {
+  ExpectError("extends: no_such_base\n", "key 'extends'");
+  ExpectError("extends: [a, b]\n", "key 'extends' must name a config file");
+  // A cycle: a extends b, b extends a.
+  const fs::path a =
+      WriteConfig("cycle_a.yaml", "extends: " + ("parmg_cfg_" + std::to_string(::getpid()) + "_cycle_b.yaml") + "\n");
+  const fs::path b = WriteConfig("cycle_b.yaml", "extends: " + a.filename().string() + "\n");
+  try {
+    LoadConfigFile(a);
+    ADD_FAILURE() << "a cycle was followed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 8 files deep"), std::string::npos) << e.what();
+  }
+  fs::remove(a);
+  fs::remove(b);
+}
+
+TEST(ConfigFile, ThePresetsLoadAndDifferWhereTheyShould) {
+  const fs::path dir = kPreset.parent_path();
+  const ConfigFile def = LoadConfigFile(kPreset);
+  const ConfigFile thesis = LoadConfigFile(dir / "thesis.yaml");
+  const ConfigFile los = LoadConfigFile(dir / "line_of_sight.yaml");
+  EXPECT_EQ(thesis.model.params.String("empty_area", ""), "penetrating");
+  EXPECT_EQ(los.model.params.String("empty_area", ""), "line_of_sight");
+  EXPECT_EQ(def.model.params.String("empty_area", ""), "line_of_sight");
+  EXPECT_GT(def.mapper.occlusion_above, 0.0F);
+  EXPECT_EQ(thesis.mapper.occlusion_above, 0.0F);
+  EXPECT_EQ(thesis.sensors.size(), def.sensors.size());  // the mounts come from nuscenes.yaml
+  for (const ConfigFile* c : {&def, &thesis, &los}) EXPECT_NO_THROW(MakeSensorModel(c->model));
+}
+
+}  // namespace
+}  // namespace parmg

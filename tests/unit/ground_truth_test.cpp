@@ -7,11 +7,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "parmg/core/accuracy.hpp"
 #include "parmg/core/error.hpp"
 
 namespace parmg {
@@ -89,6 +91,54 @@ TEST_F(GroundTruthFiles, LabelsAnEgoViewWithStaticAndInterpolatedMovingBoxes) {
   view.stamp_us = 3000000;  // 2 s after the track ends: gone
   gt.Label(view, labels);
   EXPECT_EQ(at_world(103.0, 206.0), 0);
+}
+
+TEST_F(GroundTruthFiles, RaysFromTheRadarLabelVisibleFreeAndSurfaceCellsAndTheLatestRayWins) {
+  // A 0.6 m box ahead of the radar at t = 0 that has moved 3 m away (out of reach) at t = 1 s.
+  objects_.push_back({0, "box", "movable_object.barrier", 105.25, 202.75, 0.0, 0.6, 0.6, 1.0});
+  objects_.push_back({1000000, "box", "movable_object.barrier", 108.25, 202.75, 0.0, 0.6, 0.6, 1.0});
+  WriteGroundTruth(dir_, raster_, objects_);
+  auto gt = std::make_shared<const GroundTruth>(dir_);
+  RadarFieldOfView fov;
+  fov.range_gate_m = 1.5;
+  VisibleGroundTruth visible(gt, 0.5, fov);
+  // The radar at (105.25, 201.6) looking +y; the map's cells at 0.5 m: column 210 is x 105 .. 105.5,
+  // row 403 is y 201.5 .. 202; the block's lower face is row 406 (y 203 .. 203.5).
+  EgoGrid view;
+  view.size_cells = 9;
+  view.resolution_m = 0.5;
+  view.reference_x_m = 105.25;  // the centre of cell (210, 403)
+  view.reference_y_m = 201.75;
+  view.yaw_rad = M_PI / 2;
+  std::vector<std::uint8_t> labels;
+  auto ahead = [&](int rows_ahead) { return labels[static_cast<std::size_t>((4 - rows_ahead) * 9 + 4)]; };
+  visible.AddScan(0, 105.25, 201.6, M_PI / 2);
+  view.stamp_us = 0;
+  visible.Label(view, labels);
+  EXPECT_EQ(ahead(0), kVisibleFree);
+  EXPECT_EQ(ahead(1), kVisibleFree);
+  EXPECT_EQ(ahead(2), kVisibleSurface);  // the box holds the centre of row 405
+  EXPECT_EQ(ahead(3), kUnseen);          // hidden behind it
+  view.stamp_us = 200000;                // 0.2 s later, with no ray since: where the box was is unseen
+  visible.Label(view, labels);
+  EXPECT_EQ(ahead(2), kUnseen);
+  view.stamp_us = 1000000;
+  visible.AddScan(1000000, 105.25, 201.6, M_PI / 2);
+  visible.Label(view, labels);
+  EXPECT_EQ(ahead(2), kVisibleFree);  // the box has gone: the latest ray passes
+  EXPECT_EQ(ahead(3), kVisibleSurface);
+  EXPECT_EQ(ahead(4), kUnseen);           // inside the block
+  EXPECT_EQ(ahead(-1), kUnseen);          // behind the radar, outside its ±60°
+  EXPECT_EQ(labels[4 * 9 + 0], kUnseen);  // 2 m to the side: beyond the 1.5 m gate
+  EXPECT_EQ(visible.scans(), 2U);
+  // A radar whose reach leaves the raster (x from 100 m): the ground truth does not cover it.
+  try {
+    visible.AddScan(2000000, 100.5, 201.6, M_PI / 2);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("static.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("does not cover"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(GroundTruthFiles, BadFoldersNameTheFile) {

@@ -90,6 +90,84 @@ TEST(Layers, DynPropSplitUsesTheMovingClasses) {
             1U);
 }
 
+// The options of docs/radar-ism.md ("Map quality") that act on the layers. A wall target at
+// (10.05, 0.05) m, seen by a radar at the origin looking along +x, then detections behind it.
+constexpr double kWallX = 10.05, kWallY = 0.05;
+
+TEST(MapQualityOptions, DetectionsBehindASurelyOccupiedCellAreDropped) {
+  for (const bool occlusion : {false, true}) {
+    MapperConfig config = TestConfig(0.1, 60.0);
+    config.occlusion_above = occlusion ? 1.0F : 0.0F;
+    Mapper mapper = OneSensor(config, SimpleIsm(0.1, 0.5));  // penetrating: beams pass the wall
+    std::int64_t t = 0;
+    for (int i = 0; i < 5; ++i)
+      mapper.Integrate(Scan("R", t += kCycleUs, {Polar(kWallX, 0.005)}), Eigen::Isometry3d::Identity());
+    const float wall = StaticAt(mapper, kWallX, kWallY);
+    ASSERT_NEAR(wall, 5 * Logit(0.7), 1e-4);  // five hits at the peak: surely occupied
+    // A ghost 10 m behind the wall on its bearing, one 1 m behind it (within the 1.5 m margin: its
+    // own surface), and one well off the bearing.
+    const ScanStats stats =
+        mapper.Integrate(Scan("R", t += kCycleUs, {Polar(20.05, 0.005), Polar(11.05, 0.005), Polar(20.0, 0.5)}),
+                         Eigen::Isometry3d::Identity());
+    EXPECT_EQ(stats.occluded_detections, occlusion ? 1U : 0U);
+    EXPECT_EQ(stats.detections_kept, occlusion ? 2U : 3U);
+    EXPECT_GT(StaticAt(mapper, 20.0 * std::cos(0.5), 20.0 * std::sin(0.5)), 0.0F);
+    if (occlusion) {
+      EXPECT_EQ(StaticAt(mapper, 20.05, 0.05), 0.0F);  // the ghost left no mark
+      EXPECT_EQ(StaticAt(mapper, 15.05, 0.05), 0.0F);  // nor freed what lies behind the wall
+    } else {
+      EXPECT_GT(StaticAt(mapper, 20.05, 0.05), 0.0F);
+      EXPECT_LT(StaticAt(mapper, 15.05, 0.05), 0.0F);
+    }
+  }
+}
+
+TEST(MapQualityOptions, AHitOfThisFrameGetsNoFreeUpdateFromAnotherRadar) {
+  // Two radars on one mount: A sees the wall, B 10 ms later sees a target behind it in line of
+  // sight... of B only (no detection of the wall in B's scan), so B's beam runs through the wall.
+  for (const std::int64_t gap_us : {10'000, 100'000}) {
+    for (const bool priority : {false, true}) {
+      MapperConfig config = TestConfig(0.1, 60.0);
+      config.hit_priority_s = priority ? 0.05 : 0.0;
+      const auto model = SimpleIsm(0.1, 0.5);
+      Mapper mapper(config, {SensorSetup{"A", Eigen::Isometry3d::Identity(), model},
+                             SensorSetup{"B", Eigen::Isometry3d::Identity(), model}});
+      mapper.Integrate(Scan("A", 0, {Polar(kWallX, 0.005)}), Eigen::Isometry3d::Identity());
+      const float hit = StaticAt(mapper, kWallX, kWallY);
+      mapper.Integrate(Scan("B", gap_us, {Polar(20.05, 0.005)}), Eigen::Isometry3d::Identity());
+      const float after = StaticAt(mapper, kWallX, kWallY);
+      if (priority && gap_us < 50'000) {
+        EXPECT_EQ(after, hit);
+      } else {
+        EXPECT_LT(after, hit) << gap_us << " " << priority;
+      }
+    }
+  }
+}
+
+TEST(MapQualityOptions, TheShieldLimitsWhatOneScanOfFreeEvidenceTakesFromASureCell) {
+  for (const bool shield : {false, true}) {
+    MapperConfig config = TestConfig(0.1, 60.0);
+    config.shield_above = shield ? 2.0F : 0.0F;
+    config.shield_max_drop = 0.3F;
+    Mapper mapper = OneSensor(config, SimpleIsm(0.1, 0.5));
+    std::int64_t t = 0;
+    for (int i = 0; i < 5; ++i)
+      mapper.Integrate(Scan("R", t += kCycleUs, {Polar(kWallX, 0.005)}), Eigen::Isometry3d::Identity());
+    const float before = StaticAt(mapper, kWallX, kWallY);
+    mapper.Integrate(Scan("R", t += kCycleUs, {Polar(20.05, 0.005)}), Eigen::Isometry3d::Identity());
+    const float after = StaticAt(mapper, kWallX, kWallY);
+    // The free evidence at 10 m: logit(0.5 - 0.15 exp(-r / 25)) ≈ -0.41, in the wall's range bin.
+    const double r = (std::floor(std::hypot(kWallX, kWallY) / 0.05) + 0.5) * 0.05;
+    const double free_lo = Logit(0.5 - 0.15 * std::exp(-r / 25.0));
+    if (shield) {
+      EXPECT_NEAR(after, before - 0.3F, 1e-5);
+    } else {
+      EXPECT_NEAR(after, before + free_lo, 2e-3);
+    }
+  }
+}
+
 TEST(Fusion, TwoRadarsSeeingTheSameWorldPointPutItInTheSameCell) {
   const Eigen::Isometry3d ego = Pose2D(10.0, 5.0, 20.0 * M_PI / 180.0);
   const Eigen::Isometry3d mount_a = Pose2D(1.0, 0.5, 30.0 * M_PI / 180.0, 0.5);

@@ -4,14 +4,18 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include <gtest/gtest.h>
 
 #include "engine_support.hpp"
 #include "parmg/core/error.hpp"
+#include "parmg/io/config_file.hpp"
 
 namespace parmg::test {
 namespace {
+
+namespace fs = std::filesystem;
 
 constexpr double kSigmaR = 0.5;
 constexpr double kSigmaADeg = 1.0;
@@ -222,7 +226,12 @@ TEST(RadarIsm, BadParamsNameTheKey) {
                                                                               {"sigma_azimuth_far_deg", 0.0},
                                                                               {"p_hit", 0.4},
                                                                               {"penetration", 1.5},
-                                                                              {"k_sigma", -2.0}}) {
+                                                                              {"k_sigma", -2.0},
+                                                                              {"free_beam_k_sigma", 0.0},
+                                                                              {"occupied_k_sigma", 3.0},
+                                                                              {"spread_sigma_azimuth_deg", 0.0},
+                                                                              {"block_rcs_dbsm", std::nan("")},
+                                                                              {"beam_min_rcs_dbsm", std::nan("")}}) {
     try {
       RadarIsm({{key, {value}}});
       ADD_FAILURE() << key << " = " << value << " was accepted";
@@ -238,6 +247,141 @@ TEST(RadarIsm, BadParamsNameTheKey) {
     EXPECT_NE(std::string(e.what()).find("sigma_rnage_near_m: is not a parameter"), std::string::npos) << e.what();
   }
   EXPECT_THROW(RadarIsm({}, {{"empty_area", "sideways"}}), InputError);
+  EXPECT_THROW(RadarIsm({}, {{"accuracy", "guess"}}), InputError);
+}
+
+// The model options of docs/radar-ism.md ("Map quality"), each on a hand-computable scan: the
+// SimpleIsm accuracy (σ_r 0.1 m, σ_θ 0.5°, a 0.1° azimuth raster) plus the option.
+std::shared_ptr<const SensorModel> OptionIsm(std::vector<std::pair<std::string, double>> numbers,
+                                             std::vector<std::pair<std::string, std::string>> strings = {}) {
+  ModelParams params("params");
+  for (const auto& [k, v] :
+       std::vector<std::pair<std::string, std::vector<double>>>{{"sigma_range_near_m", {0.1}},
+                                                                {"sigma_azimuth_near_at_deg", {0.0}},
+                                                                {"sigma_azimuth_near_deg", {0.5}},
+                                                                {"near_half_fov_deg", {80.0}},
+                                                                {"near_range_at_deg", {0.0}},
+                                                                {"near_range_m", {100.0}},
+                                                                {"far_half_fov_deg", {1.0}},
+                                                                {"far_range_m", {100.0}}})
+    params.SetNumbers(k, v);
+  for (const auto& [k, v] : numbers) params.SetNumbers(k, {v});
+  for (const auto& [k, v] : strings) params.SetString(k, v);
+  return CreateModel(LoadPluginByName("radar_ism"), params);
+}
+
+PolarEvidence EvaluateScan(const SensorModel& model, const std::vector<RadarDetection>& detections) {
+  PolarEvidence e;
+  e.Reset(model.Grid());
+  model.Evaluate(Scan("R", 0, detections), std::vector<std::uint8_t>(detections.size(), 0), e);
+  return e;
+}
+
+std::uint32_t BinAt(const PolarGrid& g, double azimuth_rad) {
+  return static_cast<std::uint32_t>(std::floor((azimuth_rad - g.azimuth_min_rad) / g.azimuth_step_rad));
+}
+
+TEST(RadarIsmOptions, StrongTargetsBlockTheWaveAndWeakOnesLetItThrough) {
+  // Penetrating: a target at 10 m in front of one at 20 m on the same bearing. Past the near one
+  // the far one's beam frees up to 20 - 2.5·0.1 m, unless the near one blocks (RCS >= 5 dBsm).
+  for (const float near_rcs : {0.0F, 10.0F}) {
+    const auto thesis = OptionIsm({});
+    const auto blocking = OptionIsm({{"block_rcs_dbsm", 5.0}});
+    const std::vector<RadarDetection> scan = {Polar(10.0, 0.0, near_rcs), Polar(20.0, 0.0, 0.0F)};
+    const PolarEvidence a = EvaluateScan(*thesis, scan), b = EvaluateScan(*blocking, scan);
+    const std::uint32_t k = BinAt(a.grid, 0.001);
+    EXPECT_FLOAT_EQ(a.los_reach_m[k], 9.75F);
+    EXPECT_FLOAT_EQ(a.free_reach_m[k], 19.75F);
+    EXPECT_FLOAT_EQ(b.los_reach_m[k], 9.75F);
+    EXPECT_FLOAT_EQ(b.free_reach_m[k], near_rcs >= 5.0F ? 9.75F : 19.75F) << near_rcs;
+  }
+}
+
+TEST(RadarIsmOptions, TargetsWeakerThanTheBeamMinimumFreeNothingButStayOccupied) {
+  const auto model = OptionIsm({{"beam_min_rcs_dbsm", 0.0}});
+  const PolarEvidence weak = EvaluateScan(*model, {Polar(10.0, 0.0, -5.0F)});
+  EXPECT_EQ(*std::max_element(weak.free_reach_m.begin(), weak.free_reach_m.end()), 0.0F);
+  EXPECT_EQ(weak.patches.size(), 1U);
+  const PolarEvidence strong = EvaluateScan(*model, {Polar(10.0, 0.0, 5.0F)});
+  EXPECT_FLOAT_EQ(strong.free_reach_m[BinAt(strong.grid, 0.001)], 9.75F);
+}
+
+TEST(RadarIsmOptions, FreeBeamWidthInSigmas) {
+  // The beam covers the bins whose centre lies within k·σ_θ of the target: ±1.25° at the
+  // default 2.5σ (about 24 bins of 0.1°), ±0.25° at 0.5σ (about 4).
+  std::vector<long> counts;
+  for (const double k : {2.5, 0.5}) {
+    const PolarEvidence e = EvaluateScan(*OptionIsm({{"free_beam_k_sigma", k}}), {Polar(10.0, 0.0)});
+    long expected = 0;
+    for (std::uint32_t b = 0; b < e.grid.azimuth_bins; ++b) {
+      const double centre = e.grid.azimuth_min_rad + (b + 0.5) * static_cast<double>(e.grid.azimuth_step_rad);
+      expected += std::abs(centre) <= k * 0.5 * M_PI / 180.0 ? 1 : 0;
+    }
+    counts.push_back(std::count_if(e.free_reach_m.begin(), e.free_reach_m.end(), [](float r) { return r > 0.0F; }));
+    EXPECT_EQ(counts.back(), expected) << k;
+  }
+  EXPECT_NEAR(counts[0], 24, 1);
+  EXPECT_NEAR(counts[1], 4, 1);
+}
+
+TEST(RadarIsmOptions, WideFootprintsHoldLessEvidencePerCell) {
+  // σ_θ = 0.5°: a spread reference of 0.25° halves the excess over 0.5 (RCS 0 dBsm: weight 1).
+  const PolarEvidence full = EvaluateScan(*OptionIsm({{"spread_sigma_azimuth_deg", 1.0}}), {Polar(10.0, 0.0)});
+  const PolarEvidence half = EvaluateScan(*OptionIsm({{"spread_sigma_azimuth_deg", 0.25}}), {Polar(10.0, 0.0)});
+  EXPECT_NEAR(*std::max_element(full.patch_values.begin(), full.patch_values.end()), Logit(0.7), 1e-5);
+  EXPECT_NEAR(*std::max_element(half.patch_values.begin(), half.patch_values.end()), Logit(0.6), 1e-5);
+}
+
+TEST(RadarIsmOptions, OccupiedTruncationKeepsTheCoreOnly) {
+  const PolarEvidence wide = EvaluateScan(*OptionIsm({}), {Polar(10.0, 0.0)});
+  const PolarEvidence core = EvaluateScan(*OptionIsm({{"occupied_k_sigma", 1.0}}), {Polar(10.0, 0.0)});
+  auto smallest = [](const PolarEvidence& e) {
+    float m = 1e9F;
+    for (const float v : e.patch_values)
+      if (v != 0.0F) m = std::min(m, v);
+    return m;
+  };
+  // Bins are 5σ/21 wide, so the outermost kept bin centre lies within 1σ, never at it exactly.
+  const auto edge = static_cast<float>(Logit(0.5 + 0.2 * std::exp(-0.5)));
+  EXPECT_GE(smallest(core), edge - 1e-5F);
+  EXPECT_LT(smallest(wide), edge);
+  EXPECT_EQ(core.patch_values.size(), wide.patch_values.size());  // the same patch, fewer non-zero bins
+}
+
+TEST(RadarIsmOptions, AccuracyFromTheRmsCodes) {
+  // Code 19 is 0.616 m, code 10 0.063 m (ARS 408 table). Straight ahead, x_rms is along the range.
+  const auto model = OptionIsm({}, {{"accuracy", "rms_codes"}});
+  RadarDetection d = Polar(20.0, 0.0);
+  d.x_rms = 19;
+  d.y_rms = 10;
+  const OccupiedPatch p = EvaluateScan(*model, {d}).patches.at(0);
+  EXPECT_NEAR(p.range_step_m * static_cast<float>(p.range_bins), 2 * 2.5 * 0.616, 1e-4);
+  EXPECT_NEAR(p.azimuth_step_rad * static_cast<float>(p.azimuth_bins), 2 * 2.5 * 0.063 / 20.0, 1e-6);
+  // No codes (all zero) or an invalid one (31): the datasheet's σ_r = 0.1 m.
+  for (const std::int8_t code : {std::int8_t{0}, std::int8_t{31}}) {
+    d.x_rms = d.y_rms = code;
+    const OccupiedPatch q = EvaluateScan(*model, {d}).patches.at(0);
+    EXPECT_NEAR(q.range_step_m * static_cast<float>(q.range_bins), 0.5, 1e-5) << int(code);
+  }
+}
+
+TEST(RadarIsmOptions, TheThesisPresetIsTheBuiltInModel) {
+  // config/thesis.yaml spells out the thesis's model; it must be exactly what no params give.
+  const ConfigFile thesis = LoadConfigFile(fs::path(PARMG_FIXTURES_DIR) / "../../config/thesis.yaml");
+  const auto preset = MakeSensorModel(thesis.model);
+  const auto builtin = RadarIsm();
+  std::vector<RadarDetection> scan;
+  for (int i = 0; i < 40; ++i) scan.push_back(Polar(3.0 + 1.1 * i, -1.0 + 0.05 * i, static_cast<float>(-10 + i)));
+  const PolarEvidence a = EvaluateScan(*preset, scan), b = EvaluateScan(*builtin, scan);
+  EXPECT_EQ(a.free_reach_m, b.free_reach_m);
+  EXPECT_EQ(a.los_reach_m, b.los_reach_m);
+  EXPECT_EQ(a.free_los_log_odds, b.free_los_log_odds);
+  EXPECT_EQ(a.free_nlos_log_odds, b.free_nlos_log_odds);
+  EXPECT_EQ(a.patch_values, b.patch_values);
+  const MapperConfig defaults;
+  EXPECT_EQ(thesis.mapper.occlusion_above, defaults.occlusion_above);
+  EXPECT_EQ(thesis.mapper.hit_priority_s, defaults.hit_priority_s);
+  EXPECT_EQ(thesis.mapper.shield_above, defaults.shield_above);
 }
 
 }  // namespace

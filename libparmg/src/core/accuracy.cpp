@@ -33,58 +33,8 @@ double Ratio(std::size_t a, std::size_t b) {
   return b == 0 ? std::numeric_limits<double>::quiet_NaN() : static_cast<double>(a) / static_cast<double>(b);
 }
 
-}  // namespace
-
-AccuracyMetrics ScoreAgainstGroundTruth(const std::vector<float>& probability,
-                                        const std::vector<std::uint8_t>& occupied, std::int64_t n,
-                                        const CellStateThresholds& thresholds, int tolerance) {
-  const auto cells = static_cast<std::size_t>(n * n);
-  if (n < 0 || probability.size() != cells || occupied.size() != cells)
-    throw std::invalid_argument("ScoreAgainstGroundTruth: grid sizes differ");
-  auto at = [n](std::int64_t r, std::int64_t c) { return static_cast<std::size_t>(r * n + c); };
-  std::vector<std::uint8_t> gt(cells), surface(cells, 0), map_occ(cells), known(cells);
-  for (std::size_t i = 0; i < cells; ++i) {
-    gt[i] = occupied[i] != 0 ? 1 : 0;
-    map_occ[i] = probability[i] > thresholds.occupied_above ? 1 : 0;
-    known[i] = probability[i] != 0.5F ? 1 : 0;
-  }
-  for (std::int64_t r = 0; r < n; ++r) {
-    for (std::int64_t c = 0; c < n; ++c) {
-      if (!gt[at(r, c)]) continue;
-      const bool free_next = (r > 0 && !gt[at(r - 1, c)]) || (r + 1 < n && !gt[at(r + 1, c)]) ||
-                             (c > 0 && !gt[at(r, c - 1)]) || (c + 1 < n && !gt[at(r, c + 1)]);
-      surface[at(r, c)] = free_next ? 1 : 0;
-    }
-  }
-  const std::vector<std::uint8_t> gt_near = Dilate(gt, n, tolerance);
-  const std::vector<std::uint8_t> occ_near = Dilate(map_occ, n, tolerance);
-  const std::vector<std::uint8_t> known_near = Dilate(known, n, tolerance);
-
-  AccuracyMetrics m;
-  std::size_t occ_hits = 0, surface_hits = 0, free_hits = 0;
-  std::vector<std::pair<float, std::uint8_t>> scored;
-  for (std::size_t i = 0; i < cells; ++i) {
-    const float p = probability[i];
-    if (map_occ[i]) {
-      ++m.map_occupied;
-      occ_hits += gt_near[i];
-    }
-    if (p < thresholds.empty_below) {
-      ++m.map_empty;
-      free_hits += gt[i] ? 0 : 1;
-    }
-    if (surface[i] && known_near[i]) {
-      ++m.surface_observed;
-      surface_hits += occ_near[i];
-    }
-    if (known[i] && (!gt[i] || surface[i])) scored.emplace_back(p, gt[i]);
-  }
-  m.occupied_precision = Ratio(occ_hits, m.map_occupied);
-  m.occupied_recall = Ratio(surface_hits, m.surface_observed);
-  m.free_precision = Ratio(free_hits, m.map_empty);
-  m.scored_cells = scored.size();
-
-  // Mann-Whitney U with mid-ranks for ties.
+// Mann-Whitney U with mid-ranks for ties: P(p_pos > p_neg) + P(tie) / 2. NaN without both classes.
+double RocAuc(std::vector<std::pair<float, std::uint8_t>>& scored) {
   std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   double rank_sum_pos = 0.0;
   std::size_t positives = 0;
@@ -98,12 +48,71 @@ AccuracyMetrics ScoreAgainstGroundTruth(const std::vector<float>& probability,
     i = j;
   }
   const std::size_t negatives = scored.size() - positives;
-  if (positives == 0 || negatives == 0) {
-    m.roc_auc = std::numeric_limits<double>::quiet_NaN();
-  } else {
-    const double p = static_cast<double>(positives);
-    m.roc_auc = (rank_sum_pos - p * (p + 1.0) / 2.0) / (p * static_cast<double>(negatives));
+  if (positives == 0 || negatives == 0) return std::numeric_limits<double>::quiet_NaN();
+  const double p = static_cast<double>(positives);
+  return (rank_sum_pos - p * (p + 1.0) / 2.0) / (p * static_cast<double>(negatives));
+}
+
+}  // namespace
+
+AccuracyMetrics ScoreAgainstVisibleTruth(const std::vector<float>& probability, const std::vector<std::uint8_t>& labels,
+                                         std::int64_t n, const CellStateThresholds& thresholds, int tolerance) {
+  if (n < 0 || probability.size() != static_cast<std::size_t>(n * n) || labels.size() != probability.size())
+    throw std::invalid_argument("ScoreAgainstVisibleTruth: grid sizes differ");
+  const std::size_t cells = probability.size();
+  std::vector<std::uint8_t> surface(cells), map_occ(cells);
+  for (std::size_t i = 0; i < cells; ++i) {
+    surface[i] = labels[i] == kVisibleSurface ? 1 : 0;
+    map_occ[i] = probability[i] > thresholds.occupied_above ? 1 : 0;
   }
+  const std::vector<std::uint8_t> surface_near = Dilate(surface, n, tolerance);
+  const std::vector<std::uint8_t> occ_near = Dilate(map_occ, n, tolerance);
+
+  AccuracyMetrics m;
+  std::size_t occ_hits = 0, surface_hits = 0, free_hits = 0, occ_and_surface = 0, occ_on_free = 0;
+  std::vector<std::pair<float, std::uint8_t>> scored;
+  for (std::size_t i = 0; i < cells; ++i) {
+    const std::uint8_t label = labels[i];
+    if (label != kVisibleFree && label != kVisibleSurface) continue;
+    const float p = probability[i];
+    const bool occ = map_occ[i] != 0;
+    const bool empty = p < thresholds.empty_below;
+    const bool is_surface = label == kVisibleSurface;
+    scored.emplace_back(p, is_surface ? 1 : 0);
+    m.map_known += (occ || empty) ? 1 : 0;
+    if (occ) {
+      ++m.map_occupied;
+      occ_hits += surface_near[i];
+      occ_and_surface += is_surface ? 1 : 0;
+      occ_on_free += is_surface ? 0 : 1;
+    }
+    if (empty) {
+      ++m.map_empty;
+      free_hits += is_surface ? 0 : 1;
+      m.surface_empty += is_surface ? 1 : 0;
+    }
+    if (is_surface) {
+      ++m.visible_surface;
+      surface_hits += occ_near[i];
+    } else {
+      ++m.visible_free;
+    }
+  }
+  m.occupied_precision = Ratio(occ_hits, m.map_occupied);
+  m.occupied_recall = Ratio(surface_hits, m.visible_surface);
+  m.occupied_f1 = (std::isnan(m.occupied_precision) || std::isnan(m.occupied_recall))
+                      ? std::numeric_limits<double>::quiet_NaN()
+                  : m.occupied_precision + m.occupied_recall == 0.0
+                      ? 0.0
+                      : 2.0 * m.occupied_precision * m.occupied_recall / (m.occupied_precision + m.occupied_recall);
+  m.free_precision = Ratio(free_hits, m.map_empty);
+  m.free_recall = Ratio(free_hits, m.visible_free);
+  m.coverage = Ratio(m.map_known, m.visible_surface + m.visible_free);
+  // IoU over V without tolerance: |A ∩ B| / |A ∪ B|; for free, A ∪ B = map-empty ∪ visible free.
+  m.iou_occupied = Ratio(occ_and_surface, occ_and_surface + occ_on_free + (m.visible_surface - occ_and_surface));
+  m.iou_free = Ratio(free_hits, m.map_empty + m.visible_free - free_hits);
+  m.miou = (m.iou_occupied + m.iou_free) / 2.0;
+  m.roc_auc = RocAuc(scored);
   return m;
 }
 

@@ -127,13 +127,49 @@ std::string ClosestKey(const std::string& key, const std::vector<std::string>& c
   return best;
 }
 
+namespace {
+
+// 'over' merged onto a copy of 'base': maps key by key, anything else replaced.
+YAML::Node Merge(const YAML::Node& base, const YAML::Node& over) {
+  if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
+  YAML::Node out = YAML::Clone(base);
+  for (const auto& kv : over) {
+    const std::string key = kv.first.as<std::string>();
+    out[key] = out[key] ? Merge(out[key], kv.second) : YAML::Clone(kv.second);
+  }
+  return out;
+}
+
+// The file with its `extends:` chain resolved: the named file (relative to this one's folder,
+// ".yaml" optional) is loaded first and this one's keys merged onto it.
+YAML::Node LoadWithBase(const fs::path& path, int depth) {
+  YAML::Node root = LoadYamlFile(path, "no such config file");
+  if (!root.IsMap() || !root["extends"]) return root;
+  if (depth >= 8) throw InputError(path.string() + ": key 'extends': more than 8 files deep (a cycle?)");
+  std::string name;
+  try {
+    name = root["extends"].as<std::string>();
+  } catch (const YAML::Exception&) {
+    throw InputError(path.string() + ": key 'extends' must name a config file");
+  }
+  fs::path base = path.parent_path() / name;
+  std::error_code ec;
+  if (!fs::is_regular_file(base, ec) && base.extension() != ".yaml") base += ".yaml";
+  if (!fs::is_regular_file(base, ec))
+    throw InputError(path.string() + ": key 'extends': " + base.string() + ": no such config file");
+  root.remove("extends");
+  return Merge(LoadWithBase(base, depth + 1), root);
+}
+
+}  // namespace
+
 ConfigFile LoadConfigFile(const fs::path& path) {
   return LoadConfigFile(path, {});
 }
 
 ConfigFile LoadConfigFile(const fs::path& path, const std::vector<std::string>& overrides) {
   const Reader reader(path.string());
-  YAML::Node root = LoadYamlFile(path, "no such config file");
+  YAML::Node root = LoadWithBase(path, 0);
   for (const std::string& item : overrides) {
     const std::size_t eq = item.find('=');
     if (eq == std::string::npos || eq == 0) throw InputError("--set " + item + ": expected key=value");
@@ -175,7 +211,14 @@ ConfigFile LoadConfigFile(const fs::path& path, const std::vector<std::string>& 
     reader.Get(g, "grid", "memory_limit_mb", m.memory_limit_mb);
   }
   if (const YAML::Node l = root["layers"]) {
-    reader.Keys(l, "layers", {"log_odds_limit", "dynamic_tau_s", "dynamic_forget_below"});
+    reader.Keys(l, "layers",
+                {"log_odds_limit", "dynamic_tau_s", "dynamic_forget_below", "hit_priority_s", "shield_above_log_odds",
+                 "shield_max_drop_log_odds", "occlusion_above_log_odds", "occlusion_margin_m"});
+    reader.Get(l, "layers", "occlusion_above_log_odds", m.occlusion_above);
+    reader.Get(l, "layers", "occlusion_margin_m", m.occlusion_margin_m);
+    reader.Get(l, "layers", "hit_priority_s", m.hit_priority_s);
+    reader.Get(l, "layers", "shield_above_log_odds", m.shield_above);
+    reader.Get(l, "layers", "shield_max_drop_log_odds", m.shield_max_drop);
     reader.Get(l, "layers", "log_odds_limit", m.log_odds_limit);
     reader.Get(l, "layers", "dynamic_tau_s", m.dynamic_tau_s);
     reader.Get(l, "layers", "dynamic_forget_below", m.dynamic_forget_below);

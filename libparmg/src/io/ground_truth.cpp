@@ -4,12 +4,16 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
+#include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "parmg/core/accuracy.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/map_writers.hpp"
 #include "yaml_file.hpp"
@@ -59,7 +63,7 @@ void WriteGroundTruth(const fs::path& dir, const GroundTruthRaster& raster,
   });
 }
 
-GroundTruth::GroundTruth(const fs::path& dir) {
+GroundTruth::GroundTruth(const fs::path& dir) : dir_(dir) {
   const fs::path yaml_path = dir / "static.yaml";
   const YAML::Node y = LoadYamlFile(yaml_path,
                                     "missing (a ground-truth folder holds static.yaml, static.pgm, "
@@ -125,37 +129,38 @@ GroundTruth::GroundTruth(const fs::path& dir) {
   }
 }
 
-void GroundTruth::Label(const EgoGrid& view, std::vector<std::uint8_t>& occupied) const {
-  const std::int64_t n = view.size_cells;
-  occupied.assign(static_cast<std::size_t>(n * n), 0);
-  const double c = static_cast<double>(n - 1) / 2.0, res = view.resolution_m;
-  const double cy = std::cos(view.yaw_rad), sy = std::sin(view.yaw_rad);
-  // The moving objects at the stamp (interpolated; an object is absent beyond 60 ms of its track).
-  struct Oriented {
-    double x, y, c, s, hl, hw;
-  };
-  std::vector<Oriented> boxes;
+std::vector<OrientedBox> GroundTruth::ObjectsAt(std::int64_t stamp_us) const {
+  std::vector<OrientedBox> boxes;
   for (const auto& [instance, track] : tracks_) {
-    const auto it = std::lower_bound(track.begin(), track.end(), view.stamp_us,
+    const auto it = std::lower_bound(track.begin(), track.end(), stamp_us,
                                      [](const GroundTruthObject& o, std::int64_t t) { return o.stamp_us < t; });
     GroundTruthObject o;
     if (it == track.end()) {
-      if (view.stamp_us - track.back().stamp_us > 60000) continue;
+      if (stamp_us - track.back().stamp_us > 60000) continue;
       o = track.back();
     } else if (it == track.begin()) {
-      if (it->stamp_us - view.stamp_us > 60000) continue;
+      if (it->stamp_us - stamp_us > 60000) continue;
       o = *it;
     } else {
       const GroundTruthObject& a = *(it - 1);
       const GroundTruthObject& b = *it;
-      const double w = static_cast<double>(view.stamp_us - a.stamp_us) / static_cast<double>(b.stamp_us - a.stamp_us);
+      const double w = static_cast<double>(stamp_us - a.stamp_us) / static_cast<double>(b.stamp_us - a.stamp_us);
       o = a;
       o.x_m = a.x_m + w * (b.x_m - a.x_m);
       o.y_m = a.y_m + w * (b.y_m - a.y_m);
       o.yaw_rad = a.yaw_rad + w * std::remainder(b.yaw_rad - a.yaw_rad, 2 * M_PI);
     }
-    boxes.push_back(Oriented{o.x_m, o.y_m, std::cos(o.yaw_rad), std::sin(o.yaw_rad), o.length_m / 2, o.width_m / 2});
+    boxes.push_back(OrientedBox{o.x_m, o.y_m, std::cos(o.yaw_rad), std::sin(o.yaw_rad), o.length_m / 2, o.width_m / 2});
   }
+  return boxes;
+}
+
+void GroundTruth::Label(const EgoGrid& view, std::vector<std::uint8_t>& occupied) const {
+  const std::int64_t n = view.size_cells;
+  occupied.assign(static_cast<std::size_t>(n * n), 0);
+  const double c = static_cast<double>(n - 1) / 2.0, res = view.resolution_m;
+  const double cy = std::cos(view.yaw_rad), sy = std::sin(view.yaw_rad);
+  const std::vector<OrientedBox> boxes = ObjectsAt(view.stamp_us);
   for (std::int64_t r = 0; r < n; ++r) {
     const double fwd = (c - static_cast<double>(r)) * res;
     for (std::int64_t col = 0; col < n; ++col) {
@@ -163,12 +168,189 @@ void GroundTruth::Label(const EgoGrid& view, std::vector<std::uint8_t>& occupied
       const double x = view.reference_x_m + cy * fwd - sy * left;
       const double y = view.reference_y_m + sy * fwd + cy * left;
       bool occ = raster_.OccupiedAt(x, y);
-      for (std::size_t k = 0; !occ && k < boxes.size(); ++k) {
-        const Oriented& b = boxes[k];
-        const double u = b.c * (x - b.x) + b.s * (y - b.y), v = -b.s * (x - b.x) + b.c * (y - b.y);
-        occ = std::abs(u) <= b.hl && std::abs(v) <= b.hw;
-      }
+      for (std::size_t k = 0; !occ && k < boxes.size(); ++k) occ = boxes[k].Contains(x, y);
       occupied[static_cast<std::size_t>(r * n + col)] = occ ? 1 : 0;
+    }
+  }
+}
+
+double RadarFieldOfView::RangeAt(double deg) const {
+  double r = 0.0;
+  if (deg <= near_half_fov_deg && !near_range_at_deg.empty()) {
+    const auto& xs = near_range_at_deg;
+    const auto& ys = near_range_m;
+    if (deg <= xs.front()) {
+      r = ys.front();
+    } else if (deg >= xs.back()) {
+      r = ys.back();
+    } else {
+      const std::size_t i = static_cast<std::size_t>(std::upper_bound(xs.begin(), xs.end(), deg) - xs.begin());
+      r = ys[i - 1] + (deg - xs[i - 1]) / (xs[i] - xs[i - 1]) * (ys[i] - ys[i - 1]);
+    }
+  }
+  if (deg <= far_half_fov_deg) r = std::max(r, far_range_m);
+  return std::min(r, range_gate_m);
+}
+
+VisibleGroundTruth::VisibleGroundTruth(std::shared_ptr<const GroundTruth> truth, double resolution_m,
+                                       RadarFieldOfView fov)
+    : truth_(std::move(truth)), res_(resolution_m), fov_(std::move(fov)) {
+  if (!truth_ || !(res_ > 0.0) || !std::isfinite(res_))
+    throw std::invalid_argument("VisibleGroundTruth: needs ground truth and a positive resolution");
+  if (fov_.near_range_at_deg.size() != fov_.near_range_m.size())
+    throw std::invalid_argument("VisibleGroundTruth: near_range_at_deg and near_range_m differ in length");
+  const GroundTruthRaster& g = truth_->raster();
+  const double x0 = g.origin_x_m, y0 = g.origin_y_m;
+  const double x1 = x0 + static_cast<double>(g.width) * g.resolution_m;
+  const double y1 = y0 + static_cast<double>(g.height) * g.resolution_m;
+  gx0_ = static_cast<std::int64_t>(std::floor(x0 / res_));
+  gy0_ = static_cast<std::int64_t>(std::floor(y0 / res_));
+  w_ = static_cast<std::int64_t>(std::ceil(x1 / res_)) - gx0_;
+  h_ = static_cast<std::int64_t>(std::ceil(y1 / res_)) - gy0_;
+  occupied_.assign(static_cast<std::size_t>(w_ * h_), 0);
+  labels_.assign(occupied_.size(), kUnseen);
+  seen_us_.assign(occupied_.size(), 0);
+  // Every map cell that a raster cell overlaps (its half-open extent, less a hair at the far side).
+  const double eps = 1e-9 * res_;
+  for (std::int64_t r = 0; r < g.height; ++r) {
+    const double fy0 = y0 + static_cast<double>(r) * g.resolution_m, fy1 = fy0 + g.resolution_m - eps;
+    const auto cy0 = static_cast<std::int64_t>(std::floor(fy0 / res_)) - gy0_;
+    const auto cy1 = static_cast<std::int64_t>(std::floor(fy1 / res_)) - gy0_;
+    for (std::int64_t c = 0; c < g.width; ++c) {
+      if (!g.occupied[static_cast<std::size_t>(r * g.width + c)]) continue;
+      const double fx0 = x0 + static_cast<double>(c) * g.resolution_m, fx1 = fx0 + g.resolution_m - eps;
+      const auto cx0 = static_cast<std::int64_t>(std::floor(fx0 / res_)) - gx0_;
+      const auto cx1 = static_cast<std::int64_t>(std::floor(fx1 / res_)) - gx0_;
+      for (std::int64_t yy = std::max<std::int64_t>(0, cy0); yy <= std::min(h_ - 1, cy1); ++yy)
+        for (std::int64_t xx = std::max<std::int64_t>(0, cx0); xx <= std::min(w_ - 1, cx1); ++xx)
+          occupied_[static_cast<std::size_t>(yy * w_ + xx)] = 1;
+    }
+  }
+  // Rays at most half a cell apart at the farthest range.
+  const double half_fov = std::max(fov_.near_half_fov_deg, fov_.far_half_fov_deg);
+  for (double a = 0.0; a <= half_fov; a += 0.5) max_range_m_ = std::max(max_range_m_, fov_.RangeAt(a));
+  max_range_m_ = std::max(max_range_m_, fov_.RangeAt(half_fov));
+  if (max_range_m_ <= 0.0) return;
+  const double step = 0.5 * res_ / max_range_m_;
+  const auto rays = static_cast<std::int64_t>(std::ceil(2.0 * half_fov * M_PI / 180.0 / step));
+  for (std::int64_t i = 0; i <= rays; ++i) {
+    const double a = -half_fov * M_PI / 180.0 + static_cast<double>(i) * step;
+    const double range = fov_.RangeAt(std::abs(a) * 180.0 / M_PI);
+    if (range <= 0.0) continue;
+    ray_sin_.push_back(std::sin(a));
+    ray_cos_.push_back(std::cos(a));
+    ray_range_.push_back(range);
+  }
+}
+
+void VisibleGroundTruth::AddScan(std::int64_t stamp_us, double x_m, double y_m, double yaw_rad) {
+  const GroundTruthRaster& g = truth_->raster();
+  const double x0 = g.origin_x_m, y0 = g.origin_y_m;
+  const double x1 = x0 + static_cast<double>(g.width) * g.resolution_m;
+  const double y1 = y0 + static_cast<double>(g.height) * g.resolution_m;
+  const double reach = max_range_m_;
+  if (!(x_m - reach >= x0 && x_m + reach <= x1 && y_m - reach >= y0 && y_m + reach <= y1)) {
+    throw InputError(fmt::format(
+        "{}: the ground truth covers x {:.1f} ... {:.1f} m, y {:.1f} ... {:.1f} m, but the radar at ({:.1f}, {:.1f}) m "
+        "at {} us sees {:.0f} m around it: it does not cover the scene",
+        (truth_->dir() / "static.yaml").string(), x0, x1, y0, y1, x_m, y_m, stamp_us, reach));
+  }
+  ++scans_;
+  // The moving objects at this time: bit 1 of the cells whose centre they hold (and of the cell
+  // of their own centre, so that no object is thinner than the grid).
+  const double range_sq = (reach + 10.0) * (reach + 10.0);
+  for (const OrientedBox& b : truth_->ObjectsAt(stamp_us)) {
+    if ((b.x_m - x_m) * (b.x_m - x_m) + (b.y_m - y_m) * (b.y_m - y_m) > range_sq) continue;
+    const double ext = b.half_length_m + b.half_width_m;
+    const auto cx0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor((b.x_m - ext) / res_)) - gx0_);
+    const auto cx1 = std::min<std::int64_t>(w_ - 1, static_cast<std::int64_t>(std::floor((b.x_m + ext) / res_)) - gx0_);
+    const auto cy0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor((b.y_m - ext) / res_)) - gy0_);
+    const auto cy1 = std::min<std::int64_t>(h_ - 1, static_cast<std::int64_t>(std::floor((b.y_m + ext) / res_)) - gy0_);
+    auto mark = [&](std::int64_t cx, std::int64_t cy) {
+      const auto i = static_cast<std::size_t>(cy * w_ + cx);
+      if ((occupied_[i] & 2U) == 0) {
+        occupied_[i] |= 2U;
+        box_cells_.push_back(i);
+      }
+    };
+    for (std::int64_t cy = cy0; cy <= cy1; ++cy) {
+      for (std::int64_t cx = cx0; cx <= cx1; ++cx) {
+        if (b.Contains((static_cast<double>(cx + gx0_) + 0.5) * res_, (static_cast<double>(cy + gy0_) + 0.5) * res_))
+          mark(cx, cy);
+      }
+    }
+    const auto bx = static_cast<std::int64_t>(std::floor(b.x_m / res_)) - gx0_;
+    const auto by = static_cast<std::int64_t>(std::floor(b.y_m / res_)) - gy0_;
+    if (Inside(bx, by)) mark(bx, by);
+  }
+
+  // Each ray through the grid cell by cell (Amanatides & Woo), in cell units from the sensor.
+  const double u0 = x_m / res_ - static_cast<double>(gx0_), v0 = y_m / res_ - static_cast<double>(gy0_);
+  const double cyaw = std::cos(yaw_rad), syaw = std::sin(yaw_rad);
+  const auto start_x = static_cast<std::int64_t>(std::floor(u0));
+  const auto start_y = static_cast<std::int64_t>(std::floor(v0));
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < ray_range_.size(); ++k) {
+    const double dx = cyaw * ray_cos_[k] - syaw * ray_sin_[k];
+    const double dy = syaw * ray_cos_[k] + cyaw * ray_sin_[k];
+    const double t_end = ray_range_[k] / res_;
+    std::int64_t cx = start_x, cy = start_y;
+    const std::int64_t sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+    const double delta_x = dx != 0.0 ? std::abs(1.0 / dx) : kInf;
+    const double delta_y = dy != 0.0 ? std::abs(1.0 / dy) : kInf;
+    double next_x = dx > 0   ? (static_cast<double>(cx + 1) - u0) * delta_x
+                    : dx < 0 ? (u0 - static_cast<double>(cx)) * delta_x
+                             : kInf;
+    double next_y = dy > 0   ? (static_cast<double>(cy + 1) - v0) * delta_y
+                    : dy < 0 ? (v0 - static_cast<double>(cy)) * delta_y
+                             : kInf;
+    double t = 0.0;
+    while (t <= t_end && Inside(cx, cy)) {
+      const auto i = static_cast<std::size_t>(cy * w_ + cx);
+      if (occupied_[i] != 0) {
+        if ((occupied_[i] & 1U) != 0) {
+          labels_[i] = kVisibleSurface;
+        } else {
+          labels_[i] = kMovingSurface;
+          seen_us_[i] = stamp_us;
+        }
+        break;
+      }
+      labels_[i] = kVisibleFree;
+      if (next_x < next_y) {
+        t = next_x;
+        next_x += delta_x;
+        cx += sx;
+      } else {
+        t = next_y;
+        next_y += delta_y;
+        cy += sy;
+      }
+    }
+  }
+  for (const std::size_t i : box_cells_) occupied_[i] &= 1U;
+  box_cells_.clear();
+}
+
+void VisibleGroundTruth::Label(const EgoGrid& view, std::vector<std::uint8_t>& labels) const {
+  const std::int64_t n = view.size_cells;
+  labels.assign(static_cast<std::size_t>(n * n), kUnseen);
+  const double c = static_cast<double>(n - 1) / 2.0, res = view.resolution_m;
+  const double cy = std::cos(view.yaw_rad), sy = std::sin(view.yaw_rad);
+  for (std::int64_t r = 0; r < n; ++r) {
+    const double fwd = (c - static_cast<double>(r)) * res;
+    for (std::int64_t col = 0; col < n; ++col) {
+      const double left = (c - static_cast<double>(col)) * res;
+      const double x = view.reference_x_m + cy * fwd - sy * left;
+      const double y = view.reference_y_m + sy * fwd + cy * left;
+      const auto gx = static_cast<std::int64_t>(std::floor(x / res_)) - gx0_;
+      const auto gy = static_cast<std::int64_t>(std::floor(y / res_)) - gy0_;
+      if (!Inside(gx, gy)) continue;
+      const auto i = static_cast<std::size_t>(gy * w_ + gx);
+      std::uint8_t label = labels_[i];
+      if (label == kMovingSurface)
+        label = view.stamp_us - seen_us_[i] <= kMovingSurfaceKeep_us ? kVisibleSurface : kUnseen;
+      labels[static_cast<std::size_t>(r * n + col)] = label;
     }
   }
 }

@@ -167,6 +167,27 @@ void WritePng(const fs::path& path, const EgoGrid& view, const CellStateThreshol
   EncodeAtomically(path, ".png", RenderMapImage(view, thresholds, style));
 }
 
+void WritePngSideBySide(const fs::path& path, const std::vector<const EgoGrid*>& views,
+                        const std::vector<std::string>& captions, const CellStateThresholds& thresholds,
+                        const PngStyle& style) {
+  if (views.empty() || captions.size() != views.size()) Fail(path, "needs one caption per view");
+  std::vector<cv::Mat> tiles;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    const cv::Mat map = RenderMapImage(*views[i], thresholds, style);
+    const int band = std::max(28, map.rows / 18), gap = 8;
+    cv::Mat tile(map.rows + band, map.cols + gap, CV_8UC3, cv::Scalar(255, 255, 255));
+    map.copyTo(tile(cv::Rect(0, band, map.cols, map.rows)));
+    const double font = std::max(0.5, map.cols / 1000.0);
+    cv::putText(tile, captions[i], cv::Point(4, band * 3 / 4), cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(0, 0, 0),
+                std::max(1, map.cols / 500));
+    if (!tiles.empty() && tile.rows != tiles.front().rows) Fail(path, "views of different sizes");
+    tiles.push_back(tile);
+  }
+  cv::Mat row;
+  cv::hconcat(tiles, row);
+  EncodeAtomically(path, ".png", row);
+}
+
 struct MapVideo::Impl {
   fs::path path, tmp;
   double fps = 10.0;

@@ -71,6 +71,16 @@ void ValidateMapperConfig(const MapperConfig& c) {
   if (c.scroll_step_cells < 0) Bad("grid.scroll_step_cells", "must be >= 0");
   if (!Positive(c.memory_limit_mb)) Bad("grid.memory_limit_mb", "must be a positive number");
   if (!c.reference_view_in_ego.allFinite()) Bad("vehicle.reference_view", "must be finite");
+  if (!(std::isfinite(c.hit_priority_s) && c.hit_priority_s >= 0.0 && c.hit_priority_s <= 1.0))
+    Bad("layers.hit_priority_s", "must lie in [0, 1] s (0: off), got " + std::to_string(c.hit_priority_s));
+  if (!(std::isfinite(c.shield_above) && c.shield_above >= 0.0F && c.shield_above <= c.log_odds_limit))
+    Bad("layers.shield_above_log_odds", "must lie in [0, layers.log_odds_limit] (0: off)");
+  if (!(std::isfinite(c.shield_max_drop) && c.shield_max_drop >= 0.0F))
+    Bad("layers.shield_max_drop_log_odds", "must be a finite number >= 0");
+  if (!(std::isfinite(c.occlusion_above) && c.occlusion_above >= 0.0F && c.occlusion_above <= c.log_odds_limit))
+    Bad("layers.occlusion_above_log_odds", "must lie in [0, layers.log_odds_limit] (0: off)");
+  if (!(std::isfinite(c.occlusion_margin_m) && c.occlusion_margin_m >= 0.0))
+    Bad("layers.occlusion_margin_m", "must be a finite number of metres >= 0");
   for (const int v : c.moving_dyn_props) {
     if (v < -128 || v > 127) Bad("split.moving_dyn_props", "value " + std::to_string(v) + " outside [-128, 127]");
   }
@@ -202,8 +212,10 @@ ScanStats Mapper::Integrate(const RadarScan& scan, const Eigen::Isometry3d& worl
   filtered_.stamp_us = scan.stamp_us;
   filtered_.world_from_sensor = world_from_ego * sensor.setup.ego_from_sensor;
 
-  // 2. Static or dynamic, per detection.
+  // 2. Static or dynamic, per detection; detections the map's walls hide dropped (if asked).
   Split(filtered_.detections);
+  if (config_.occlusion_above > 0.0F && scrolled_once_) stats.occluded_detections = DropOccluded();
+  stats.detections_kept = filtered_.detections.size();
   for (const std::uint8_t d : dynamic_) stats.dynamic_detections += d;
 
   // 3. The sensor model's polar evidence.
@@ -239,7 +251,11 @@ ScanStats Mapper::Integrate(const RadarScan& scan, const Eigen::Isometry3d& worl
   // 6. Rasterise into the layers at this scan's own sensor pose.
   const Eigen::Vector3d t = filtered_.world_from_sensor.translation();
   const SensorPose2D pose{t.x(), t.y(), YawOf(filtered_.world_from_sensor)};
+  const bool protect = config_.hit_priority_s > 0.0 || config_.shield_above > 0.0F;
+  if (protect) RecordFloors(scan.stamp_us);
   const RasterStats raster = sensor.rasterizer.Apply(evidence_, pose, layers_, config_.log_odds_limit);
+  if (protect) EnforceFloors(sensor, scan.stamp_us);
+  if (config_.occlusion_above > 0.0F) FlagOcclusionBlocks(sensor);
   stats.free_cells = raster.free_cells;
   stats.occupied_cells = raster.occupied_cells;
 
@@ -247,6 +263,137 @@ ScanStats Mapper::Integrate(const RadarScan& scan, const Eigen::Isometry3d& worl
   last_world_from_ego_ = world_from_ego;
   has_pose_ = true;
   return stats;
+}
+
+bool Mapper::Occluded(double x0, double y0, double dx, double dy, double t0, double t1) const {
+  // Coarse blocks first (a DDA over world blocks of kOcclusionBlock cells); only blocks flagged as
+  // holding a surely occupied cell are walked cell by cell, at half-cell steps.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const float* st = layers_.static_layer();
+  const double res = config_.resolution_m, block_m = res * kOcclusionBlock;
+  const double u = (x0 + dx * t0) / block_m, v = (y0 + dy * t0) / block_m;
+  auto bx = static_cast<std::int64_t>(std::floor(u)), by = static_cast<std::int64_t>(std::floor(v));
+  const std::int64_t sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+  const double delta_x = dx != 0.0 ? std::abs(block_m / dx) : kInf, delta_y = dy != 0.0 ? std::abs(block_m / dy) : kInf;
+  double next_x = dx > 0   ? (static_cast<double>(bx + 1) - u) * delta_x
+                  : dx < 0 ? (u - static_cast<double>(bx)) * delta_x
+                           : kInf;
+  double next_y = dy > 0   ? (static_cast<double>(by + 1) - v) * delta_y
+                  : dy < 0 ? (v - static_cast<double>(by)) * delta_y
+                           : kInf;
+  double t = t0;
+  while (t < t1) {
+    const double t_out = std::min({next_x + t0, next_y + t0, t1});
+    if (occlusion_blocks_[static_cast<std::size_t>(PositiveMod(by, occlusion_side_) * occlusion_side_ +
+                                                   PositiveMod(bx, occlusion_side_))] != 0) {
+      for (double s = t; s < t_out; s += 0.5 * res) {
+        const auto gx = static_cast<std::int64_t>(std::floor((x0 + dx * s) / res));
+        const auto gy = static_cast<std::int64_t>(std::floor((y0 + dy * s) / res));
+        if (layers_.Contains(gx, gy) && st[layers_.Slot(gx, gy)] >= config_.occlusion_above) return true;
+      }
+    }
+    t = t_out;
+    if (next_x < next_y) {
+      next_x += delta_x;
+      bx += sx;
+    } else {
+      next_y += delta_y;
+      by += sy;
+    }
+  }
+  return false;
+}
+
+std::size_t Mapper::DropOccluded() {
+  if (occlusion_blocks_.empty()) return 0;
+  const Eigen::Isometry3d& pose = filtered_.world_from_sensor;
+  const Eigen::Vector3d origin = pose.translation();
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < filtered_.detections.size(); ++i) {
+    const RadarDetection& d = filtered_.detections[i];
+    const Eigen::Vector3d w = pose * Eigen::Vector3d(d.x_m, d.y_m, 0.0);
+    const double range = std::hypot(w.x() - origin.x(), w.y() - origin.y());
+    // From half a metre out (the vehicle itself) to the margin before the detection.
+    if (range - config_.occlusion_margin_m > 0.5 &&
+        Occluded(origin.x(), origin.y(), (w.x() - origin.x()) / range, (w.y() - origin.y()) / range, 0.5,
+                 range - config_.occlusion_margin_m)) {
+      continue;
+    }
+    filtered_.detections[kept] = d;
+    dynamic_[kept] = dynamic_[i];
+    ++kept;
+  }
+  const std::size_t dropped = filtered_.detections.size() - kept;
+  filtered_.detections.resize(kept);
+  dynamic_.resize(kept);
+  return dropped;
+}
+
+void Mapper::FlagOcclusionBlocks(const Sensor& sensor) {
+  if (occlusion_blocks_.empty()) {
+    occlusion_side_ = layers_.side_cells() / kOcclusionBlock + 2;
+    occlusion_blocks_.assign(static_cast<std::size_t>(occlusion_side_ * occlusion_side_), 0);
+  }
+  const float* st = layers_.static_layer();
+  const std::int64_t side = layers_.side_cells();
+  const std::int64_t ring_x0 = PositiveMod(layers_.origin_x(), side), ring_y0 = PositiveMod(layers_.origin_y(), side);
+  hit_slots_.clear();
+  sensor.rasterizer.StaticHitSlots(hit_slots_);
+  for (const std::uint32_t slot : hit_slots_) {
+    if (st[slot] < config_.occlusion_above) continue;
+    // The world cell of the slot: the window's origin plus the slot's ring offset from it.
+    const std::int64_t gx = layers_.origin_x() + PositiveMod(static_cast<std::int64_t>(slot) % side - ring_x0, side);
+    const std::int64_t gy = layers_.origin_y() + PositiveMod(static_cast<std::int64_t>(slot) / side - ring_y0, side);
+    occlusion_blocks_[static_cast<std::size_t>(PositiveMod(FloorDiv(gy, kOcclusionBlock), occlusion_side_) *
+                                                   occlusion_side_ +
+                                               PositiveMod(FloorDiv(gx, kOcclusionBlock), occlusion_side_))] = 1;
+  }
+}
+
+void Mapper::RecordFloors(std::int64_t stamp_us) {
+  const float* st = layers_.static_layer();
+  if (marks_.empty()) marks_.assign(static_cast<std::size_t>(layers_.side_cells() * layers_.side_cells()), 0);
+  floors_.clear();
+  // Cells hit by another scan of this frame keep their value (a slot that scrolled out and came
+  // back reset holds 0 or less and is not protected).
+  const auto window_us = static_cast<std::int64_t>(std::llround(config_.hit_priority_s * 1e6));
+  std::size_t kept = 0;
+  for (const Hit& h : frame_hits_) {
+    if (stamp_us - h.stamp_us < window_us) {
+      frame_hits_[kept++] = h;
+      if (st[h.slot] > 0.0F) floors_.emplace_back(h.slot, st[h.slot]);
+    } else {
+      marks_[h.slot] &= static_cast<std::uint8_t>(~2U);
+    }
+  }
+  frame_hits_.resize(kept);
+  for (const std::uint32_t slot : sure_) floors_.emplace_back(slot, st[slot] - config_.shield_max_drop);
+}
+
+void Mapper::EnforceFloors(const Sensor& sensor, std::int64_t stamp_us) {
+  float* st = layers_.static_layer();
+  for (const auto& [slot, floor] : floors_) st[slot] = std::max(st[slot], floor);
+  hit_slots_.clear();
+  sensor.rasterizer.StaticHitSlots(hit_slots_);
+  for (const std::uint32_t slot : hit_slots_) {
+    if (config_.hit_priority_s > 0.0 && (marks_[slot] & 2U) == 0) {
+      marks_[slot] |= 2U;
+      frame_hits_.push_back(Hit{slot, stamp_us});
+    }
+    if (config_.shield_above > 0.0F && (marks_[slot] & 1U) == 0 && st[slot] >= config_.shield_above) {
+      marks_[slot] |= 1U;
+      sure_.push_back(slot);
+    }
+  }
+  std::size_t kept = 0;
+  for (const std::uint32_t slot : sure_) {
+    if (st[slot] >= config_.shield_above) {
+      sure_[kept++] = slot;
+    } else {
+      marks_[slot] &= static_cast<std::uint8_t>(~1U);
+    }
+  }
+  sure_.resize(kept);
 }
 
 void Mapper::RenderEgoView(EgoGrid& out) const {

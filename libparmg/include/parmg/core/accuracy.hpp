@@ -9,30 +9,48 @@
 
 namespace parmg {
 
-/// How a probability grid scores against ground truth (docs/map-outputs.md, "Accuracy").
-/// Ground truth labels each cell occupied or free; its *surface* cells are the occupied ones with a
-/// free 4-neighbour (the cells a sensor can see; a building's interior is not scored). A rate
-/// whose denominator is zero is NaN.
+/// What the ground truth says a sensor could see of a cell (docs/map-outputs.md, "Accuracy"):
+/// ray-cast from the radars' poses over the scene so far, independent of the map being scored.
+enum VisibleLabel : std::uint8_t {
+  kUnseen = 0,          ///< no ray reached it: not scored
+  kVisibleFree = 1,     ///< a ray passed through it before its first occupied cell
+  kVisibleSurface = 2,  ///< the first occupied cell on a ray
+};
+
+/// How a probability grid scores against the visible ground truth. V = the visible cells
+/// (surface or free). A rate whose denominator is zero is NaN.
 struct AccuracyMetrics {
-  std::size_t map_occupied = 0;      ///< p > occupied_above
-  std::size_t map_empty = 0;         ///< p < empty_below
-  std::size_t surface_observed = 0;  ///< surface cells with a map-known cell within the tolerance
-  std::size_t scored_cells = 0;      ///< cells in the ROC AUC: map-known, free or surface
-  /// Map-occupied cells with a ground-truth occupied cell within 'tolerance' cells (Chebyshev).
+  std::size_t visible_surface = 0;  ///< |surface|
+  std::size_t visible_free = 0;     ///< |visible free|
+  std::size_t map_occupied = 0;     ///< cells of V with p > occupied_above
+  std::size_t map_empty = 0;        ///< cells of V with p < empty_below
+  std::size_t map_known = 0;        ///< cells of V that are occupied or empty in the map
+  std::size_t surface_empty = 0;    ///< surface cells the map calls empty (the worst error)
+  /// Map-occupied cells of V with a surface cell within 'tolerance' cells (Chebyshev).
   double occupied_precision = 0.0;
-  /// Observed surface cells with a map-occupied cell within the tolerance.
+  /// Surface cells with a map-occupied cell (anywhere) within the tolerance.
   double occupied_recall = 0.0;
-  /// Map-empty cells whose ground truth is free (no tolerance).
+  double occupied_f1 = 0.0;  ///< harmonic mean of the two above
+  /// Map-empty cells of V that are visible free (no tolerance).
   double free_precision = 0.0;
-  /// Probability that a random scored occupied cell has a higher p than a random scored free
-  /// one (ties count half): the area under the ROC curve of p as an occupancy classifier.
+  /// Visible free cells that are map-empty.
+  double free_recall = 0.0;
+  /// map_known / |V|.
+  double coverage = 0.0;
+  /// Intersection over union per class over V, no tolerance: occupied = map-occupied vs surface,
+  /// free = map-empty vs visible free; miou is their mean.
+  double iou_occupied = 0.0;
+  double iou_free = 0.0;
+  double miou = 0.0;
+  /// Over every cell of V (unknown ones at their p, 0.5): the probability that a random surface
+  /// cell has a higher p than a random visible free one, ties counting half.
   double roc_auc = 0.0;
 };
 
-/// Scores 'probability' (size² cells, row-major, 0.5 = unknown) against 'occupied' (size² labels,
-/// non-zero = occupied). "Map-known" means p differs from 0.5.
-AccuracyMetrics ScoreAgainstGroundTruth(const std::vector<float>& probability,
-                                        const std::vector<std::uint8_t>& occupied, std::int64_t size_cells,
-                                        const CellStateThresholds& thresholds = {}, int tolerance_cells = 1);
+/// Scores 'probability' (size² cells, row-major, 0.5 = unknown) against 'labels' (size²
+/// VisibleLabel values). Throws std::invalid_argument when the sizes differ.
+AccuracyMetrics ScoreAgainstVisibleTruth(const std::vector<float>& probability, const std::vector<std::uint8_t>& labels,
+                                         std::int64_t size_cells, const CellStateThresholds& thresholds = {},
+                                         int tolerance_cells = 1);
 
 }  // namespace parmg

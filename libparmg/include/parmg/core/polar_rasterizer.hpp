@@ -69,6 +69,13 @@ class PolarRasterizer {
   /// touched cell to [-limit, limit]. Occupied evidence replaces free evidence in its cells.
   RasterStats Apply(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers, float limit);
 
+  /// Appends to 'out' the layer slots that the last Apply gave static occupied evidence.
+  void StaticHitSlots(std::vector<std::uint32_t>& out) const {
+    for (const Touched& t : touched_) {
+      if (t.has_static) out.push_back(t.slot);
+    }
+  }
+
  private:
   struct Touched {
     std::uint32_t slot = 0;

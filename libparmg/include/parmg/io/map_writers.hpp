@@ -45,6 +45,12 @@ struct PngStyle {
 void WritePng(const std::filesystem::path& path, const EgoGrid& view, const CellStateThresholds& thresholds = {},
               const PngStyle& style = {});
 
+/// Several views in one PNG, side by side, each drawn as WritePng draws it with its caption above
+/// it (e.g. the demo's three configurations). 'captions' has one entry per view.
+void WritePngSideBySide(const std::filesystem::path& path, const std::vector<const EgoGrid*>& views,
+                        const std::vector<std::string>& captions, const CellStateThresholds& thresholds = {},
+                        const PngStyle& style = {});
+
 /// An animation of ego views for people: MP4 (H.264, or MPEG-4 where the FFmpeg backend lacks
 /// it) at a fixed frame rate, every frame drawn as WritePng draws it, with an optional caption.
 /// Written to a temporary file and renamed by Close(); destroyed unclosed, it leaves nothing.

@@ -42,6 +42,19 @@ struct MapperConfig {
   /// lines of each row at once instead of one strided column per scan.
   std::int64_t scroll_step_cells = 16;
   double memory_limit_mb = 512.0;  ///< Refuse a grid whose layers would need more.
+  /// Hits take priority within a fused frame: a cell that a detection marked occupied less than
+  /// this many seconds ago gets no free update from another scan (0: off, as in the thesis).
+  double hit_priority_s = 0.0;
+  /// Surely occupied cells, static log-odds >= shield_above (0: off, as in the thesis), lose at
+  /// most shield_max_drop log-odds to the free evidence of one scan.
+  float shield_above = 0.0F;
+  float shield_max_drop = 0.0F;
+  /// Occlusion by the map (ghosts): a detection behind a cell the static layer holds at least this
+  /// sure (log-odds; 0: off, as in the thesis), on the line from the radar to it and more than
+  /// occlusion_margin_m before it, is dropped: a wall the map knows hides what is behind it, so
+  /// such a return is multipath or seen through a car, and its beam would clear that wall.
+  float occlusion_above = 0.0F;
+  double occlusion_margin_m = 1.5;
 };
 
 /// One radar of the vehicle: its name (as in RadarScan::sensor), mounting and model.
@@ -58,6 +71,7 @@ struct ScanStats {
   std::size_t detections_in = 0;
   std::size_t detections_kept = 0;
   std::size_t dynamic_detections = 0;
+  std::size_t occluded_detections = 0;  ///< dropped: behind a surely occupied cell (occlusion_above)
   std::size_t free_cells = 0;
   std::size_t occupied_cells = 0;
   std::size_t cells_scrolled = 0;
@@ -103,6 +117,16 @@ class Mapper {
   };
 
   void Split(const std::vector<RadarDetection>& detections);
+  // Hit priority and the shield (MapperConfig): floors recorded before a scan's rasterisation,
+  // enforced after it, and the cells they protect updated from the scan's occupied cells.
+  void RecordFloors(std::int64_t stamp_us);
+  // Drops the filtered detections that the map's surely occupied cells hide; returns how many.
+  std::size_t DropOccluded();
+  // Whether a cell at or above occlusion_above lies on the ray (x0, y0) + t·(dx, dy), t in [t0, t1).
+  [[nodiscard]] bool Occluded(double x0, double y0, double dx, double dy, double t0, double t1) const;
+  // Flags the blocks that this scan's occupied cells at or above occlusion_above lie in.
+  void FlagOcclusionBlocks(const Sensor& sensor);
+  void EnforceFloors(const Sensor& sensor, std::int64_t stamp_us);
   void CheckEvidence(const Sensor& sensor) const;
 
   MapperConfig config_;
@@ -122,6 +146,21 @@ class Mapper {
   RadarScan filtered_;
   std::vector<std::uint8_t> dynamic_;
   PolarEvidence evidence_;
+  struct Hit {
+    std::uint32_t slot;
+    std::int64_t stamp_us;
+  };
+  std::vector<Hit> frame_hits_;                          // cells hit within hit_priority_s
+  std::vector<std::uint32_t> sure_;                      // cells at or above shield_above
+  std::vector<std::uint8_t> marks_;                      // per slot: 1 in sure_, 2 in frame_hits_
+  std::vector<std::pair<std::uint32_t, float>> floors_;  // this scan's: slot, lowest value allowed
+  std::vector<std::uint32_t> hit_slots_;
+  // Occlusion: world blocks of kOcclusionBlock² cells that may hold a surely occupied cell, in a
+  // ring of occlusion_side_² flags (set from the scans' occupied cells, never cleared: a stale
+  // flag costs only a walk through its block).
+  static constexpr std::int64_t kOcclusionBlock = 8;
+  std::int64_t occlusion_side_ = 0;
+  std::vector<std::uint8_t> occlusion_blocks_;
 };
 
 /// Heading of an isometry's x axis in the map plane.
