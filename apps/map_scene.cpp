@@ -18,6 +18,7 @@
 #include "parmg/io/map_writers.hpp"
 #include "parmg/io/radar_pcd.hpp"
 #include "parmg/io/sequence_dir.hpp"
+#include "parmg/sim/radar_sim.hpp"
 #include "report.hpp"
 
 namespace parmg::cli {
@@ -242,9 +243,16 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
   const auto occupied_z = static_cast<float>(config.mapper.reference_view_in_ego.z());
 
   // Scores against what the ground truth lets the radars see (docs/map-outputs.md, "Accuracy").
+  // The field of view is the simulated radar's (the ground truth's own sensor), cut at the range gate.
   std::unique_ptr<VisibleGroundTruth> visible;
   if (extras.ground_truth) {
+    const sim::RadarSimConfig radar;
     RadarFieldOfView fov;
+    fov.near_half_fov_deg = radar.near_half_fov_deg;
+    fov.near_range_at_deg = {0.0, radar.near_full_range_deg, radar.near_half_fov_deg};
+    fov.near_range_m = {radar.near_range_m, radar.near_range_m, radar.near_range_edge_m};
+    fov.far_half_fov_deg = radar.far_half_fov_deg;
+    fov.far_range_m = radar.far_range_m;
     fov.range_gate_m = config.mapper.filter.max_range_m;
     visible = std::make_unique<VisibleGroundTruth>(extras.ground_truth, config.mapper.resolution_m, fov);
   }
@@ -271,6 +279,21 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
   for (const Cycle& c : in.cycles) {
     if (c.key_frame && emit_channel.empty()) emit_channel = c.sensor;  // one key frame per sample
   }
+  // Bad ground truth fails before anything is mapped or written: a scene it cannot score, or a
+  // radar whose field of view leaves it.
+  if (visible) {
+    if (by_key_frames && emit_channel.empty()) {
+      throw InputError("scene " + in.name + ": no frame to score against " + extras.ground_truth_path +
+                       " (the scene has no key frame)");
+    }
+    for (const Cycle& c : in.cycles) {
+      const auto mount =
+          std::find_if(sensors.begin(), sensors.end(), [&](const SensorSetup& s) { return s.name == c.sensor; });
+      if (mount == sensors.end()) continue;  // Integrate names the unknown sensor
+      const Eigen::Vector3d at = (c.world_from_ego * mount->ego_from_sensor).translation();
+      visible->CheckCovers(c.stamp_us, at.x(), at.y());
+    }
+  }
   GridMetrics map_metrics, raw_metrics;
   const auto t_loop = Clock::now();
   for (std::size_t i = 0; i < in.cycles.size(); ++i) {
@@ -287,7 +310,7 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
     points_kept += stats.detections_kept;
     const auto mount =
         std::find_if(sensors.begin(), sensors.end(), [&](const SensorSetup& s) { return s.name == c.sensor; });
-    if (visible) {
+    if (visible && mount != sensors.end()) {
       const Eigen::Isometry3d world_from_sensor = c.world_from_ego * mount->ego_from_sensor;
       visible->AddScan(c.stamp_us, world_from_sensor.translation().x(), world_from_sensor.translation().y(),
                        YawOf(world_from_sensor));
@@ -344,10 +367,6 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
     const double elapsed = std::chrono::duration<double>(Clock::now() - t_loop).count();
     if (i % 25 == 0)
       progress.Status(in.name, i + 1, in.cycles.size(), elapsed > 0 ? static_cast<double>(i + 1) / elapsed : 0.0);
-  }
-  if (visible && frames_scored == 0) {
-    throw InputError("scene " + in.name + ": no frame to score against " + extras.ground_truth_path +
-                     (by_key_frames ? " (the scene has no key frame)" : ""));
   }
 
   // Once per scene: the final view and the 3D exports of the accumulated map.

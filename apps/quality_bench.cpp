@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -102,6 +103,10 @@ std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
     start = comma + 1;
   }
   if (seeds.size() > 1000) throw bad("more than 1000 seeds");
+  std::vector<std::uint64_t> sorted = seeds;
+  std::sort(sorted.begin(), sorted.end());
+  if (const auto twice = std::adjacent_find(sorted.begin(), sorted.end()); twice != sorted.end())
+    throw bad("seed " + std::to_string(*twice) + " appears twice");
   return seeds;
 }
 
@@ -148,13 +153,15 @@ int RunQualityBench(const QualityOptions& opt) {
   std::string first_error;
   auto parallel = [&](std::size_t count, const std::function<void(std::size_t)>& work) {
     std::atomic<std::size_t> next{0};
+    std::atomic<bool> failed{false};
     auto worker = [&] {
-      for (std::size_t k = next++; k < count; k = next++) {
+      for (std::size_t k = next++; k < count && !failed; k = next++) {
         try {
           work(k);
         } catch (const std::exception& e) {
           const std::lock_guard<std::mutex> lock(mutex);
           if (first_error.empty()) first_error = e.what();
+          failed = true;
         }
       }
     };

@@ -89,6 +89,7 @@ TEST(CliBench, QualityBadInputIsOneLineAndNothingElse) {
            {"--seeds 8-1", "--seeds 8-1: the range 8-1 runs backwards"},
            {"--seeds a-b", "--seeds a-b: expected whole numbers"},
            {"--seeds 1,,2", "--seeds 1,,2: expected whole numbers"},
+           {"--seeds 1-3,2", "--seeds 1-3,2: seed 2 appears twice"},
            {"--config no_such_preset", "--config no_such_preset: no such config file"},
            {"--duration 0", "--duration 0: must lie in [1, 3600] s"}}) {
     const CommandResult r = RunParmg("bench --quality " + args);

@@ -84,6 +84,7 @@ TEST(Accuracy, AnAllUnknownMapCoversNothingAndRanksAtChance) {
   EXPECT_DOUBLE_EQ(m.occupied_recall, 0.0);
   EXPECT_DOUBLE_EQ(m.free_recall, 0.0);
   EXPECT_TRUE(std::isnan(m.occupied_precision));
+  EXPECT_DOUBLE_EQ(m.occupied_f1, 0.0);  // surfaces to find and none found: the worst, not undefined
   EXPECT_TRUE(std::isnan(m.free_precision));
   EXPECT_DOUBLE_EQ(m.miou, 0.0);
 }
@@ -96,7 +97,8 @@ TEST(Accuracy, UnseenCellsAreNotScoredAndSizesAreChecked) {
   EXPECT_EQ(m.map_empty, 0U);
   EXPECT_TRUE(std::isnan(m.occupied_precision));
   EXPECT_TRUE(std::isnan(m.occupied_recall));  // no surface seen
-  EXPECT_TRUE(std::isnan(m.roc_auc));          // one class only
+  EXPECT_TRUE(std::isnan(m.occupied_f1));
+  EXPECT_TRUE(std::isnan(m.roc_auc));  // one class only
   EXPECT_DOUBLE_EQ(m.coverage, 0.0);
   EXPECT_THROW(ScoreAgainstVisibleTruth(c.p, c.labels, 4), std::invalid_argument);
 }

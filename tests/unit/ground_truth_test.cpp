@@ -141,6 +141,34 @@ TEST_F(GroundTruthFiles, RaysFromTheRadarLabelVisibleFreeAndSurfaceCellsAndTheLa
   }
 }
 
+TEST_F(GroundTruthFiles, ARasterCellOnAMapCellEdgeUpToRoundingFillsOneMapCell) {
+  // The simulator's origins are multiples of 0.1 m in binary: -99.80000000000001. Column 58 then
+  // starts at -94.00000000000001 m, a hair below the 0.25 m map cell edge at -94.0: it must fill
+  // cell [-94.0, -93.75) only, not the one before it too.
+  GroundTruthRaster raster;
+  raster.resolution_m = 0.1;
+  raster.origin_x_m = -998 * 0.1;
+  raster.origin_y_m = -92.0;
+  raster.width = 80;
+  raster.height = 80;
+  raster.occupied.assign(80 * 80, 0);
+  for (int r = 0; r < 80; ++r) raster.occupied[static_cast<std::size_t>(r * 80 + 58)] = 1;
+  WriteGroundTruth(dir_, raster, {});
+  RadarFieldOfView fov;
+  fov.range_gate_m = 3.0;
+  VisibleGroundTruth visible(std::make_shared<const GroundTruth>(dir_), 0.25, fov);
+  visible.AddScan(0, -96.7, -87.9, 0.0);  // looking +x at the wall
+  EgoGrid view;                           // 3 x 3 cells, forward = +x, centred on (-94.125, -87.875)
+  view.size_cells = 3;
+  view.resolution_m = 0.25;
+  view.reference_x_m = -94.125;
+  view.reference_y_m = -87.875;
+  std::vector<std::uint8_t> labels;
+  visible.Label(view, labels);
+  EXPECT_EQ(labels[1 * 3 + 1], kVisibleFree);     // [-94.25, -94.0): in front of the wall
+  EXPECT_EQ(labels[0 * 3 + 1], kVisibleSurface);  // [-94.0, -93.75): the wall
+}
+
 TEST_F(GroundTruthFiles, BadFoldersNameTheFile) {
   EXPECT_THROW(GroundTruth(dir_ / "missing"), InputError);
   WriteGroundTruth(dir_, raster_, objects_);

@@ -145,6 +145,23 @@ TEST(MapQualityOptions, AHitOfThisFrameGetsNoFreeUpdateFromAnotherRadar) {
   }
 }
 
+TEST(MapQualityOptions, HitPriorityCountsFromTheLatestHit) {
+  // A hits the wall at 0 and 40 ms, B's beam crosses it at 70 ms: 30 ms after the latest hit,
+  // inside a 50 ms window (70 ms after the first would be outside).
+  MapperConfig config = TestConfig(0.1, 60.0);
+  config.hit_priority_s = 0.05;
+  const auto model = SimpleIsm(0.1, 0.5);
+  Mapper mapper(config, {SensorSetup{"A", Eigen::Isometry3d::Identity(), model},
+                         SensorSetup{"B", Eigen::Isometry3d::Identity(), model}});
+  mapper.Integrate(Scan("A", 0, {Polar(kWallX, 0.005)}), Eigen::Isometry3d::Identity());
+  mapper.Integrate(Scan("A", 40'000, {Polar(kWallX, 0.005)}), Eigen::Isometry3d::Identity());
+  const float hit = StaticAt(mapper, kWallX, kWallY);
+  mapper.Integrate(Scan("B", 70'000, {Polar(20.05, 0.005)}), Eigen::Isometry3d::Identity());
+  EXPECT_EQ(StaticAt(mapper, kWallX, kWallY), hit);
+  mapper.Integrate(Scan("B", 150'000, {Polar(20.05, 0.005)}), Eigen::Isometry3d::Identity());
+  EXPECT_LT(StaticAt(mapper, kWallX, kWallY), hit);  // 110 ms after the latest hit
+}
+
 TEST(MapQualityOptions, TheShieldLimitsWhatOneScanOfFreeEvidenceTakesFromASureCell) {
   for (const bool shield : {false, true}) {
     MapperConfig config = TestConfig(0.1, 60.0);

@@ -100,9 +100,9 @@ AccuracyMetrics ScoreAgainstVisibleTruth(const std::vector<float>& probability, 
   }
   m.occupied_precision = Ratio(occ_hits, m.map_occupied);
   m.occupied_recall = Ratio(surface_hits, m.visible_surface);
-  m.occupied_f1 = (std::isnan(m.occupied_precision) || std::isnan(m.occupied_recall))
-                      ? std::numeric_limits<double>::quiet_NaN()
-                  : m.occupied_precision + m.occupied_recall == 0.0
+  // F1: undefined only without surfaces; a map with no occupied cell has no hits, so 0.
+  m.occupied_f1 = std::isnan(m.occupied_recall) ? std::numeric_limits<double>::quiet_NaN()
+                  : std::isnan(m.occupied_precision) || m.occupied_precision + m.occupied_recall == 0.0
                       ? 0.0
                       : 2.0 * m.occupied_precision * m.occupied_recall / (m.occupied_precision + m.occupied_recall);
   m.free_precision = Ratio(free_hits, m.map_empty);

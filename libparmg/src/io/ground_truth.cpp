@@ -129,8 +129,8 @@ GroundTruth::GroundTruth(const fs::path& dir) : dir_(dir) {
   }
 }
 
-std::vector<OrientedBox> GroundTruth::ObjectsAt(std::int64_t stamp_us) const {
-  std::vector<OrientedBox> boxes;
+void GroundTruth::ObjectsAt(std::int64_t stamp_us, std::vector<OrientedBox>& boxes) const {
+  boxes.clear();
   for (const auto& [instance, track] : tracks_) {
     const auto it = std::lower_bound(track.begin(), track.end(), stamp_us,
                                      [](const GroundTruthObject& o, std::int64_t t) { return o.stamp_us < t; });
@@ -152,26 +152,37 @@ std::vector<OrientedBox> GroundTruth::ObjectsAt(std::int64_t stamp_us) const {
     }
     boxes.push_back(OrientedBox{o.x_m, o.y_m, std::cos(o.yaw_rad), std::sin(o.yaw_rad), o.length_m / 2, o.width_m / 2});
   }
-  return boxes;
 }
 
-void GroundTruth::Label(const EgoGrid& view, std::vector<std::uint8_t>& occupied) const {
+namespace {
+
+// Calls f(index, x, y) with the world position of every cell centre of 'view' (row-major index).
+template <typename F>
+void ForEachViewCell(const EgoGrid& view, F&& f) {
   const std::int64_t n = view.size_cells;
-  occupied.assign(static_cast<std::size_t>(n * n), 0);
   const double c = static_cast<double>(n - 1) / 2.0, res = view.resolution_m;
   const double cy = std::cos(view.yaw_rad), sy = std::sin(view.yaw_rad);
-  const std::vector<OrientedBox> boxes = ObjectsAt(view.stamp_us);
   for (std::int64_t r = 0; r < n; ++r) {
     const double fwd = (c - static_cast<double>(r)) * res;
     for (std::int64_t col = 0; col < n; ++col) {
       const double left = (c - static_cast<double>(col)) * res;
-      const double x = view.reference_x_m + cy * fwd - sy * left;
-      const double y = view.reference_y_m + sy * fwd + cy * left;
-      bool occ = raster_.OccupiedAt(x, y);
-      for (std::size_t k = 0; !occ && k < boxes.size(); ++k) occ = boxes[k].Contains(x, y);
-      occupied[static_cast<std::size_t>(r * n + col)] = occ ? 1 : 0;
+      f(static_cast<std::size_t>(r * n + col), view.reference_x_m + cy * fwd - sy * left,
+        view.reference_y_m + sy * fwd + cy * left);
     }
   }
+}
+
+}  // namespace
+
+void GroundTruth::Label(const EgoGrid& view, std::vector<std::uint8_t>& occupied) const {
+  occupied.assign(static_cast<std::size_t>(view.size_cells * view.size_cells), 0);
+  std::vector<OrientedBox> boxes;
+  ObjectsAt(view.stamp_us, boxes);
+  ForEachViewCell(view, [&](std::size_t i, double x, double y) {
+    bool occ = raster_.OccupiedAt(x, y);
+    for (std::size_t k = 0; !occ && k < boxes.size(); ++k) occ = boxes[k].Contains(x, y);
+    occupied[i] = occ ? 1 : 0;
+  });
 }
 
 double RadarFieldOfView::RangeAt(double deg) const {
@@ -210,19 +221,22 @@ VisibleGroundTruth::VisibleGroundTruth(std::shared_ptr<const GroundTruth> truth,
   occupied_.assign(static_cast<std::size_t>(w_ * h_), 0);
   labels_.assign(occupied_.size(), kUnseen);
   seen_us_.assign(occupied_.size(), 0);
-  // Every map cell that a raster cell overlaps (its half-open extent, less a hair at the far side).
-  const double eps = 1e-9 * res_;
+  // Every map cell that a raster cell overlaps: its extent less a hair at both ends, so that an
+  // edge that lands on a map cell's edge up to rounding (origins like -79.9 m) does not reach into
+  // the next cell.
+  const double eps = 1e-6 * std::min(res_, g.resolution_m);
+  auto cells_of = [&](double lo) {
+    return std::pair<std::int64_t, std::int64_t>{
+        static_cast<std::int64_t>(std::floor((lo + eps) / res_)),
+        static_cast<std::int64_t>(std::floor((lo + g.resolution_m - eps) / res_))};
+  };
   for (std::int64_t r = 0; r < g.height; ++r) {
-    const double fy0 = y0 + static_cast<double>(r) * g.resolution_m, fy1 = fy0 + g.resolution_m - eps;
-    const auto cy0 = static_cast<std::int64_t>(std::floor(fy0 / res_)) - gy0_;
-    const auto cy1 = static_cast<std::int64_t>(std::floor(fy1 / res_)) - gy0_;
+    const auto [cy0, cy1] = cells_of(y0 + static_cast<double>(r) * g.resolution_m);
     for (std::int64_t c = 0; c < g.width; ++c) {
       if (!g.occupied[static_cast<std::size_t>(r * g.width + c)]) continue;
-      const double fx0 = x0 + static_cast<double>(c) * g.resolution_m, fx1 = fx0 + g.resolution_m - eps;
-      const auto cx0 = static_cast<std::int64_t>(std::floor(fx0 / res_)) - gx0_;
-      const auto cx1 = static_cast<std::int64_t>(std::floor(fx1 / res_)) - gx0_;
-      for (std::int64_t yy = std::max<std::int64_t>(0, cy0); yy <= std::min(h_ - 1, cy1); ++yy)
-        for (std::int64_t xx = std::max<std::int64_t>(0, cx0); xx <= std::min(w_ - 1, cx1); ++xx)
+      const auto [cx0, cx1] = cells_of(x0 + static_cast<double>(c) * g.resolution_m);
+      for (std::int64_t yy = std::max<std::int64_t>(0, cy0 - gy0_); yy <= std::min(h_ - 1, cy1 - gy0_); ++yy)
+        for (std::int64_t xx = std::max<std::int64_t>(0, cx0 - gx0_); xx <= std::min(w_ - 1, cx1 - gx0_); ++xx)
           occupied_[static_cast<std::size_t>(yy * w_ + xx)] = 1;
     }
   }
@@ -243,7 +257,7 @@ VisibleGroundTruth::VisibleGroundTruth(std::shared_ptr<const GroundTruth> truth,
   }
 }
 
-void VisibleGroundTruth::AddScan(std::int64_t stamp_us, double x_m, double y_m, double yaw_rad) {
+void VisibleGroundTruth::CheckCovers(std::int64_t stamp_us, double x_m, double y_m) const {
   const GroundTruthRaster& g = truth_->raster();
   const double x0 = g.origin_x_m, y0 = g.origin_y_m;
   const double x1 = x0 + static_cast<double>(g.width) * g.resolution_m;
@@ -255,11 +269,17 @@ void VisibleGroundTruth::AddScan(std::int64_t stamp_us, double x_m, double y_m, 
         "at {} us sees {:.0f} m around it: it does not cover the scene",
         (truth_->dir() / "static.yaml").string(), x0, x1, y0, y1, x_m, y_m, stamp_us, reach));
   }
+}
+
+void VisibleGroundTruth::AddScan(std::int64_t stamp_us, double x_m, double y_m, double yaw_rad) {
+  CheckCovers(stamp_us, x_m, y_m);
+  const double reach = max_range_m_;
   ++scans_;
   // The moving objects at this time: bit 1 of the cells whose centre they hold (and of the cell
   // of their own centre, so that no object is thinner than the grid).
   const double range_sq = (reach + 10.0) * (reach + 10.0);
-  for (const OrientedBox& b : truth_->ObjectsAt(stamp_us)) {
+  truth_->ObjectsAt(stamp_us, boxes_);
+  for (const OrientedBox& b : boxes_) {
     if ((b.x_m - x_m) * (b.x_m - x_m) + (b.y_m - y_m) * (b.y_m - y_m) > range_sq) continue;
     const double ext = b.half_length_m + b.half_width_m;
     const auto cx0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor((b.x_m - ext) / res_)) - gx0_);
@@ -333,26 +353,17 @@ void VisibleGroundTruth::AddScan(std::int64_t stamp_us, double x_m, double y_m, 
 }
 
 void VisibleGroundTruth::Label(const EgoGrid& view, std::vector<std::uint8_t>& labels) const {
-  const std::int64_t n = view.size_cells;
-  labels.assign(static_cast<std::size_t>(n * n), kUnseen);
-  const double c = static_cast<double>(n - 1) / 2.0, res = view.resolution_m;
-  const double cy = std::cos(view.yaw_rad), sy = std::sin(view.yaw_rad);
-  for (std::int64_t r = 0; r < n; ++r) {
-    const double fwd = (c - static_cast<double>(r)) * res;
-    for (std::int64_t col = 0; col < n; ++col) {
-      const double left = (c - static_cast<double>(col)) * res;
-      const double x = view.reference_x_m + cy * fwd - sy * left;
-      const double y = view.reference_y_m + sy * fwd + cy * left;
-      const auto gx = static_cast<std::int64_t>(std::floor(x / res_)) - gx0_;
-      const auto gy = static_cast<std::int64_t>(std::floor(y / res_)) - gy0_;
-      if (!Inside(gx, gy)) continue;
-      const auto i = static_cast<std::size_t>(gy * w_ + gx);
-      std::uint8_t label = labels_[i];
-      if (label == kMovingSurface)
-        label = view.stamp_us - seen_us_[i] <= kMovingSurfaceKeep_us ? kVisibleSurface : kUnseen;
-      labels[static_cast<std::size_t>(r * n + col)] = label;
-    }
-  }
+  labels.assign(static_cast<std::size_t>(view.size_cells * view.size_cells), kUnseen);
+  ForEachViewCell(view, [&](std::size_t k, double x, double y) {
+    const auto gx = static_cast<std::int64_t>(std::floor(x / res_)) - gx0_;
+    const auto gy = static_cast<std::int64_t>(std::floor(y / res_)) - gy0_;
+    if (!Inside(gx, gy)) return;
+    const auto i = static_cast<std::size_t>(gy * w_ + gx);
+    std::uint8_t label = labels_[i];
+    if (label == kMovingSurface)
+      label = view.stamp_us - seen_us_[i] <= kMovingSurfaceKeep_us ? kVisibleSurface : kUnseen;
+    labels[k] = label;
+  });
 }
 
 }  // namespace parmg

@@ -254,8 +254,12 @@ ScanStats Mapper::Integrate(const RadarScan& scan, const Eigen::Isometry3d& worl
   const bool protect = config_.hit_priority_s > 0.0 || config_.shield_above > 0.0F;
   if (protect) RecordFloors(scan.stamp_us);
   const RasterStats raster = sensor.rasterizer.Apply(evidence_, pose, layers_, config_.log_odds_limit);
-  if (protect) EnforceFloors(sensor, scan.stamp_us);
-  if (config_.occlusion_above > 0.0F) FlagOcclusionBlocks(sensor);
+  if (protect || config_.occlusion_above > 0.0F) {
+    hit_slots_.clear();
+    sensor.rasterizer.StaticHitSlots(hit_slots_);
+  }
+  if (protect) EnforceFloors(scan.stamp_us);
+  if (config_.occlusion_above > 0.0F) FlagOcclusionBlocks();
   stats.free_cells = raster.free_cells;
   stats.occupied_cells = raster.occupied_cells;
 
@@ -266,46 +270,51 @@ ScanStats Mapper::Integrate(const RadarScan& scan, const Eigen::Isometry3d& worl
 }
 
 bool Mapper::Occluded(double x0, double y0, double dx, double dy, double t0, double t1) const {
-  // Coarse blocks first (a DDA over world blocks of kOcclusionBlock cells); only blocks flagged as
-  // holding a surely occupied cell are walked cell by cell, at half-cell steps.
+  // Coarse blocks first (a walk over world blocks of kOcclusionBlock cells); only blocks that may
+  // hold a surely occupied cell are walked cell by cell. Both walks visit every cell or block the
+  // ray passes through (Amanatides & Woo), so a ray that clips a cell's corner sees it.
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const float* st = layers_.static_layer();
-  const double res = config_.resolution_m, block_m = res * kOcclusionBlock;
-  const double u = (x0 + dx * t0) / block_m, v = (y0 + dy * t0) / block_m;
-  auto bx = static_cast<std::int64_t>(std::floor(u)), by = static_cast<std::int64_t>(std::floor(v));
+  const double res = config_.resolution_m;
   const std::int64_t sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
-  const double delta_x = dx != 0.0 ? std::abs(block_m / dx) : kInf, delta_y = dy != 0.0 ? std::abs(block_m / dy) : kInf;
-  double next_x = dx > 0   ? (static_cast<double>(bx + 1) - u) * delta_x
-                  : dx < 0 ? (u - static_cast<double>(bx)) * delta_x
-                           : kInf;
-  double next_y = dy > 0   ? (static_cast<double>(by + 1) - v) * delta_y
-                  : dy < 0 ? (v - static_cast<double>(by)) * delta_y
-                           : kInf;
-  double t = t0;
-  while (t < t1) {
-    const double t_out = std::min({next_x + t0, next_y + t0, t1});
-    if (occlusion_blocks_[static_cast<std::size_t>(PositiveMod(by, occlusion_side_) * occlusion_side_ +
-                                                   PositiveMod(bx, occlusion_side_))] != 0) {
-      for (double s = t; s < t_out; s += 0.5 * res) {
-        const auto gx = static_cast<std::int64_t>(std::floor((x0 + dx * s) / res));
-        const auto gy = static_cast<std::int64_t>(std::floor((y0 + dy * s) / res));
-        if (layers_.Contains(gx, gy) && st[layers_.Slot(gx, gy)] >= config_.occlusion_above) return true;
+  // The cells or blocks of edge 'size' from parameter ta on: calls visit(cx, cy, t_exit) until it
+  // returns true (then true) or the ray passes tb (then false).
+  auto walk = [&](double size, double ta, double tb, auto&& visit) {
+    const double u = (x0 + dx * ta) / size, v = (y0 + dy * ta) / size;
+    auto cx = static_cast<std::int64_t>(std::floor(u)), cy = static_cast<std::int64_t>(std::floor(v));
+    const double step_x = dx != 0.0 ? std::abs(size / dx) : kInf, step_y = dy != 0.0 ? std::abs(size / dy) : kInf;
+    double next_x = dx > 0   ? (static_cast<double>(cx + 1) - u) * step_x
+                    : dx < 0 ? (u - static_cast<double>(cx)) * step_x
+                             : kInf;
+    double next_y = dy > 0   ? (static_cast<double>(cy + 1) - v) * step_y
+                    : dy < 0 ? (v - static_cast<double>(cy)) * step_y
+                             : kInf;
+    for (double t = ta; t < tb;) {
+      const double t_exit = std::min(ta + std::min(next_x, next_y), tb);
+      if (visit(cx, cy, t, t_exit)) return true;
+      t = t_exit;
+      if (next_x < next_y) {
+        next_x += step_x;
+        cx += sx;
+      } else {
+        next_y += step_y;
+        cy += sy;
       }
     }
-    t = t_out;
-    if (next_x < next_y) {
-      next_x += delta_x;
-      bx += sx;
-    } else {
-      next_y += delta_y;
-      by += sy;
-    }
-  }
-  return false;
+    return false;
+  };
+  return walk(res * kOcclusionBlock, t0, t1, [&](std::int64_t bx, std::int64_t by, double ta, double tb) {
+    const BlockKey& key = occlusion_blocks_[static_cast<std::size_t>(
+        PositiveMod(by, occlusion_side_) * occlusion_side_ + PositiveMod(bx, occlusion_side_))];
+    if (key.bx != bx || key.by != by) return false;
+    return walk(res, ta, tb, [&](std::int64_t gx, std::int64_t gy, double /*ta*/, double /*tb*/) {
+      return layers_.Contains(gx, gy) && st[layers_.Slot(gx, gy)] >= config_.occlusion_above;
+    });
+  });
 }
 
 std::size_t Mapper::DropOccluded() {
-  if (occlusion_blocks_.empty()) return 0;
+  if (occlusion_blocks_.empty()) return 0;  // nothing is surely occupied yet
   const Eigen::Isometry3d& pose = filtered_.world_from_sensor;
   const Eigen::Vector3d origin = pose.translation();
   std::size_t kept = 0;
@@ -329,56 +338,56 @@ std::size_t Mapper::DropOccluded() {
   return dropped;
 }
 
-void Mapper::FlagOcclusionBlocks(const Sensor& sensor) {
+void Mapper::FlagOcclusionBlocks() {
   if (occlusion_blocks_.empty()) {
     occlusion_side_ = layers_.side_cells() / kOcclusionBlock + 2;
-    occlusion_blocks_.assign(static_cast<std::size_t>(occlusion_side_ * occlusion_side_), 0);
+    occlusion_blocks_.assign(static_cast<std::size_t>(occlusion_side_ * occlusion_side_), BlockKey{});
   }
   const float* st = layers_.static_layer();
   const std::int64_t side = layers_.side_cells();
   const std::int64_t ring_x0 = PositiveMod(layers_.origin_x(), side), ring_y0 = PositiveMod(layers_.origin_y(), side);
-  hit_slots_.clear();
-  sensor.rasterizer.StaticHitSlots(hit_slots_);
   for (const std::uint32_t slot : hit_slots_) {
     if (st[slot] < config_.occlusion_above) continue;
     // The world cell of the slot: the window's origin plus the slot's ring offset from it.
     const std::int64_t gx = layers_.origin_x() + PositiveMod(static_cast<std::int64_t>(slot) % side - ring_x0, side);
     const std::int64_t gy = layers_.origin_y() + PositiveMod(static_cast<std::int64_t>(slot) / side - ring_y0, side);
-    occlusion_blocks_[static_cast<std::size_t>(PositiveMod(FloorDiv(gy, kOcclusionBlock), occlusion_side_) *
-                                                   occlusion_side_ +
-                                               PositiveMod(FloorDiv(gx, kOcclusionBlock), occlusion_side_))] = 1;
+    const std::int64_t bx = FloorDiv(gx, kOcclusionBlock), by = FloorDiv(gy, kOcclusionBlock);
+    occlusion_blocks_[static_cast<std::size_t>(PositiveMod(by, occlusion_side_) * occlusion_side_ +
+                                               PositiveMod(bx, occlusion_side_))] = BlockKey{bx, by};
   }
 }
 
 void Mapper::RecordFloors(std::int64_t stamp_us) {
   const float* st = layers_.static_layer();
   if (marks_.empty()) marks_.assign(static_cast<std::size_t>(layers_.side_cells() * layers_.side_cells()), 0);
+  if (config_.hit_priority_s > 0.0 && last_hit_us_.empty()) last_hit_us_.assign(marks_.size(), 0);
   floors_.clear();
-  // Cells hit by another scan of this frame keep their value (a slot that scrolled out and came
-  // back reset holds 0 or less and is not protected).
+  // Cells hit by another scan of this frame (their latest hit) keep their value (a slot that
+  // scrolled out and came back reset holds 0 or less and is not protected).
   const auto window_us = static_cast<std::int64_t>(std::llround(config_.hit_priority_s * 1e6));
   std::size_t kept = 0;
-  for (const Hit& h : frame_hits_) {
-    if (stamp_us - h.stamp_us < window_us) {
-      frame_hits_[kept++] = h;
-      if (st[h.slot] > 0.0F) floors_.emplace_back(h.slot, st[h.slot]);
+  for (const std::uint32_t slot : frame_hits_) {
+    if (stamp_us - last_hit_us_[slot] < window_us) {
+      frame_hits_[kept++] = slot;
+      if (st[slot] > 0.0F) floors_.emplace_back(slot, st[slot]);
     } else {
-      marks_[h.slot] &= static_cast<std::uint8_t>(~2U);
+      marks_[slot] &= static_cast<std::uint8_t>(~2U);
     }
   }
   frame_hits_.resize(kept);
   for (const std::uint32_t slot : sure_) floors_.emplace_back(slot, st[slot] - config_.shield_max_drop);
 }
 
-void Mapper::EnforceFloors(const Sensor& sensor, std::int64_t stamp_us) {
+void Mapper::EnforceFloors(std::int64_t stamp_us) {
   float* st = layers_.static_layer();
   for (const auto& [slot, floor] : floors_) st[slot] = std::max(st[slot], floor);
-  hit_slots_.clear();
-  sensor.rasterizer.StaticHitSlots(hit_slots_);
   for (const std::uint32_t slot : hit_slots_) {
-    if (config_.hit_priority_s > 0.0 && (marks_[slot] & 2U) == 0) {
-      marks_[slot] |= 2U;
-      frame_hits_.push_back(Hit{slot, stamp_us});
+    if (config_.hit_priority_s > 0.0) {
+      last_hit_us_[slot] = stamp_us;
+      if ((marks_[slot] & 2U) == 0) {
+        marks_[slot] |= 2U;
+        frame_hits_.push_back(slot);
+      }
     }
     if (config_.shield_above > 0.0F && (marks_[slot] & 1U) == 0 && st[slot] >= config_.shield_above) {
       marks_[slot] |= 1U;

@@ -30,7 +30,7 @@ struct AccuracyMetrics {
   double occupied_precision = 0.0;
   /// Surface cells with a map-occupied cell (anywhere) within the tolerance.
   double occupied_recall = 0.0;
-  double occupied_f1 = 0.0;  ///< harmonic mean of the two above
+  double occupied_f1 = 0.0;  ///< harmonic mean of the two above; 0 with surfaces but no map-occupied cell
   /// Map-empty cells of V that are visible free (no tolerance).
   double free_precision = 0.0;
   /// Visible free cells that are map-empty.

@@ -61,7 +61,7 @@ class GroundTruth {
 
   /// The moving objects at 'stamp_us', interpolated along their tracks (an object is absent
   /// more than 60 ms before its first or after its last sample).
-  [[nodiscard]] std::vector<OrientedBox> ObjectsAt(std::int64_t stamp_us) const;
+  void ObjectsAt(std::int64_t stamp_us, std::vector<OrientedBox>& boxes) const;
   [[nodiscard]] const std::filesystem::path& dir() const { return dir_; }
 
   /// Occupancy labels (1 = occupied) for every cell of 'view' at its stamp and pose: the static
@@ -109,6 +109,8 @@ class VisibleGroundTruth {
   /// Casts the rays of a radar at (x, y) heading 'yaw_rad' at 'stamp_us'. Throws InputError naming
   /// the ground truth's static.yaml when the field of view reaches beyond the raster.
   void AddScan(std::int64_t stamp_us, double x_m, double y_m, double yaw_rad);
+  /// The same check alone: throws the InputError AddScan would for a radar at (x, y).
+  void CheckCovers(std::int64_t stamp_us, double x_m, double y_m) const;
 
   /// A VisibleLabel for every cell of 'view', from the world cell its centre lies in.
   void Label(const EgoGrid& view, std::vector<std::uint8_t>& labels) const;
@@ -131,6 +133,7 @@ class VisibleGroundTruth {
   std::vector<std::int64_t> seen_us_;               // when a kMovingSurface cell was seen
   static constexpr std::uint8_t kMovingSurface = 3;
   std::vector<std::size_t> box_cells_;                 // cells marked by this scan's boxes
+  std::vector<OrientedBox> boxes_;                     // this scan's moving objects
   std::vector<double> ray_sin_, ray_cos_, ray_range_;  // per ray, sensor frame
   double max_range_m_ = 0.0;
   std::size_t scans_ = 0;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -124,9 +125,9 @@ class Mapper {
   std::size_t DropOccluded();
   // Whether a cell at or above occlusion_above lies on the ray (x0, y0) + t·(dx, dy), t in [t0, t1).
   [[nodiscard]] bool Occluded(double x0, double y0, double dx, double dy, double t0, double t1) const;
-  // Flags the blocks that this scan's occupied cells at or above occlusion_above lie in.
-  void FlagOcclusionBlocks(const Sensor& sensor);
-  void EnforceFloors(const Sensor& sensor, std::int64_t stamp_us);
+  // Flags the blocks that this scan's occupied cells (hit_slots_) at or above occlusion_above lie in.
+  void FlagOcclusionBlocks();
+  void EnforceFloors(std::int64_t stamp_us);
   void CheckEvidence(const Sensor& sensor) const;
 
   MapperConfig config_;
@@ -146,21 +147,22 @@ class Mapper {
   RadarScan filtered_;
   std::vector<std::uint8_t> dynamic_;
   PolarEvidence evidence_;
-  struct Hit {
-    std::uint32_t slot;
-    std::int64_t stamp_us;
-  };
-  std::vector<Hit> frame_hits_;                          // cells hit within hit_priority_s
+  std::vector<std::uint32_t> frame_hits_;                // cells hit within hit_priority_s
+  std::vector<std::int64_t> last_hit_us_;                // per slot: its latest hit (hit priority)
   std::vector<std::uint32_t> sure_;                      // cells at or above shield_above
   std::vector<std::uint8_t> marks_;                      // per slot: 1 in sure_, 2 in frame_hits_
   std::vector<std::pair<std::uint32_t, float>> floors_;  // this scan's: slot, lowest value allowed
-  std::vector<std::uint32_t> hit_slots_;
+  std::vector<std::uint32_t> hit_slots_;                 // this scan's static occupied cells
   // Occlusion: world blocks of kOcclusionBlock² cells that may hold a surely occupied cell, in a
-  // ring of occlusion_side_² flags (set from the scans' occupied cells, never cleared: a stale
-  // flag costs only a walk through its block).
+  // ring of occlusion_side_² entries holding the world block they were set for (so a block that
+  // scrolled out does not flag the one that took its place); never cleared otherwise: a block
+  // whose cells fell below the threshold costs only a walk through it.
   static constexpr std::int64_t kOcclusionBlock = 8;
+  struct BlockKey {
+    std::int64_t bx = std::numeric_limits<std::int64_t>::min(), by = std::numeric_limits<std::int64_t>::min();
+  };
   std::int64_t occlusion_side_ = 0;
-  std::vector<std::uint8_t> occlusion_blocks_;
+  std::vector<BlockKey> occlusion_blocks_;
 };
 
 /// Heading of an isometry's x axis in the map plane.
