@@ -15,6 +15,7 @@
 
 #include "parmg/core/accuracy.hpp"
 #include "parmg/core/error.hpp"
+#include "parmg/core/grid_walk.hpp"
 #include "parmg/io/map_writers.hpp"
 #include "yaml_file.hpp"
 
@@ -304,49 +305,27 @@ void VisibleGroundTruth::AddScan(std::int64_t stamp_us, double x_m, double y_m, 
     if (Inside(bx, by)) mark(bx, by);
   }
 
-  // Each ray through the grid cell by cell (Amanatides & Woo), in cell units from the sensor.
-  const double u0 = x_m / res_ - static_cast<double>(gx0_), v0 = y_m / res_ - static_cast<double>(gy0_);
+  // Each ray through the grid cell by cell, up to its range or the grid's edge.
   const double cyaw = std::cos(yaw_rad), syaw = std::sin(yaw_rad);
-  const auto start_x = static_cast<std::int64_t>(std::floor(u0));
-  const auto start_y = static_cast<std::int64_t>(std::floor(v0));
-  constexpr double kInf = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < ray_range_.size(); ++k) {
     const double dx = cyaw * ray_cos_[k] - syaw * ray_sin_[k];
     const double dy = syaw * ray_cos_[k] + cyaw * ray_sin_[k];
-    const double t_end = ray_range_[k] / res_;
-    std::int64_t cx = start_x, cy = start_y;
-    const std::int64_t sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
-    const double delta_x = dx != 0.0 ? std::abs(1.0 / dx) : kInf;
-    const double delta_y = dy != 0.0 ? std::abs(1.0 / dy) : kInf;
-    double next_x = dx > 0   ? (static_cast<double>(cx + 1) - u0) * delta_x
-                    : dx < 0 ? (u0 - static_cast<double>(cx)) * delta_x
-                             : kInf;
-    double next_y = dy > 0   ? (static_cast<double>(cy + 1) - v0) * delta_y
-                    : dy < 0 ? (v0 - static_cast<double>(cy)) * delta_y
-                             : kInf;
-    double t = 0.0;
-    while (t <= t_end && Inside(cx, cy)) {
+    WalkGridCells(x_m, y_m, dx, dy, res_, 0.0, ray_range_[k], [&](std::int64_t gx, std::int64_t gy, double, double) {
+      const std::int64_t cx = gx - gx0_, cy = gy - gy0_;
+      if (!Inside(cx, cy)) return true;
       const auto i = static_cast<std::size_t>(cy * w_ + cx);
-      if (occupied_[i] != 0) {
-        if ((occupied_[i] & 1U) != 0) {
-          labels_[i] = kVisibleSurface;
-        } else {
-          labels_[i] = kMovingSurface;
-          seen_us_[i] = stamp_us;
-        }
-        break;
+      if (occupied_[i] == 0) {
+        labels_[i] = kVisibleFree;
+        return false;
       }
-      labels_[i] = kVisibleFree;
-      if (next_x < next_y) {
-        t = next_x;
-        next_x += delta_x;
-        cx += sx;
+      if ((occupied_[i] & 1U) != 0) {
+        labels_[i] = kVisibleSurface;
       } else {
-        t = next_y;
-        next_y += delta_y;
-        cy += sy;
+        labels_[i] = kMovingSurface;
+        seen_us_[i] = stamp_us;
       }
-    }
+      return true;  // the first occupied cell ends the ray
+    });
   }
   for (const std::size_t i : box_cells_) occupied_[i] &= 1U;
   box_cells_.clear();

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "parmg/core/error.hpp"
+#include "parmg/core/grid_walk.hpp"
 
 namespace parmg {
 namespace {
@@ -270,47 +271,20 @@ ScanStats Mapper::Integrate(const RadarScan& scan, const Eigen::Isometry3d& worl
 }
 
 bool Mapper::Occluded(double x0, double y0, double dx, double dy, double t0, double t1) const {
-  // Coarse blocks first (a walk over world blocks of kOcclusionBlock cells); only blocks that may
-  // hold a surely occupied cell are walked cell by cell. Both walks visit every cell or block the
-  // ray passes through (Amanatides & Woo), so a ray that clips a cell's corner sees it.
-  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Coarse blocks first (world blocks of kOcclusionBlock cells); only blocks that may hold a
+  // surely occupied cell are walked cell by cell. Both walks visit every block or cell the ray
+  // passes through, so a ray that clips a cell's corner sees it.
   const float* st = layers_.static_layer();
   const double res = config_.resolution_m;
-  const std::int64_t sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
-  // The cells or blocks of edge 'size' from parameter ta on: calls visit(cx, cy, t_exit) until it
-  // returns true (then true) or the ray passes tb (then false).
-  auto walk = [&](double size, double ta, double tb, auto&& visit) {
-    const double u = (x0 + dx * ta) / size, v = (y0 + dy * ta) / size;
-    auto cx = static_cast<std::int64_t>(std::floor(u)), cy = static_cast<std::int64_t>(std::floor(v));
-    const double step_x = dx != 0.0 ? std::abs(size / dx) : kInf, step_y = dy != 0.0 ? std::abs(size / dy) : kInf;
-    double next_x = dx > 0   ? (static_cast<double>(cx + 1) - u) * step_x
-                    : dx < 0 ? (u - static_cast<double>(cx)) * step_x
-                             : kInf;
-    double next_y = dy > 0   ? (static_cast<double>(cy + 1) - v) * step_y
-                    : dy < 0 ? (v - static_cast<double>(cy)) * step_y
-                             : kInf;
-    for (double t = ta; t < tb;) {
-      const double t_exit = std::min(ta + std::min(next_x, next_y), tb);
-      if (visit(cx, cy, t, t_exit)) return true;
-      t = t_exit;
-      if (next_x < next_y) {
-        next_x += step_x;
-        cx += sx;
-      } else {
-        next_y += step_y;
-        cy += sy;
-      }
-    }
-    return false;
-  };
-  return walk(res * kOcclusionBlock, t0, t1, [&](std::int64_t bx, std::int64_t by, double ta, double tb) {
-    const BlockKey& key = occlusion_blocks_[static_cast<std::size_t>(
-        PositiveMod(by, occlusion_side_) * occlusion_side_ + PositiveMod(bx, occlusion_side_))];
-    if (key.bx != bx || key.by != by) return false;
-    return walk(res, ta, tb, [&](std::int64_t gx, std::int64_t gy, double /*ta*/, double /*tb*/) {
-      return layers_.Contains(gx, gy) && st[layers_.Slot(gx, gy)] >= config_.occlusion_above;
-    });
-  });
+  return WalkGridCells(
+      x0, y0, dx, dy, res * kOcclusionBlock, t0, t1, [&](std::int64_t bx, std::int64_t by, double ta, double tb) {
+        const BlockKey& key = occlusion_blocks_[static_cast<std::size_t>(
+            PositiveMod(by, occlusion_side_) * occlusion_side_ + PositiveMod(bx, occlusion_side_))];
+        if (key.bx != bx || key.by != by) return false;
+        return WalkGridCells(x0, y0, dx, dy, res, ta, tb, [&](std::int64_t gx, std::int64_t gy, double, double) {
+          return layers_.Contains(gx, gy) && st[layers_.Slot(gx, gy)] >= config_.occlusion_above;
+        });
+      });
 }
 
 std::size_t Mapper::DropOccluded() {
