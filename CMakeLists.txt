@@ -6,6 +6,22 @@ option(PARMG_BUILD_APPS "Build the parmg command line" ON)
 option(PARMG_BUILD_PLUGINS "Build the sensor-model plugins in plugins/" ON)
 option(PARMG_BUILD_TESTS "Build the tests" ON)
 option(PARMG_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" ON)
+# The AVX2/AVX-512 kernels (x86-64 only; chosen at run time). OFF: the scalar kernels alone, no
+# intrinsics anywhere, for any CPU (docs/architecture.md).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(parmg_x86_64 ON)
+else()
+  set(parmg_x86_64 OFF)
+endif()
+option(PARMG_SIMD "Build the AVX2 and AVX-512 kernels beside the scalar ones (x86-64)" ${parmg_x86_64})
+if(PARMG_SIMD AND NOT parmg_x86_64)
+  message(FATAL_ERROR "PARMG_SIMD needs an x86-64 target (this is ${CMAKE_SYSTEM_PROCESSOR}); use -DPARMG_SIMD=OFF")
+endif()
+# Only the plugin SDK (model API, core), the plugins and core's tests: what a vendor's target
+# (an in-vehicle ARM computer, say) needs, without PCL, OpenCV, MRPT or OctoMap.
+option(PARMG_SDK_ONLY "Build only the plugin SDK, the plugins and core's tests" OFF)
+# GoogleTest from Debian's sources (/usr/src/googletest), for a cross build without target packages.
+option(PARMG_GTEST_FROM_SOURCE "Build GoogleTest from /usr/src/googletest" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
@@ -23,6 +39,20 @@ if(PARMG_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+if(PARMG_SDK_ONLY)
+  set(PARMG_BUILD_APPS OFF)
+  add_subdirectory(libparmg)
+  if(PARMG_BUILD_PLUGINS)
+    add_subdirectory(plugins)
+  endif()
+  if(PARMG_BUILD_TESTS)
+    enable_testing()
+    include(ParmgGTest)
+    add_subdirectory(tests/core)
+  endif()
+  return()
+endif()
 # PCL's CMake config pulls in VTK, whose config needs MPI's C bindings: find them first.
 find_package(MPI REQUIRED COMPONENTS C)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io)
@@ -31,7 +61,6 @@ find_package(fmt 9 REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(mrpt-poses REQUIRED)  # pose interpolation for sequence directories
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
-find_package(Threads REQUIRED)
 find_package(octomap 1.9 REQUIRED)
 
 add_subdirectory(libparmg)
@@ -64,6 +93,7 @@ install(FILES "${CMAKE_CURRENT_BINARY_DIR}/parmgConfig.cmake" "${CMAKE_CURRENT_B
 
 if(PARMG_BUILD_TESTS)
   enable_testing()
-  find_package(GTest 1.11 REQUIRED)
+  include(ParmgGTest)
+  add_subdirectory(tests/core)
   add_subdirectory(tests)
 endif()

@@ -15,18 +15,47 @@ add_library(parmg_core
   src/core/accuracy.cpp
   src/core/ego_view.cpp
   src/core/metrics.cpp
-  src/core/polar_rasterizer.cpp
-  src/core/simd.cpp
   src/core/radar_filter.cpp
   src/core/scrolling_layers.cpp
+  src/core/raster/polar_rasterizer.cpp
+  src/core/raster/occupied_footprints.cpp
+  src/core/raster/free_area.cpp
+  src/core/raster/wedges.cpp
+  src/core/raster/touched_cells.cpp
+  src/core/kernels/dispatch.cpp
+  src/core/kernels/scalar.cpp
 )
 add_library(parmg::core ALIAS parmg_core)
 parmg_target_defaults(parmg_core)
 target_link_libraries(parmg_core PUBLIC parmg_model_api)
-# The vector and scalar versions of the hot loops must round alike: no fused multiply-adds where a
-# loop's target (AVX-512) would allow them.
-set_source_files_properties(src/core/ego_view.cpp src/core/polar_rasterizer.cpp PROPERTIES COMPILE_OPTIONS
-                            -ffp-contract=off)
+# The kernels: scalar everywhere; AVX2 and AVX-512 twins on x86-64 unless PARMG_SIMD is OFF, each
+# file compiled with its own ISA flags and chosen at run time (src/core/kernels/kernels.hpp). The
+# twins must round alike: no fused multiply-adds where a file's target would allow them.
+set(parmg_kernel_sources src/core/kernels/scalar.cpp src/core/raster/free_area.cpp
+                         src/core/raster/occupied_footprints.cpp src/core/ego_view.cpp)
+if(PARMG_SIMD)
+  target_sources(parmg_core PRIVATE src/core/kernels/avx2.cpp src/core/kernels/avx512.cpp)
+  set_source_files_properties(src/core/kernels/avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+  set_source_files_properties(src/core/kernels/avx512.cpp PROPERTIES COMPILE_OPTIONS
+                              "-mavx512f;-mavx512dq;-ffp-contract=off")
+endif()
+set_source_files_properties(${parmg_kernel_sources} PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+target_compile_definitions(parmg_core PRIVATE PARMG_SIMD=$<BOOL:${PARMG_SIMD}>)
+
+# The plugin SDK: the model and core headers, parmg::model_api and parmg::core (Eigen only).
+set_target_properties(parmg_core PROPERTIES EXPORT_NAME core)
+set_target_properties(parmg_model_api PROPERTIES EXPORT_NAME model_api)
+target_include_directories(parmg_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+install(TARGETS parmg_model_api parmg_core EXPORT parmgTargets
+        ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}"
+        INCLUDES DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+install(DIRECTORY include/parmg/core include/parmg/model DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/parmg"
+        PATTERN plugin_loader.hpp EXCLUDE)  # the loader is the host's, not part of the SDK
+
+if(PARMG_SDK_ONLY)  # the model API, core and the plugins: no io, mapping or simulator dependencies
+  return()
+endif()
 
 add_library(parmg_model
   src/model/plugin_loader.cpp
@@ -69,14 +98,3 @@ add_library(parmg_sim
 add_library(parmg::sim ALIAS parmg_sim)
 parmg_target_defaults(parmg_sim)
 target_link_libraries(parmg_sim PUBLIC parmg_io PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
-
-# The plugin SDK: the model and core headers, parmg::model_api and parmg::core (Eigen only).
-set_target_properties(parmg_core PROPERTIES EXPORT_NAME core)
-set_target_properties(parmg_model_api PROPERTIES EXPORT_NAME model_api)
-target_include_directories(parmg_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-install(TARGETS parmg_model_api parmg_core EXPORT parmgTargets
-        ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}"
-        INCLUDES DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
-install(DIRECTORY include/parmg/core include/parmg/model DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/parmg"
-        PATTERN plugin_loader.hpp EXCLUDE)  # the loader is the host's, not part of the SDK

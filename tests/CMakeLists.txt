@@ -1,5 +1,4 @@
 # SPDX-License-Identifier: BSD-3-Clause
-include(GoogleTest)
 
 set(PARMG_FIXTURES_DIR "${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 
@@ -12,21 +11,16 @@ endforeach()
 # Unit tests, one file per library module.
 add_executable(parmg_unit_tests
   unit/config_file_test.cpp
-  unit/ego_view_test.cpp
   unit/map_exports_test.cpp
   unit/map_writers_test.cpp
   unit/mapper_test.cpp
-  unit/metrics_test.cpp
   unit/nuscenes_dataset_test.cpp
   unit/plugin_loader_test.cpp
-  unit/radar_filter_test.cpp
   unit/radar_ism_test.cpp
-  unit/rasterizer_test.cpp
   unit/radar_pcd_test.cpp
   unit/sequence_dir_test.cpp
   unit/radar_sim_test.cpp
   unit/sim_dataset_test.cpp
-  unit/accuracy_test.cpp
   unit/contract_kit_test.cpp
   unit/umrr_ism_test.cpp
   unit/ground_truth_test.cpp

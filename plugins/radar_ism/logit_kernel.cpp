@@ -7,12 +7,18 @@
 #include <algorithm>
 #include <cmath>
 
+// One clone per x86-64 vector width, chosen by the loader (libmvec has a logf for each); other
+// CPUs get the one plain loop.
+#if defined(__x86_64__)
+#define PARMG_LOGIT_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define PARMG_LOGIT_CLONES
+#endif
+
 namespace parmg::plugins {
 
-__attribute__((target_clones("avx512f", "avx2", "default"))) void PatchLogOdds(const double* g, std::size_t m,
-                                                                               const double* excess,
-                                                                               std::size_t targets, double p_min,
-                                                                               double p_max, float* out) {
+PARMG_LOGIT_CLONES void PatchLogOdds(const double* g, std::size_t m, const double* excess, std::size_t targets,
+                                     double p_min, double p_max, float* out) {
   for (std::size_t t = 0; t < targets; ++t) {
     float* o = out + t * m;
     const double e = excess[t];

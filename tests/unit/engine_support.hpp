@@ -9,7 +9,7 @@
 #include <string>
 #include <utility>
 
-#include "parmg/core/log_odds.hpp"
+#include "parmg/core/rules.hpp"
 #include "parmg/mapping/mapper.hpp"
 #include "parmg/model/plugin_loader.hpp"
 

@@ -13,7 +13,7 @@
 #include <pcl/io/pcd_io.h>
 
 #include "parmg/core/error.hpp"
-#include "parmg/core/logistic.hpp"
+#include "parmg/core/rules.hpp"
 
 namespace parmg {
 namespace {

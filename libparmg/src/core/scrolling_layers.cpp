@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "parmg/core/scrolling_layers.hpp"
 
+#include "parmg/core/rules.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -134,16 +136,15 @@ void ScrollingLayers::ActivateDynamic(std::size_t slot) {
 }
 
 void ScrollingLayers::DecayDynamic(float factor, float forget_below) {
-  ScaleTracked(factor, forget_below, -std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity());
+  ScaleTracked(factor, forget_below, std::numeric_limits<float>::infinity());
 }
 
-void ScrollingLayers::ScaleTracked(float factor, float forget_below, float lo, float hi) {
+void ScrollingLayers::ScaleTracked(float factor, float forget_below, float limit) {
   std::size_t keep = 0;
   for (const std::uint32_t slot : active_) {
     float& value = dynamic_[slot];
-    value = std::min(std::max(value * factor, lo), hi);
-    if (std::abs(value) < forget_below) {
-      value = 0.0F;
+    value = DecayLogOdds(value, factor, limit, forget_below);
+    if (std::abs(value) < forget_below) {  // DecayLogOdds made it 0: no longer tracked
       active_flag_[slot] = 0;
     } else {
       active_[keep++] = slot;
@@ -162,7 +163,7 @@ void ScrollingLayers::DeferDecay(float factor, float forget_below, float limit) 
 void ScrollingLayers::ApplyDeferredDecay() {
   if (deferred_ == 1.0F) return;
   // (value / factor) · factor can exceed a clamped value by a rounding step: clamp again.
-  ScaleTracked(deferred_, deferred_forget_below_, -deferred_limit_, deferred_limit_);
+  ScaleTracked(deferred_, deferred_forget_below_, deferred_limit_);
   deferred_ = 1.0F;
 }
 

@@ -120,7 +120,7 @@ Mapper::Mapper(const MapperConfig& config, std::vector<SensorSetup> sensors)
     const PolarGrid grid = setup.model->Grid();
     try {
       auto& shared = tables[setup.model.get()];
-      if (!shared) shared = std::make_shared<PolarRasterizer::RangeTables>();
+      if (!shared) shared = PolarRasterizer::NewRangeTables();
       sensors_.push_back(Sensor{std::move(setup), PolarRasterizer(grid, shared)});
     } catch (const std::invalid_argument& e) {
       throw InputError("sensors." + setup.name + ": " + e.what());

@@ -36,8 +36,8 @@ struct EgoGrid {
 /// at most kMaxEgoViewCells (the overlay's candidate cells rely on it); std::invalid_argument else.
 /// The layers' dynamic decay must not be deferred (ScrollingLayers::ApplyDeferredDecay; the
 /// Mapper does it): std::logic_error else.
-/// Probabilities are Logistic(log-odds) (parmg/core/logistic.hpp); on a CPU with AVX2 the rows are
-/// computed eight cells at a time with bit-identical results.
+/// Probabilities are Logistic(ShownLogOdds(static, dynamic)) (parmg/core/rules.hpp); the vector
+/// kernels (AVX2, AVX-512) give bit-identical results.
 void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double reference_y_m, double yaw_rad,
                    std::int64_t size_cells, EgoGrid& out);
 

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "parmg/core/rules.hpp"
+
 namespace parmg {
 
 /// Memory for the map layers: blocks of 2 MiB and more are 2 MiB-aligned and offered to the
@@ -94,8 +96,7 @@ class ScrollingLayers {
   /// The decayed value of a dynamic slot: what ApplyDeferredDecay would leave there.
   [[nodiscard]] float DynamicValue(std::size_t slot) const {
     if (deferred_ == 1.0F) return dynamic_[slot];
-    const float v = std::min(std::max(dynamic_[slot] * deferred_, -deferred_limit_), deferred_limit_);
-    return std::abs(v) < deferred_forget_below_ ? 0.0F : v;
+    return DecayLogOdds(dynamic_[slot], deferred_, deferred_limit_, deferred_forget_below_);
   }
   /// Sets the decayed value of a dynamic slot (call ActivateDynamic for a non-zero one).
   void SetDynamic(std::size_t slot, float value) { dynamic_[slot] = deferred_ == 1.0F ? value : value / deferred_; }
@@ -117,7 +118,7 @@ class ScrollingLayers {
   // and ring rows [first_row, first_row + rows) (both wrapping).
   void ForgetDynamic(std::int64_t first_col, std::int64_t cols, std::int64_t first_row, std::int64_t rows);
   // Tracked values <- clamp(value · factor, lo, hi); those below forget_below become 0, untracked.
-  void ScaleTracked(float factor, float forget_below, float lo, float hi);
+  void ScaleTracked(float factor, float forget_below, float limit);
 
   double resolution_m_;
   std::int64_t side_;

@@ -12,8 +12,9 @@
 
 #include <gtest/gtest.h>
 
-#include "parmg/core/log_odds.hpp"
+#include "parmg/core/rules.hpp"
 #include "parmg/core/simd.hpp"
+#include "simd_levels.hpp"
 
 namespace parmg {
 namespace {
@@ -254,7 +255,11 @@ TEST(PolarRasterizer, RepeatedScansAddAndClamp) {
   EXPECT_GT(clamped, 1000U);
 }
 
-TEST(PolarRasterizer, VectorAndScalarCodeGiveTheSameBits) {
+class RasterizerAtLevel : public AtVectorLevel {};
+PARMG_AT_EACH_VECTOR_LEVEL(RasterizerAtLevel);
+
+TEST_P(RasterizerAtLevel, VectorAndScalarCodeGiveTheSameBits) {
+  const SimdLevel level = GetParam();
   const PolarGrid grid = TestGrid();
   std::uint32_t seed = 50;
   for (const SensorPose2D& pose : Poses(grid)) {
@@ -271,20 +276,17 @@ TEST(PolarRasterizer, VectorAndScalarCodeGiveTheSameBits) {
     PolarRasterizer reference(grid);
     LimitSimd(SimdLevel::kScalar);
     const RasterStats sb = reference.Apply(e, pose, scalar, 7.0F);
-    for (const SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kAvx512}) {  // each where the CPU has it
-      ScrollingLayers simd = WrappedWindow();
-      std::copy(initial.begin(), initial.end(), simd.static_layer());
-      PolarRasterizer a(grid);
-      LimitSimd(level);
-      const RasterStats sa = a.Apply(e, pose, simd, 7.0F);
-      SCOPED_TRACE("level " + std::to_string(static_cast<int>(level)));
-      EXPECT_EQ(sa.free_cells, sb.free_cells);
-      EXPECT_EQ(sa.occupied_cells, sb.occupied_cells);
-      EXPECT_GT(sa.occupied_cells, 100U);
-      EXPECT_EQ(std::memcmp(simd.static_layer(), scalar.static_layer(), n * sizeof(float)), 0);
-      EXPECT_EQ(std::memcmp(simd.dynamic_layer(), scalar.dynamic_layer(), n * sizeof(float)), 0);
-    }
-    LimitSimd(SimdLevel::kAvx512);
+    ScrollingLayers simd = WrappedWindow();
+    std::copy(initial.begin(), initial.end(), simd.static_layer());
+    PolarRasterizer a(grid);
+    LimitSimd(level);
+    ASSERT_EQ(ActiveSimd(), level);
+    const RasterStats sa = a.Apply(e, pose, simd, 7.0F);
+    EXPECT_EQ(sa.free_cells, sb.free_cells);
+    EXPECT_EQ(sa.occupied_cells, sb.occupied_cells);
+    EXPECT_GT(sa.occupied_cells, 100U);
+    EXPECT_EQ(std::memcmp(simd.static_layer(), scalar.static_layer(), n * sizeof(float)), 0);
+    EXPECT_EQ(std::memcmp(simd.dynamic_layer(), scalar.dynamic_layer(), n * sizeof(float)), 0);
   }
 }
 

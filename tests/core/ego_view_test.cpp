@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include "parmg/core/log_odds.hpp"
-#include "parmg/core/logistic.hpp"
+#include "parmg/core/rules.hpp"
+#include "simd_levels.hpp"
 
 namespace parmg {
 namespace {
@@ -142,7 +142,11 @@ TEST(EgoView, LayersWithADeferredDecayAreRefusedUntilItIsApplied) {
   EXPECT_NO_THROW(RenderEgoView(layers, 0.0, 0.0, 0.0, 5, view));
 }
 
-TEST(EgoView, VectorAndScalarRowsGiveTheSameBits) {
+class EgoViewAtLevel : public AtVectorLevel {};
+PARMG_AT_EACH_VECTOR_LEVEL(EgoViewAtLevel);
+
+TEST_P(EgoViewAtLevel, VectorAndScalarRowsGiveTheSameBits) {
+  const SimdLevel level = GetParam();
   ScrollingLayers layers(0.1, 400);
   layers.CenterOnCell(1234, -567);
   std::uint32_t state = 12345;
@@ -154,16 +158,14 @@ TEST(EgoView, VectorAndScalarRowsGiveTheSameBits) {
     EgoGrid scalar;
     LimitSimd(SimdLevel::kScalar);
     RenderEgoView(layers, 123.43, -56.71, yaw, 251, scalar);
-    for (const SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kAvx512}) {  // each where the CPU has it
-      EgoGrid simd;
-      LimitSimd(level);
-      RenderEgoView(layers, 123.43, -56.71, yaw, 251, simd);
-      ASSERT_EQ(simd.probability.size(), scalar.probability.size());
-      EXPECT_EQ(
-          std::memcmp(simd.probability.data(), scalar.probability.data(), simd.probability.size() * sizeof(float)), 0)
-          << yaw << " at level " << static_cast<int>(level);
-    }
-    LimitSimd(SimdLevel::kAvx512);
+    EgoGrid simd;
+    LimitSimd(level);
+    ASSERT_EQ(ActiveSimd(), level);
+    RenderEgoView(layers, 123.43, -56.71, yaw, 251, simd);
+    ASSERT_EQ(simd.probability.size(), scalar.probability.size());
+    EXPECT_EQ(std::memcmp(simd.probability.data(), scalar.probability.data(), simd.probability.size() * sizeof(float)),
+              0)
+        << yaw;
   }
 }
 

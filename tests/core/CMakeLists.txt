@@ -1,0 +1,18 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# Core's unit tests: parmg::core alone (Eigen and GoogleTest), so they build and run wherever core
+# does, the scalar and the cross-compiled aarch64 builds included.
+add_executable(parmg_core_tests
+  accuracy_test.cpp
+  ego_view_test.cpp
+  metrics_test.cpp
+  radar_filter_test.cpp
+  rasterizer_test.cpp
+  raster_rules_test.cpp
+)
+parmg_target_defaults(parmg_core_tests)
+target_compile_options(parmg_core_tests PRIVATE -Wno-conversion)
+# The rasteriser's private pieces (the touched-cell table) are tested from their own headers.
+target_include_directories(parmg_core_tests PRIVATE "${PROJECT_SOURCE_DIR}/libparmg/src/core")
+target_link_libraries(parmg_core_tests PRIVATE parmg::core GTest::gtest_main)
+# Under a cross build, CMAKE_CROSSCOMPILING_EMULATOR (qemu-aarch64) runs discovery and the tests.
+gtest_discover_tests(parmg_core_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 120)
