@@ -49,6 +49,7 @@ add_library(parmg_io
   src/io/map_writers.cpp
   src/io/nuscenes_dataset.cpp
   src/io/radar_pcd.cpp
+  src/io/radar_pcd_header.cpp
   src/io/sequence_dir.cpp
 )
 add_library(parmg::io ALIAS parmg_io)

@@ -1,4 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// Reading and writing nuScenes radar PCDs. The header is parsed once, by radar_pcd_header.cpp, and
+// its result drives the body: DATA binary with exactly the nuScenes record (every real file) is
+// decoded here from kNuScenesRadarFields; any other record, ascii and binary_compressed go to
+// PCL's body decoders, fed the same parsed header (PCL never parses the header itself).
 #include "parmg/io/radar_pcd.hpp"
 
 #include <algorithm>
@@ -7,105 +11,116 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <mutex>
-#include <system_error>
+#include <optional>
+#include <sstream>
+#include <type_traits>
+#include <variant>
 
 #include <fmt/format.h>
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/common/io.h>
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 
 #include "parmg/core/error.hpp"
 #include "parmg/io/map_writers.hpp"
+#include "parmg/io/radar_pcd_fields.hpp"
+#include "radar_pcd_header.hpp"
 
 namespace parmg {
 namespace {
 
 namespace fs = std::filesystem;
+using pcd_detail::Fail;
 
-// A header longer than this is not a PCD header; real radar headers are ~370 bytes.
-constexpr std::size_t kMaxHeaderBytes = 64 * 1024;
 // nuScenes radar files are padded with zeros to 4096 + point_step · N bytes.
 constexpr std::uint64_t kNuScenesPaddingBytes = 4096;
 
-[[noreturn]] void Fail(const fs::path& path, const std::string& what) {
-  throw InputError(path.string() + ": " + what);
-}
-
-std::vector<std::string_view> Tokens(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    const std::size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
-    if (i > start) out.push_back(line.substr(start, i - start));
+// POINTS · point step; a header with huge COUNTs could overflow it, which is refused.
+std::uint64_t BlockBytes(const fs::path& path, const PcdHeader& header) {
+  if (header.points > std::numeric_limits<std::uint64_t>::max() / header.point_step_bytes) {
+    Fail(path, fmt::format("POINTS {} x {} bytes per point overflows", header.points, header.point_step_bytes));
   }
-  return out;
+  return header.points * header.point_step_bytes;
 }
 
-template <typename T>
-T ParseNumber(const fs::path& path, std::string_view key, std::string_view token) {
-  T value{};
-  const char* end = token.data() + token.size();
-  const auto [ptr, ec] = std::from_chars(token.data(), end, value);
-  if (ec != std::errc() || ptr != end) {
-    Fail(path, fmt::format("header {}: '{}' is not a valid number", key, token));
+// Every radar field must be there, once, with one element; other fields may come along.
+void CheckRadarFields(const fs::path& path, const PcdHeader& header) {
+  for (const RadarPcdFieldSpec& spec : kNuScenesRadarFields) {
+    const auto named = [&](const PcdField& f) { return f.name == spec.name; };
+    const auto matches = std::count_if(header.fields.begin(), header.fields.end(), named);
+    if (matches == 0) Fail(path, fmt::format("lacks the required radar field '{}'", spec.name));
+    if (matches > 1) Fail(path, fmt::format("lists the radar field '{}' twice", spec.name));
+    const auto field = std::find_if(header.fields.begin(), header.fields.end(), named);
+    if (field->count != 1) {
+      Fail(path, fmt::format("radar field '{}' has COUNT {}, expected 1", spec.name, field->count));
+    }
   }
-  return value;
 }
 
-double ParseDouble(const fs::path& path, std::string_view key, std::string_view token) {
-  // std::from_chars for double is in libstdc++ 11+, but strtod keeps us portable to older ones.
-  const std::string s(token);
-  char* end = nullptr;
-  const double value = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size() || s.empty()) {
-    Fail(path, fmt::format("header {}: '{}' is not a valid number", key, token));
+// The binary block must be in the file, and whatever follows it must be the nuScenes zero padding
+// of exactly POINTS records: otherwise POINTS is wrong and padding would be read as points.
+void CheckBinaryBlock(const fs::path& path, const PcdHeader& header, const std::string& bytes, RadarPcd& result) {
+  const std::uint64_t file_bytes = bytes.size();
+  const std::uint64_t data_bytes = BlockBytes(path, header);
+  if (data_bytes > file_bytes - header.header_bytes) {
+    Fail(path, fmt::format("POINTS {} needs {} data bytes after the {}-byte header but only {} follow "
+                           "(truncated file, or POINTS larger than the data)",
+                           header.points, data_bytes, header.header_bytes, file_bytes - header.header_bytes));
   }
-  return value;
+  const std::uint64_t data_end = header.header_bytes + data_bytes;
+  result.trailing_bytes = file_bytes - data_end;
+  if (result.trailing_bytes == 0) return;
+  result.trailing_bytes_all_zero =
+      std::all_of(bytes.begin() + static_cast<std::ptrdiff_t>(data_end), bytes.end(), [](char c) { return c == 0; });
+  if (file_bytes > kNuScenesPaddingBytes && (file_bytes - kNuScenesPaddingBytes) % header.point_step_bytes == 0) {
+    const std::uint64_t layout_points = (file_bytes - kNuScenesPaddingBytes) / header.point_step_bytes;
+    if (layout_points != header.points) {
+      Fail(path, fmt::format("POINTS {} disagrees with the data: a nuScenes radar file of {} bytes "
+                             "holds {} points (4096 + {} x {})",
+                             header.points, file_bytes, layout_points, header.point_step_bytes, layout_points));
+    }
+  }
+  if (!result.trailing_bytes_all_zero) {
+    Fail(path, fmt::format("the {} bytes after the {} declared points are not zero padding "
+                           "(POINTS smaller than the data?)",
+                           result.trailing_bytes, header.points));
+  }
 }
 
-void CheckPathIsReadableFile(const fs::path& path) {
-  std::error_code ec;
-  const fs::file_status status = fs::status(path, ec);
-  if (ec || !fs::exists(status)) Fail(path, "no such file");
-  if (fs::is_directory(status)) Fail(path, "is a directory, not a PCD file");
-  if (!fs::is_regular_file(status)) Fail(path, "is not a regular file");
-}
-
-std::uint64_t FileBytes(const fs::path& path) {
-  std::error_code ec;
-  const std::uintmax_t bytes = fs::file_size(path, ec);
-  if (ec) Fail(path, "cannot read its size: " + ec.message());
-  return bytes;
-}
-
-// Reads the bytes [offset, offset + count) of a file.
-std::string ReadBytes(const fs::path& path, std::uint64_t offset, std::uint64_t count) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) Fail(path, "cannot be opened for reading");
-  std::string buffer(count, '\0');
-  in.seekg(static_cast<std::streamoff>(offset));
-  in.read(buffer.data(), static_cast<std::streamsize>(count));
-  buffer.resize(static_cast<std::size_t>(in.gcount()));
-  return buffer;
+// Two uint32 sizes precede the LZF block; check them before PCL allocates or reads what they claim.
+void CheckCompressedBlock(const fs::path& path, const PcdHeader& header, const std::string& bytes) {
+  const std::uint64_t available = bytes.size() - header.header_bytes;
+  if (available < 8) Fail(path, "binary_compressed data ends before its two block sizes");
+  std::uint32_t compressed = 0, uncompressed = 0;
+  std::memcpy(&compressed, bytes.data() + header.header_bytes, 4);
+  std::memcpy(&uncompressed, bytes.data() + header.header_bytes + 4, 4);
+  if (compressed > available - 8) {
+    Fail(path, fmt::format("binary_compressed block claims {} bytes but only {} follow (truncated file)", compressed,
+                           available - 8));
+  }
+  const std::uint64_t data_bytes = BlockBytes(path, header);
+  if (uncompressed != data_bytes) {
+    Fail(path, fmt::format("binary_compressed block unpacks to {} bytes but POINTS {} x {} bytes needs {}",
+                           uncompressed, header.points, header.point_step_bytes, data_bytes));
+  }
 }
 
 // PCL's ascii decoder turns a token that is not a number into 0 without a word, so every line is
 // checked here first: one line per point, as many numbers as the fields' COUNTs add up to.
-void CheckAsciiBlock(const fs::path& path, const PcdHeader& header) {
+void CheckAsciiBlock(const fs::path& path, const PcdHeader& header, std::string_view body) {
   std::uint64_t values_per_point = 0;
   for (const PcdField& f : header.fields) values_per_point += static_cast<std::uint64_t>(f.count);
-  std::ifstream in(path, std::ios::binary);
-  in.seekg(static_cast<std::streamoff>(header.header_bytes));
-  std::string line;
   std::uint64_t point = 0;
-  while (point < header.points && std::getline(in, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::vector<std::string_view> tokens = Tokens(line);
+  std::size_t pos = 0;
+  while (point < header.points && pos < body.size()) {
+    const std::size_t eol = std::min(body.find('\n', pos), body.size());
+    std::string_view line = body.substr(pos, eol - pos);
+    pos = eol + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    const std::vector<std::string_view> tokens = pcd_detail::Tokens(line);
     if (tokens.empty()) continue;
     if (tokens.size() != values_per_point) {
       Fail(path, fmt::format("ascii point {} has {} values, expected {}", point, tokens.size(), values_per_point));
@@ -127,10 +142,63 @@ void CheckAsciiBlock(const fs::path& path, const PcdHeader& header) {
   }
 }
 
+// True when the header declares exactly the nuScenes record: the table's fields, in its order,
+// with its sizes and types, and nothing else. Only then are the table's offsets the file's.
+bool IsNuScenesRecord(const PcdHeader& header) {
+  return std::equal(header.fields.begin(), header.fields.end(), kNuScenesRadarFields.begin(),
+                    kNuScenesRadarFields.end(), [](const PcdField& f, const RadarPcdFieldSpec& spec) {
+                      return f.name == spec.name && f.size_bytes == spec.size_bytes && f.type == spec.type &&
+                             f.count == spec.count;
+                    });
+}
+
+// The direct path: each field is copied from its table offset into its member, whose C++ type is
+// the field's SIZE and TYPE (radar_pcd_fields.hpp checks that at compile time), so no value is
+// converted and none can be out of range. CheckBinaryBlock has made sure the records are there.
+void DecodeNuScenesRecords(const PcdHeader& header, const std::string& bytes, std::vector<RadarDetection>& out) {
+  const char* record = bytes.data() + header.header_bytes;
+  out.resize(header.points);
+  for (RadarDetection& d : out) {
+    for (std::size_t k = 0; k < kNuScenesRadarFields.size(); ++k) {
+      const char* src = record + kNuScenesRadarOffsets[k];
+      std::visit([&](auto member) { std::memcpy(&(d.*member), src, sizeof(d.*member)); },
+                 kNuScenesRadarFields[k].member);
+    }
+    record += kNuScenesRadarRecordBytes;
+  }
+}
+
 void SilencePcl() {
   // PCL prints its own complaints to stderr; ours name the file, so keep only those.
   static std::once_flag once;
   std::call_once(once, [] { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); });
+}
+
+// The cloud PCL's own header reader would set up from this header (packed fields in file order,
+// the data block sized for POINTS), so that its body decoders can run without it.
+pcl::PCLPointCloud2 CloudFor(const fs::path& path, const PcdHeader& header) {
+  constexpr std::uint64_t kMax = std::numeric_limits<std::uint32_t>::max();
+  if (header.width > kMax || header.height > kMax || header.points > kMax || header.point_step_bytes > kMax) {
+    Fail(path,
+         fmt::format("POINTS {} of {} bytes each is more than PCL can decode", header.points, header.point_step_bytes));
+  }
+  pcl::PCLPointCloud2 cloud;
+  std::uint32_t offset = 0;
+  for (const PcdField& f : header.fields) {
+    pcl::PCLPointField field;
+    field.name = f.name;
+    field.offset = offset;
+    field.datatype = static_cast<std::uint8_t>(pcl::getFieldType(f.size_bytes, f.type));
+    field.count = static_cast<std::uint32_t>(f.count);
+    cloud.fields.push_back(field);
+    offset += static_cast<std::uint32_t>(f.size_bytes * f.count);
+  }
+  cloud.width = static_cast<std::uint32_t>(header.width);
+  cloud.height = static_cast<std::uint32_t>(header.height);
+  cloud.point_step = offset;
+  cloud.row_step = cloud.point_step * cloud.width;
+  cloud.data.resize(BlockBytes(path, header));
+  return cloud;
 }
 
 // Reads one element of a PCL field as double; false for a datatype we do not know.
@@ -170,335 +238,38 @@ bool LoadAsDouble(const std::uint8_t* p, std::uint8_t datatype, double& out) {
   }
 }
 
-// Where each of the 18 radar fields sits in a PCL record.
-struct FieldSlot {
-  std::uint32_t offset = 0;
-  std::uint8_t datatype = 0;
-};
-
-enum class Target { kFloat, kInt8, kInt16 };
-
-struct RadarFieldSpec {
-  const char* name;
-  Target target;
-};
-
-// File order of the nuScenes radar fields and the C++ type each one lands in.
-constexpr std::array<RadarFieldSpec, 18> kRadarFields = {{
-    {"x", Target::kFloat},
-    {"y", Target::kFloat},
-    {"z", Target::kFloat},
-    {"dyn_prop", Target::kInt8},
-    {"id", Target::kInt16},
-    {"rcs", Target::kFloat},
-    {"vx", Target::kFloat},
-    {"vy", Target::kFloat},
-    {"vx_comp", Target::kFloat},
-    {"vy_comp", Target::kFloat},
-    {"is_quality_valid", Target::kInt8},
-    {"ambig_state", Target::kInt8},
-    {"x_rms", Target::kInt8},
-    {"y_rms", Target::kInt8},
-    {"invalid_state", Target::kInt8},
-    {"pdh0", Target::kInt8},
-    {"vx_rms", Target::kInt8},
-    {"vy_rms", Target::kInt8},
-}};
-
-void Assign(RadarDetection& d, std::size_t field, double v) {
-  const auto f = static_cast<float>(v);
-  switch (field) {
-    case 0:
-      d.x_m = f;
-      break;
-    case 1:
-      d.y_m = f;
-      break;
-    case 2:
-      d.z_m = f;
-      break;
-    case 3:
-      d.dyn_prop = static_cast<std::int8_t>(v);
-      break;
-    case 4:
-      d.id = static_cast<std::int16_t>(v);
-      break;
-    case 5:
-      d.rcs_dbsm = f;
-      break;
-    case 6:
-      d.vx_mps = f;
-      break;
-    case 7:
-      d.vy_mps = f;
-      break;
-    case 8:
-      d.vx_comp_mps = f;
-      break;
-    case 9:
-      d.vy_comp_mps = f;
-      break;
-    case 10:
-      d.is_quality_valid = static_cast<std::int8_t>(v);
-      break;
-    case 11:
-      d.ambig_state = static_cast<std::int8_t>(v);
-      break;
-    case 12:
-      d.x_rms = static_cast<std::int8_t>(v);
-      break;
-    case 13:
-      d.y_rms = static_cast<std::int8_t>(v);
-      break;
-    case 14:
-      d.invalid_state = static_cast<std::int8_t>(v);
-      break;
-    case 15:
-      d.pdh0 = static_cast<std::int8_t>(v);
-      break;
-    case 16:
-      d.vx_rms = static_cast<std::int8_t>(v);
-      break;
-    case 17:
-      d.vy_rms = static_cast<std::int8_t>(v);
-      break;
-    default:
-      break;
-  }
-}
-
-bool FitsTarget(Target target, double v) {
-  switch (target) {
-    case Target::kFloat:
-      return true;
-    case Target::kInt8:
-      return v == std::floor(v) && v >= -128.0 && v <= 127.0;
-    case Target::kInt16:
-      return v == std::floor(v) && v >= -32768.0 && v <= 32767.0;
-  }
-  return false;
-}
-
-}  // namespace
-
-const std::vector<std::string>& NuScenesRadarFieldNames() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> out;
-    for (const RadarFieldSpec& spec : kRadarFields) out.emplace_back(spec.name);
-    return out;
-  }();
-  return names;
-}
-
-PcdHeader ReadPcdHeader(const fs::path& path) {
-  CheckPathIsReadableFile(path);
-  const std::uint64_t file_bytes = FileBytes(path);
-  if (file_bytes == 0) Fail(path, "is empty");
-  const std::string text = ReadBytes(path, 0, std::min<std::uint64_t>(file_bytes, kMaxHeaderBytes));
-
-  PcdHeader header;
-  bool have_fields = false, have_size = false, have_type = false, have_count = false;
-  bool have_width = false, have_height = false, have_points = false, have_viewpoint = false;
-  std::vector<std::string_view> sizes, types, counts;
-  std::size_t pos = 0;
-  int line_number = 0;
-  bool have_data = false;
-  while (!have_data) {
-    const std::size_t eol = text.find('\n', pos);
-    if (eol == std::string::npos) {
-      if (text.size() >= kMaxHeaderBytes) {
-        Fail(path, fmt::format("no DATA line in the first {} bytes: not a PCD file", kMaxHeaderBytes));
-      }
-      Fail(path, "header ends before its DATA line (truncated file?)");
-    }
-    ++line_number;
-    std::string_view line(text.data() + pos, eol - pos);
-    pos = eol + 1;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    const bool printable = std::all_of(line.begin(), line.end(), [](char c) {
-      return c == '\t' || (static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7f);
-    });
-    if (!printable) Fail(path, fmt::format("header line {} is not text: not a PCD file", line_number));
-    if (line.empty() || line.front() == '#') continue;
-    std::vector<std::string_view> tokens = Tokens(line);
-    if (tokens.empty()) continue;
-    const std::string_view key = tokens.front();
-    tokens.erase(tokens.begin());
-    auto once = [&](bool& seen) {
-      if (seen) Fail(path, fmt::format("header has a second {} line (line {})", key, line_number));
-      seen = true;
-    };
-    auto need_one = [&]() -> std::string_view {
-      if (tokens.size() != 1) {
-        Fail(path, fmt::format("header {} needs exactly one value, got {}", key, tokens.size()));
-      }
-      return tokens.front();
-    };
-    if (key == "VERSION") {
-      header.version = std::string(need_one());
-    } else if (key == "FIELDS") {
-      once(have_fields);
-      if (tokens.empty()) Fail(path, "header FIELDS lists no field");
-      for (const std::string_view t : tokens) header.fields.push_back(PcdField{std::string(t), 0, 'F', 1});
-    } else if (key == "SIZE") {
-      once(have_size);
-      sizes = tokens;
-    } else if (key == "TYPE") {
-      once(have_type);
-      types = tokens;
-    } else if (key == "COUNT") {
-      once(have_count);
-      counts = tokens;
-    } else if (key == "WIDTH") {
-      once(have_width);
-      header.width = ParseNumber<std::uint64_t>(path, key, need_one());
-    } else if (key == "HEIGHT") {
-      once(have_height);
-      header.height = ParseNumber<std::uint64_t>(path, key, need_one());
-    } else if (key == "VIEWPOINT") {
-      once(have_viewpoint);
-      if (tokens.size() != 7) Fail(path, fmt::format("header VIEWPOINT needs 7 values, got {}", tokens.size()));
-      for (std::size_t i = 0; i < 7; ++i) header.viewpoint[i] = ParseDouble(path, key, tokens[i]);
-    } else if (key == "POINTS") {
-      once(have_points);
-      header.points = ParseNumber<std::uint64_t>(path, key, need_one());
-    } else if (key == "DATA") {
-      header.data = std::string(need_one());
-      have_data = true;
-    } else {
-      Fail(path, fmt::format("header line {} has unknown key '{}'", line_number, key));
-    }
-  }
-  header.header_bytes = pos;
-
-  if (!have_fields) Fail(path, "header has no FIELDS line");
-  const std::size_t n = header.fields.size();
-  auto check_len = [&](bool have, const std::vector<std::string_view>& values, const char* key) {
-    if (!have) Fail(path, fmt::format("header has no {} line", key));
-    if (values.size() != n) {
-      Fail(path, fmt::format("header {} has {} entries but FIELDS has {}", key, values.size(), n));
-    }
-  };
-  check_len(have_size, sizes, "SIZE");
-  check_len(have_type, types, "TYPE");
-  if (have_count) check_len(have_count, counts, "COUNT");
-  for (std::size_t i = 0; i < n; ++i) {
-    PcdField& f = header.fields[i];
-    f.size_bytes = ParseNumber<int>(path, "SIZE", sizes[i]);
-    if (types[i].size() != 1 || std::string_view("FIU").find(types[i][0]) == std::string_view::npos) {
-      Fail(path, fmt::format("header TYPE of field '{}' is '{}', expected F, I or U", f.name, types[i]));
-    }
-    f.type = types[i][0];
-    f.count = have_count ? ParseNumber<int>(path, "COUNT", counts[i]) : 1;
-    const bool size_ok = f.type == 'F' ? (f.size_bytes == 4 || f.size_bytes == 8)
-                                       : (f.size_bytes == 1 || f.size_bytes == 2 || f.size_bytes == 4);
-    if (!size_ok) {
-      Fail(path, fmt::format("header field '{}' has TYPE {} with SIZE {}, which PCD does not define", f.name, f.type,
-                             f.size_bytes));
-    }
-    if (f.count < 1) Fail(path, fmt::format("header COUNT of field '{}' is {}, must be >= 1", f.name, f.count));
-    header.point_step_bytes += static_cast<std::uint64_t>(f.size_bytes) * static_cast<std::uint64_t>(f.count);
-  }
-  if (!have_width) Fail(path, "header has no WIDTH line");
-  if (!have_height) Fail(path, "header has no HEIGHT line");
-  if (!have_points) Fail(path, "header has no POINTS line");
-  if (header.height != 0 && header.width > std::numeric_limits<std::uint64_t>::max() / header.height) {
-    Fail(path, "header WIDTH x HEIGHT overflows");
-  }
-  if (header.width * header.height != header.points) {
-    Fail(path, fmt::format("header WIDTH {} x HEIGHT {} = {} disagrees with POINTS {}", header.width, header.height,
-                           header.width * header.height, header.points));
-  }
-  if (header.data != "ascii" && header.data != "binary" && header.data != "binary_compressed") {
-    Fail(path, fmt::format("header DATA is '{}', expected ascii, binary or binary_compressed", header.data));
-  }
-  // Every point needs at least one byte (ascii) or point_step bytes (binary), so POINTS can never
-  // exceed the file size; checking here keeps the size arithmetic below from overflowing.
-  if (header.points > file_bytes) {
-    Fail(path, fmt::format("header POINTS {} is larger than the whole file ({} bytes)", header.points, file_bytes));
-  }
-  return header;
-}
-
-RadarPcd ReadRadarPcd(const fs::path& path) {
-  RadarPcd result;
-  result.header = ReadPcdHeader(path);
-  const PcdHeader& header = result.header;
-  result.file_bytes = FileBytes(path);
-
-  // Every radar field must be there, once, with one element.
-  for (const RadarFieldSpec& spec : kRadarFields) {
-    const auto matches = std::count_if(header.fields.begin(), header.fields.end(),
-                                       [&](const PcdField& f) { return f.name == spec.name; });
-    if (matches == 0) Fail(path, fmt::format("lacks the required radar field '{}'", spec.name));
-    if (matches > 1) Fail(path, fmt::format("lists the radar field '{}' twice", spec.name));
-    const auto field = std::find_if(header.fields.begin(), header.fields.end(),
-                                    [&](const PcdField& f) { return f.name == spec.name; });
-    if (field->count != 1) {
-      Fail(path, fmt::format("radar field '{}' has COUNT {}, expected 1", spec.name, field->count));
-    }
-  }
-  if (header.points == 0) return result;
-
-  if (header.data == "binary") {
-    const std::uint64_t data_bytes = header.points * header.point_step_bytes;
-    const std::uint64_t data_end = header.header_bytes + data_bytes;
-    if (data_end > result.file_bytes) {
-      Fail(path, fmt::format("POINTS {} needs {} data bytes after the {}-byte header but only {} follow "
-                             "(truncated file, or POINTS larger than the data)",
-                             header.points, data_bytes, header.header_bytes, result.file_bytes - header.header_bytes));
-    }
-    result.trailing_bytes = result.file_bytes - data_end;
-    if (result.trailing_bytes > 0) {
-      const std::string tail = ReadBytes(path, data_end, result.trailing_bytes);
-      result.trailing_bytes_all_zero = std::all_of(tail.begin(), tail.end(), [](char c) { return c == 0; });
-      // nuScenes pads to 4096 + step · N; a size that fits another N means POINTS is wrong and the
-      // zero padding would be read as points (or real points would be dropped).
-      if (result.file_bytes > kNuScenesPaddingBytes &&
-          (result.file_bytes - kNuScenesPaddingBytes) % header.point_step_bytes == 0) {
-        const std::uint64_t layout_points = (result.file_bytes - kNuScenesPaddingBytes) / header.point_step_bytes;
-        if (layout_points != header.points) {
-          Fail(path,
-               fmt::format("POINTS {} disagrees with the data: a nuScenes radar file of {} bytes "
-                           "holds {} points (4096 + {} x {})",
-                           header.points, result.file_bytes, layout_points, header.point_step_bytes, layout_points));
+// Stores a decoded value in its member: floats as they come, integers only when the value is
+// one that the member's type holds (the file may declare a wider or a floating type).
+void Store(const fs::path& path, const RadarPcdFieldSpec& spec, std::size_t point, double v, RadarDetection& d) {
+  std::visit(
+      [&](auto member) {
+        using T = std::remove_reference_t<decltype(d.*member)>;
+        if constexpr (!std::is_floating_point_v<T>) {
+          if (v != std::floor(v) || v < std::numeric_limits<T>::min() || v > std::numeric_limits<T>::max()) {
+            Fail(path, fmt::format("radar field '{}' of point {} holds {}, which does not fit its {} type", spec.name,
+                                   point, v, sizeof(T) == 1 ? "int8" : "int16"));
+          }
         }
-      }
-      if (!result.trailing_bytes_all_zero) {
-        Fail(path, fmt::format("the {} bytes after the {} declared points are not zero padding "
-                               "(POINTS smaller than the data?)",
-                               result.trailing_bytes, header.points));
-      }
-    }
-  }
+        d.*member = static_cast<T>(v);
+      },
+      spec.member);
+}
 
-  if (header.data == "binary_compressed") {
-    // Two uint32 sizes precede the LZF block; check them before PCL allocates what they claim.
-    const std::string sizes = ReadBytes(path, header.header_bytes, 8);
-    if (sizes.size() < 8) Fail(path, "binary_compressed data ends before its two block sizes");
-    std::uint32_t compressed = 0, uncompressed = 0;
-    std::memcpy(&compressed, sizes.data(), 4);
-    std::memcpy(&uncompressed, sizes.data() + 4, 4);
-    const std::uint64_t available = result.file_bytes - header.header_bytes - 8;
-    if (compressed > available) {
-      Fail(path, fmt::format("binary_compressed block claims {} bytes but only {} follow (truncated file)", compressed,
-                             available));
-    }
-    if (uncompressed != header.points * header.point_step_bytes) {
-      Fail(path,
-           fmt::format("binary_compressed block unpacks to {} bytes but POINTS {} x {} bytes needs {}", uncompressed,
-                       header.points, header.point_step_bytes, header.points * header.point_step_bytes));
-    }
-  }
-  if (header.data == "ascii") CheckAsciiBlock(path, header);
-
+// The general path: PCL decodes the block into packed records, which are converted by field name.
+void DecodeWithPcl(const fs::path& path, const PcdHeader& header, const std::string& bytes,
+                   std::vector<RadarDetection>& out) {
+  pcl::PCLPointCloud2 cloud = CloudFor(path, header);
   SilencePcl();
   pcl::PCDReader reader;
-  pcl::PCLPointCloud2 cloud;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  int pcd_version = 0;
-  if (reader.read(path.string(), cloud, origin, orientation, pcd_version) != 0) {
+  int status = 0;
+  if (header.data == "ascii") {
+    std::istringstream body(bytes.substr(header.header_bytes));
+    status = reader.readBodyASCII(body, cloud, pcl::PCDReader::PCD_V7);
+  } else {
+    status = reader.readBodyBinary(reinterpret_cast<const unsigned char*>(bytes.data()), cloud, pcl::PCDReader::PCD_V7,
+                                   header.data == "binary_compressed", static_cast<unsigned>(header.header_bytes));
+  }
+  if (status != 0) {
     Fail(path, fmt::format("the {} point block could not be decoded (corrupt or truncated data)", header.data));
   }
   if (static_cast<std::uint64_t>(cloud.width) * cloud.height != header.points ||
@@ -506,38 +277,93 @@ RadarPcd ReadRadarPcd(const fs::path& path) {
     Fail(path, fmt::format("the {} point block holds {} bytes, expected {} points of {} bytes", header.data,
                            cloud.data.size(), header.points, cloud.point_step));
   }
-
-  std::array<FieldSlot, kRadarFields.size()> slots{};
-  for (std::size_t k = 0; k < kRadarFields.size(); ++k) {
+  std::array<const pcl::PCLPointField*, kNuScenesRadarFields.size()> slots{};
+  for (std::size_t k = 0; k < slots.size(); ++k) {
     const auto it = std::find_if(cloud.fields.begin(), cloud.fields.end(),
-                                 [&](const pcl::PCLPointField& f) { return f.name == kRadarFields[k].name; });
-    if (it == cloud.fields.end()) Fail(path, fmt::format("PCL lost the radar field '{}'", kRadarFields[k].name));
-    slots[k] = FieldSlot{it->offset, it->datatype};
+                                 [&](const pcl::PCLPointField& f) { return f.name == kNuScenesRadarFields[k].name; });
+    if (it == cloud.fields.end())
+      Fail(path, fmt::format("PCL lost the radar field '{}'", kNuScenesRadarFields[k].name));
+    slots[k] = &*it;
   }
-
-  result.detections.resize(header.points);
-  for (std::size_t i = 0; i < header.points; ++i) {
+  out.resize(header.points);
+  for (std::size_t i = 0; i < out.size(); ++i) {
     const std::uint8_t* record = cloud.data.data() + i * cloud.point_step;
-    RadarDetection& d = result.detections[i];
-    for (std::size_t k = 0; k < kRadarFields.size(); ++k) {
+    for (std::size_t k = 0; k < slots.size(); ++k) {
       double v = 0.0;
-      if (!LoadAsDouble(record + slots[k].offset, slots[k].datatype, v)) {
+      if (!LoadAsDouble(record + slots[k]->offset, slots[k]->datatype, v)) {
         Fail(path, fmt::format("radar field '{}' has a PCL datatype ({}) this reader does not know",
-                               kRadarFields[k].name, slots[k].datatype));
+                               kNuScenesRadarFields[k].name, slots[k]->datatype));
       }
-      if (!FitsTarget(kRadarFields[k].target, v)) {
-        Fail(path, fmt::format("radar field '{}' of point {} holds {}, which does not fit its {} type",
-                               kRadarFields[k].name, i, v, kRadarFields[k].target == Target::kInt8 ? "int8" : "int16"));
-      }
-      Assign(d, k, v);
+      Store(path, kNuScenesRadarFields[k], i, v, out[i]);
     }
   }
+}
 
-  // nuScenes devkit convention: a NaN anywhere in the first point marks an empty cloud.
-  const RadarDetection& first = result.detections.front();
-  if (std::isnan(first.x_m) || std::isnan(first.y_m) || std::isnan(first.z_m) || std::isnan(first.rcs_dbsm) ||
-      std::isnan(first.vx_mps) || std::isnan(first.vy_mps) || std::isnan(first.vx_comp_mps) ||
-      std::isnan(first.vy_comp_mps)) {
+// nuScenes devkit convention: a NaN in the first point marks an empty cloud.
+bool IsEmptyMarker(const RadarDetection& first) {
+  return std::any_of(kNuScenesRadarFields.begin(), kNuScenesRadarFields.end(), [&](const RadarPcdFieldSpec& spec) {
+    const auto is_nan = [&](auto member) { return std::isnan(static_cast<double>(first.*member)); };
+    return spec.nan_marker && std::visit(is_nan, spec.member);
+  });
+}
+
+// The header PCL's writer gives the nuScenes record, as the real files have it.
+std::string NuScenesHeader(std::size_t points) {
+  std::string names, sizes, types, counts;
+  for (const RadarPcdFieldSpec& f : kNuScenesRadarFields) {
+    const char* sep = names.empty() ? "" : " ";
+    names += fmt::format("{}{}", sep, f.name);
+    sizes += fmt::format("{}{}", sep, f.size_bytes);
+    types += fmt::format("{}{}", sep, f.type);
+    counts += fmt::format("{}{}", sep, f.count);
+  }
+  return fmt::format(
+      "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS {}\nSIZE {}\nTYPE {}\n"
+      "COUNT {}\nWIDTH {}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {}\nDATA binary\n",
+      names, sizes, types, counts, points, points);
+}
+
+}  // namespace
+
+const std::vector<std::string>& NuScenesRadarFieldNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const RadarPcdFieldSpec& spec : kNuScenesRadarFields) out.emplace_back(spec.name);
+    return out;
+  }();
+  return names;
+}
+
+RadarPcd ReadRadarPcd(const fs::path& path) {
+  RadarPcd result;
+  result.file_bytes = pcd_detail::CheckedFileBytes(path);
+  // The header comes from the first bytes alone, so a large file that is no PCD is not read whole.
+  std::string bytes =
+      pcd_detail::ReadBytes(path, 0, std::min<std::uint64_t>(result.file_bytes, pcd_detail::kMaxHeaderBytes));
+  result.header = pcd_detail::ParsePcdHeader(path, bytes, result.file_bytes);
+  const PcdHeader& header = result.header;
+  CheckRadarFields(path, header);
+  if (header.points == 0) return result;
+
+  if (bytes.size() < result.file_bytes) {
+    bytes += pcd_detail::ReadBytes(path, bytes.size(), result.file_bytes - bytes.size());
+  }
+  if (bytes.size() != result.file_bytes) Fail(path, "became shorter while it was read");
+  if (header.data == "binary") {
+    CheckBinaryBlock(path, header, bytes, result);
+  } else if (header.data == "binary_compressed") {
+    CheckCompressedBlock(path, header, bytes);
+  } else {
+    CheckAsciiBlock(path, header, std::string_view(bytes).substr(header.header_bytes));
+  }
+  if (header.data == "binary" && IsNuScenesRecord(header)) {
+    DecodeNuScenesRecords(header, bytes, result.detections);
+    result.decoder = PcdBodyDecoder::kNuScenesRecord;
+  } else {
+    DecodeWithPcl(path, header, bytes, result.detections);
+    result.decoder = PcdBodyDecoder::kPcl;
+  }
+  if (IsEmptyMarker(result.detections.front())) {
     result.detections.clear();
     result.empty_by_nan_marker = true;
   }
@@ -545,63 +371,38 @@ RadarPcd ReadRadarPcd(const fs::path& path) {
 }
 
 void WriteRadarPcd(const fs::path& path, const std::vector<RadarDetection>& detections) {
-  // The packed 43-byte record of the real files; PCL writes header and body.
-  pcl::PCLPointCloud2 cloud;
-  cloud.height = 1;
-  std::uint32_t offset = 0;
-  for (const RadarFieldSpec& spec : kRadarFields) {
-    pcl::PCLPointField f;
-    f.name = spec.name;
-    f.offset = offset;
-    f.count = 1;
-    f.datatype = spec.target == Target::kFloat   ? pcl::PCLPointField::FLOAT32
-                 : spec.target == Target::kInt16 ? pcl::PCLPointField::INT16
-                                                 : pcl::PCLPointField::INT8;
-    offset += spec.target == Target::kFloat ? 4 : spec.target == Target::kInt16 ? 2 : 1;
-    cloud.fields.push_back(f);
+  // An empty cycle is one point with NaN in the marker fields (the nuScenes devkit's empty cloud).
+  RadarDetection marker;
+  for (const RadarPcdFieldSpec& spec : kNuScenesRadarFields) {
+    std::visit(
+        [&](auto member) {
+          using T = std::remove_reference_t<decltype(marker.*member)>;
+          if constexpr (std::is_floating_point_v<T>) {
+            if (spec.nan_marker) marker.*member = std::numeric_limits<T>::quiet_NaN();
+          }
+        },
+        spec.member);
   }
-  cloud.point_step = offset;
-  // An empty cycle is one all-NaN point (the nuScenes devkit's marker of an empty cloud).
-  std::vector<RadarDetection> nan_point;
-  if (detections.empty()) {
-    RadarDetection d;
-    d.x_m = d.y_m = d.z_m = d.rcs_dbsm = d.vx_mps = d.vy_mps = d.vx_comp_mps = d.vy_comp_mps =
-        std::numeric_limits<float>::quiet_NaN();
-    nan_point.push_back(d);
-  }
-  const std::vector<RadarDetection>& points = detections.empty() ? nan_point : detections;
-  cloud.width = static_cast<std::uint32_t>(points.size());
-  cloud.row_step = cloud.point_step * cloud.width;
-  cloud.is_dense = false;
-  cloud.data.resize(static_cast<std::size_t>(cloud.row_step));
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const RadarDetection& d = points[i];
-    std::uint8_t* out = cloud.data.data() + i * cloud.point_step;
-    auto put = [&out](const auto& value) {
-      std::memcpy(out, &value, sizeof(value));
-      out += sizeof(value);
-    };
-    put(d.x_m), put(d.y_m), put(d.z_m), put(d.dyn_prop), put(d.id), put(d.rcs_dbsm), put(d.vx_mps), put(d.vy_mps);
-    put(d.vx_comp_mps), put(d.vy_comp_mps), put(d.is_quality_valid), put(d.ambig_state), put(d.x_rms);
-    put(d.y_rms), put(d.invalid_state), put(d.pdh0), put(d.vx_rms), put(d.vy_rms);
-  }
-  SilencePcl();
-  WriteFileAtomicallyAt(path, [&](const fs::path& tmp) {
-    pcl::PCDWriter writer;
-    if (writer.writeBinary(tmp.string(), cloud) != 0) return false;
-    // nuScenes pads its files with zeros to 4096 + 43·N bytes.
-    std::error_code ec;
-    const std::uint64_t size = fs::file_size(tmp, ec);
-    const std::uint64_t want = 4096 + static_cast<std::uint64_t>(cloud.row_step);
-    if (ec) return false;
-    if (size < want) {
-      std::ofstream pad(tmp, std::ios::binary | std::ios::app);
-      const std::string zeros(want - size, '\0');
-      pad.write(zeros.data(), static_cast<std::streamsize>(zeros.size()));
-      if (!pad) return false;
+  const RadarDetection* points = detections.empty() ? &marker : detections.data();
+  const std::size_t n = detections.empty() ? 1 : detections.size();
+
+  std::string bytes = NuScenesHeader(n);
+  const std::size_t data_begin = bytes.size();
+  const std::size_t data_end = data_begin + n * kNuScenesRadarRecordBytes;
+  // nuScenes pads its files with zeros to 4096 + 43·N bytes.
+  bytes.resize(std::max<std::size_t>(data_end, kNuScenesPaddingBytes + n * kNuScenesRadarRecordBytes), '\0');
+  for (std::size_t i = 0; i < n; ++i) {
+    char* record = bytes.data() + data_begin + i * kNuScenesRadarRecordBytes;
+    for (std::size_t k = 0; k < kNuScenesRadarFields.size(); ++k) {
+      std::visit(
+          [&](auto member) {
+            std::memcpy(record + kNuScenesRadarOffsets[k], &(points[i].*member), sizeof(points[i].*member));
+          },
+          kNuScenesRadarFields[k].member);
     }
-    return true;
-  });
+  }
+  WriteFileAtomically(path,
+                      [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
 }
 
 std::optional<NuScenesFileName> ParseNuScenesFileName(std::string_view file_name) {

@@ -34,6 +34,13 @@ struct PcdHeader {
   std::uint64_t point_step_bytes = 0;  ///< Sum of size · count over the fields.
 };
 
+/// Which decoder read a PCD's point block.
+enum class PcdBodyDecoder {
+  kNone,            ///< Nothing to decode (POINTS 0).
+  kNuScenesRecord,  ///< DATA binary with exactly the nuScenes record: decoded by our field table.
+  kPcl,             ///< ascii, binary_compressed or another binary record: PCL's body decoders.
+};
+
 /// A nuScenes radar point cloud as read from its PCD file.
 struct RadarPcd {
   PcdHeader header;
@@ -45,6 +52,7 @@ struct RadarPcd {
   /// Bytes after the binary point block (nuScenes pads files to 4096 + 43·N bytes).
   std::uint64_t trailing_bytes = 0;
   bool trailing_bytes_all_zero = true;
+  PcdBodyDecoder decoder = PcdBodyDecoder::kNone;
 };
 
 /// The parts of a nuScenes sample_data file name: `<log>__<CHANNEL>__<timestamp_us>.pcd`.
@@ -54,7 +62,8 @@ struct NuScenesFileName {
   std::int64_t stamp_us = 0;
 };
 
-/// The 18 fields every nuScenes radar PCD carries, in file order.
+/// The 18 fields every nuScenes radar PCD carries, in file order (the names of
+/// kNuScenesRadarFields, radar_pcd_fields.hpp).
 const std::vector<std::string>& NuScenesRadarFieldNames();
 
 /// Reads and validates the header of a PCD file.
@@ -64,13 +73,17 @@ PcdHeader ReadPcdHeader(const std::filesystem::path& path);
 
 /// Reads a nuScenes radar PCD (ascii, binary or binary_compressed) with all 18 fields.
 /// Throws InputError naming the file for everything ReadPcdHeader rejects, a missing required
-/// field, a COUNT other than 1, a data block shorter than POINTS needs, or declared POINTS
-/// that reach into the nuScenes zero padding. The point block is decoded by PCL.
+/// field, a COUNT other than 1, a data block shorter than POINTS needs, declared POINTS that
+/// reach into the nuScenes zero padding, or a value that does not fit its field's C++ type.
+/// The header is parsed once, and drives the body: DATA binary with exactly the nuScenes record
+/// is decoded directly; any other record, ascii and binary_compressed by PCL's body decoders
+/// (other fields, orders and wider or floating types are accepted and converted by name).
 RadarPcd ReadRadarPcd(const std::filesystem::path& path);
 
 /// Writes detections as a nuScenes radar PCD, byte for byte in the layout of the real files: PCD
-/// v0.7, DATA binary, the 18 fields as packed 43-byte records (PCL writes header and body), zero
-/// padding to 4096 + 43·N bytes. No detections: one all-NaN point, the devkit's empty marker.
+/// v0.7, DATA binary, the 18 fields as packed 43-byte records (header text and records from
+/// kNuScenesRadarFields, as PCL's writer spells them), zero padding to 4096 + 43·N bytes.
+/// No detections: one point with NaN in the float fields, the devkit's empty marker.
 /// Atomic (temporary file, then rename); throws InputError naming 'path' if it cannot be written.
 void WriteRadarPcd(const std::filesystem::path& path, const std::vector<RadarDetection>& detections);
 
