@@ -105,32 +105,6 @@ Json MetricsJson(const GridMetrics& m) {
           {"cells", m.cells},       {"sparsity", m.sparsity}, {"entropy", m.entropy}};
 }
 
-Json ConfigJson(const ConfigFile& c) {
-  const MapperConfig& m = c.mapper;
-  Json params;
-  for (const auto& [k, v] : c.model.params.numbers()) params[k] = v.size() == 1 ? Json(v[0]) : Json(v);
-  for (const auto& [k, v] : c.model.params.strings()) params[k] = v;
-  return {
-      {"grid", {{"resolution_m", m.resolution_m}, {"edge_m", m.edge_m}, {"memory_limit_mb", m.memory_limit_mb}}},
-      {"layers",
-       {{"log_odds_limit", m.log_odds_limit},
-        {"dynamic_tau_s", m.dynamic_tau_s},
-        {"dynamic_forget_below", m.dynamic_forget_below},
-        {"hit_priority_s", m.hit_priority_s},
-        {"shield_above_log_odds", m.shield_above},
-        {"shield_max_drop_log_odds", m.shield_max_drop},
-        {"occlusion_above_log_odds", m.occlusion_above},
-        {"occlusion_margin_m", m.occlusion_margin_m}}},
-      {"split",
-       {{"method", m.split == DynamicSplit::kVelocity ? "velocity" : "dyn_prop"},
-        {"v_dynamic_mps", m.v_dynamic_mps},
-        {"moving_dyn_props", m.moving_dyn_props}}},
-      {"filter", FilterJson(m.filter)},
-      {"vehicle",
-       {{"reference_view", {m.reference_view_in_ego.x(), m.reference_view_in_ego.y(), m.reference_view_in_ego.z()}}}},
-      {"sensor_model", {{"name", c.model.name}, {"plugin", c.model.plugin_path}, {"params", params}}}};
-}
-
 std::string Csv(double v) {
   return fmt::format("{:.6g}", v);
 }
@@ -381,7 +355,7 @@ Json MapScene(const SceneInput& in, const ConfigFile& config, const std::shared_
   summary["scene"] = in.name;
   summary["input"] = {
       {"format", in.format}, {"path", input_identity}, {"version", in.format == "nuscenes" ? opt.version : ""}};
-  summary["config"] = ConfigJson(config);
+  summary["config"] = EffectiveConfigJson(config);  // every key of the table (config_file.hpp)
   summary["sensors"] = sensors_json;
   summary["grid"] = {{"resolution_m", view.resolution_m},
                      {"size_cells", view.size_cells},

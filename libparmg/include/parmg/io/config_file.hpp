@@ -2,15 +2,20 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
-#include <memory>
-
 #include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
 
 #include "parmg/mapping/mapper.hpp"
 #include "parmg/model/model_params.hpp"
+
+namespace YAML {
+class Node;  // yaml-cpp stays private to parmg_io; only config_file.cpp calls a ConfigKey's read
+}  // namespace YAML
 
 namespace parmg {
 
@@ -38,13 +43,49 @@ struct ConfigFile {
   std::vector<SensorMount> sensors;
 };
 
+/// One config key, declared once: the YAML reader, `--set`, the "did you mean" suggestions, the
+/// effective configuration in summary.json and docs/config.md's key list all come from its entry
+/// (the tables are in config_file.cpp). 'Target' is the struct the key fills: ConfigFile for the
+/// host's keys, SensorMount for the keys of one `sensors:` item. Sensor-model params are not here:
+/// they pass through as ModelParams and the model validates them.
+template <typename Target>
+struct ConfigKeyOf {
+  std::string path;   ///< Dotted, relative to Target: "grid.resolution_m", "translation".
+  std::string type;   ///< For docs: "number", "integer", "boolean", "string", "[x, y, z]", ...
+  std::string unit;   ///< "m", "s", "MB", "cells", "log-odds", "m/s", or empty.
+  std::string doc;    ///< One line.
+  std::string check;  ///< What a value must be, as an error says it ("a positive number"); empty: any.
+  /// Its name in summary.json when that is not the path's last part (kept from before the table).
+  std::string json_name;
+  /// The value in a default Target: the library's own defaults (MapperConfig's initialisers),
+  /// which code that never reads a file uses too, so the table does not restate them.
+  nlohmann::ordered_json default_value;
+  /// Reads 'node' into its member of 'target'; throws InputError saying what is wrong with the
+  /// value (not where: the caller prefixes the file and key).
+  std::function<void(const YAML::Node& node, Target& target)> read;
+  /// The member's value in 'target'.
+  std::function<nlohmann::ordered_json(const Target& target)> value;
+};
+using ConfigKey = ConfigKeyOf<ConfigFile>;
+using MountKey = ConfigKeyOf<SensorMount>;
+
+/// The host's keys, in the order of summary.json's "config".
+const std::vector<ConfigKey>& ConfigKeys();
+/// The keys of one `sensors:` item (`sensors[i].<path>`).
+const std::vector<MountKey>& MountKeys();
+
+/// The effective configuration as summary.json records it: every ConfigKeys() entry at its path,
+/// and the sensor model's params as given (`sensor_model.params`).
+nlohmann::ordered_json EffectiveConfigJson(const ConfigFile& config);
+
 /// Parses a YAML config. Every key is optional; an unknown key is an InputError naming the file,
-/// the key and the closest valid key; a value of the wrong type names the file and key.
+/// the key and the closest valid key; a bad value names the file, the key and the value.
 ConfigFile LoadConfigFile(const std::filesystem::path& path);
 
 /// The same, with `key=value` overrides applied first (`grid.resolution_m=0.125`,
-/// `sensor_model.params.penetration=0`); values are YAML scalars or flow lists (`[0, 3]`).
-/// A malformed override is an InputError naming it; an unknown key is caught like one in the file.
+/// `sensor_model.params.penetration=0`, `sensors[0].yaw_deg=2`); values are YAML scalars or flow
+/// lists (`[0, 3]`). A malformed override is an InputError naming it; an unknown key or a bad value
+/// is caught like one in the file, but named as `--set <key>=<value>: <key>: …`.
 ConfigFile LoadConfigFile(const std::filesystem::path& path, const std::vector<std::string>& overrides);
 
 /// The closest of 'candidates' to 'key' by edit distance (for "did you mean" messages).
