@@ -10,6 +10,8 @@ grid:
   resolution_m: 0.25        # cell edge [T: 1, 0.5, 0.25, 0.166, 0.125 m studied]
   edge_m: 100.0             # ego-view edge; round(edge/resolution) + 1 cells per side [T 5.3]
   memory_limit_mb: 512      # refuse a grid whose layers would need more memory
+  window_margin_cells: 2    # extra world-window cells beyond what the ego view needs at any heading, each side
+  scroll_step_cells: 16     # the window re-centres once the reference view is this many cells off its centre
 
 layers:
   log_odds_limit: 7.0       # clamp to [-7, 7], i.e. p in [9e-4, 0.9991] [T 4.3.1]

@@ -13,6 +13,7 @@ endforeach()
 add_executable(parmg_unit_tests
   unit/config_file_test.cpp
   unit/config_keys_test.cpp
+  unit/config_presets_test.cpp
   unit/ego_view_test.cpp
   unit/map_exports_test.cpp
   unit/map_writers_test.cpp
