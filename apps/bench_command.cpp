@@ -64,8 +64,8 @@ std::string CpuName() {
 }
 
 // Runs parmg_bench_engine (next to this executable) and parses what it prints.
-Json RunEngineProcess(const std::string& config, double edge_m, int frames, std::uint32_t seed,
-                      const std::vector<double>& resolutions) {
+Json RunEngineProcess(const std::string& config, const std::vector<std::string>& sets, double edge_m, int frames,
+                      std::uint32_t seed, const std::vector<double>& resolutions) {
   std::error_code ec;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
   const std::filesystem::path engine = self.parent_path() / "parmg_bench_engine";
@@ -73,6 +73,7 @@ Json RunEngineProcess(const std::string& config, double edge_m, int frames, std:
   std::vector<std::string> args = {engine.string(), config, fmt::format("{:.17g}", edge_m), std::to_string(frames),
                                    std::to_string(seed)};
   for (const double r : resolutions) args.push_back(fmt::format("{:.17g}", r));
+  for (const std::string& set : sets) args.insert(args.end(), {"--set", set});
   int pipe_fds[2];
   if (::pipe(pipe_fds) != 0) throw std::runtime_error("pipe failed");
   posix_spawn_file_actions_t actions;
@@ -138,7 +139,9 @@ Action RegisterBench(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--duration", opt->q.duration_s, "With --quality: seconds per simulated scene")
       ->capture_default_str();
-  sub->add_option("--set", opt->q.sets, "With --quality: override a config key in every configuration (repeatable)");
+  sub->add_option("--set", opt->q.sets,
+                  "Override a config key: --set filter.max_range_m=40 (repeatable; keys in docs/config.md); with "
+                  "--quality in every configuration");
   sub->add_option("--jobs", opt->q.jobs, "With --quality: scenes mapped in parallel")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
@@ -160,7 +163,14 @@ Action RegisterBench(CLI::App& app) {
     if (one_resolution && !(opt->resolution_m > 0.0 && std::isfinite(opt->resolution_m))) {
       throw InputError("--resolution: must be a positive number, got " + std::to_string(opt->resolution_m));
     }
-    const ConfigFile config = LoadConfigFile(config_path);
+    // The timing bench sets the grid itself (--resolution, --edge): a --set of it would be ignored.
+    for (const std::string& set : opt->q.sets) {
+      for (const char* key : {"grid.resolution_m", "grid.edge_m"}) {
+        if (set.rfind(std::string(key) + "=", 0) == 0)
+          throw InputError("--set " + set + ": the timing bench sets " + key + " with --resolution and --edge");
+      }
+    }
+    const ConfigFile config = LoadConfigFile(config_path, opt->q.sets);
     if (config.sensors.empty()) throw InputError(config_path + ": sensors: the bench needs radar mounts");
     bench::LoadSpec spec;
     spec.frames = opt->frames;
@@ -176,7 +186,7 @@ Action RegisterBench(CLI::App& app) {
     }
     std::cerr << fmt::format("bench: parmg ({} size(s), {} frames) in a process of its own ...\n", resolutions.size(),
                              spec.frames);
-    const Json engine = RunEngineProcess(config_path, opt->edge_m, spec.frames, spec.seed, resolutions);
+    const Json engine = RunEngineProcess(config_path, opt->q.sets, opt->edge_m, spec.frames, spec.seed, resolutions);
     const double baseline_rss = engine["baseline_rss_mb"].get<double>();
     Json results = Json::array();
     for (std::size_t k = 0; k < resolutions.size(); ++k) {

@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "parmg/io/config_file.hpp"
 #include "parmg/sim/simulate.hpp"
 
 namespace parmg::cli {
@@ -21,8 +22,15 @@ std::string DefaultConfig();
 /// InputError naming the value when it is neither.
 std::string ResolveConfig(const std::string& name_or_path);
 
+/// Adds `--config NAME|FILE` (default: DefaultConfig()) and `--set key=value` (repeatable) to
+/// 'sub': every command that reads a config takes both, with the same meaning and errors.
+void AddConfigOptions(CLI::App* sub, std::string& config, std::vector<std::string>& sets, const std::string& what);
+
+/// The config of `--config NAME|FILE` with the `--set` overrides (LoadConfigFile's errors).
+ConfigFile LoadConfig(const std::string& name_or_path, const std::vector<std::string>& sets);
+
 /// The radars of a config's `sensors:` list, as the simulator places them (simulate_command.cpp).
-std::vector<sim::SimRadar> RadarsFromConfig(const std::string& config_path);
+std::vector<sim::SimRadar> RadarsFromConfig(const ConfigFile& config);
 
 /// A subcommand's action, run after parsing; returns the process exit code.
 using Action = std::function<int()>;

@@ -32,6 +32,7 @@ struct DemoOptions {
   double duration_s = 20.0;
   std::uint64_t seed = 1;
   std::string config = DefaultConfig();
+  std::vector<std::string> sets;
   bool lidar = true;
 };
 
@@ -51,7 +52,8 @@ Action RegisterDemo(CLI::App& app) {
   sub->add_option("--resolution", opt->resolution_m, "Cell edge in metres")->capture_default_str();
   sub->add_option("--duration", opt->duration_s, "Seconds of the simulated scene")->capture_default_str();
   sub->add_option("--seed", opt->seed, "Seed of the simulated scene")->capture_default_str();
-  sub->add_option("--config", opt->config, "Config file (radar mounts, sensor model, grid)")->capture_default_str();
+  AddConfigOptions(sub, opt->config, opt->sets,
+                   "radar mounts, sensor model, grid; --set applies to the thesis and line-of-sight maps too");
   sub->add_flag(
       "--no-lidar", [opt](std::int64_t) { opt->lidar = false; }, "Do not simulate LIDAR_TOP");
 
@@ -59,7 +61,21 @@ Action RegisterDemo(CLI::App& app) {
     const auto t0 = std::chrono::steady_clock::now();
     if (!(opt->resolution_m > 0.0) || !std::isfinite(opt->resolution_m))
       throw InputError(fmt::format("--resolution {}: must be a positive number of metres", opt->resolution_m));
-    const ConfigFile config = LoadConfigFile(opt->config, {fmt::format("grid.resolution_m={}", opt->resolution_m)});
+    // --resolution is a --set that comes first, so an explicit --set grid.resolution_m wins. Every
+    // configuration is read before anything is simulated: a bad key fails at once.
+    std::vector<std::string> sets = {fmt::format("grid.resolution_m={}", opt->resolution_m)};
+    sets.insert(sets.end(), opt->sets.begin(), opt->sets.end());
+    const ConfigFile config = LoadConfig(opt->config, sets);
+    const double resolution_m = config.mapper.resolution_m;
+    // The same scene with the thesis's model and with the LiDAR-style empty area, for comparison.
+    struct Comparison {
+      std::string preset, label;
+      ConfigFile config;
+      Json summary;
+      EgoGrid final_view;
+    };
+    std::vector<Comparison> others = {{"thesis", "thesis", LoadConfig("thesis", sets), {}, {}},
+                                      {"line_of_sight", "line of sight", LoadConfig("line_of_sight", sets), {}, {}}};
     const fs::path out = opt->out;
     const fs::path dataset = out / "dataset";
     std::error_code ec;
@@ -75,7 +91,7 @@ Action RegisterDemo(CLI::App& app) {
     so.seed = opt->seed;
     so.duration_s = opt->duration_s;
     so.lidar = opt->lidar;
-    so.radars = RadarsFromConfig(opt->config);
+    so.radars = RadarsFromConfig(config);
     std::cerr << fmt::format("simulating {:.0f} s of a street (seed {}) into {} ...\n", opt->duration_s, opt->seed,
                              dataset.string());
     const sim::SimulatedScene scene = sim::SimulateDataset(so).front();
@@ -94,7 +110,7 @@ Action RegisterDemo(CLI::App& app) {
     const std::int64_t start_us = in.cycles.front().stamp_us;
     Progress progress;
     progress.scenes = 1;
-    std::cerr << fmt::format("mapping {} scans at {} m ...\n", in.cycles.size(), opt->resolution_m);
+    std::cerr << fmt::format("mapping {} scans at {} m ...\n", in.cycles.size(), resolution_m);
     const std::shared_ptr<const SensorModel> model = MakeSensorModel(config.model);
     EgoGrid final_default;
     const auto keep_final = [&in](EgoGrid& into) {
@@ -110,17 +126,9 @@ Action RegisterDemo(CLI::App& app) {
     };
     const Json s = MapScene(in, config, model, out, mo, dataset.string(), progress, extras);
     video.Close();
-    // The same scene with the thesis's model and with the LiDAR-style empty area, for comparison.
-    struct Comparison {
-      std::string preset, label;
-      Json summary;
-      EgoGrid final_view;
-    };
-    std::vector<Comparison> others = {{"thesis", "thesis", {}, {}}, {"line_of_sight", "line of sight", {}, {}}};
     for (Comparison& o : others) {
       std::cerr << fmt::format("mapping it again with config/{}.yaml ...\n", o.preset);
-      const ConfigFile other =
-          LoadConfigFile(ResolveConfig(o.preset), {fmt::format("grid.resolution_m={}", opt->resolution_m)});
+      const ConfigFile& other = o.config;
       SceneExtras other_extras;
       other_extras.ground_truth = extras.ground_truth;
       other_extras.ground_truth_path = extras.ground_truth_path;
@@ -137,11 +145,11 @@ Action RegisterDemo(CLI::App& app) {
     const Json& m = s["final_metrics"];
     const Json& raw = s["final_raw_metrics"];
     const auto cells = s["grid"]["size_cells"].get<long long>();
-    const double edge_m = static_cast<double>(cells - 1) * opt->resolution_m;
+    const double edge_m = static_cast<double>(cells - 1) * resolution_m;
     fmt::print(
         "\nPARMG demo: a simulated {:.0f} s street scene (seed {}), five ARS 408-21 radars, {} sweeps,\n"
         "mapped at {} m: {} x {} cells = {:.0f} m x {:.0f} m around the vehicle.\n\n",
-        opt->duration_s, opt->seed, scene.radar_sweeps, opt->resolution_m, cells, cells, edge_m, edge_m);
+        opt->duration_s, opt->seed, scene.radar_sweeps, resolution_m, cells, cells, edge_m, edge_m);
     const Json& tm = others[0].summary["final_metrics"];
     const Json& lm = others[1].summary["final_metrics"];
     const auto row = [](const std::string& label, const std::string& a, const std::string& b, const std::string& c,

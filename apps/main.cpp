@@ -34,6 +34,17 @@ std::string ResolveConfig(const std::string& name_or_path) {
   throw InputError("--config " + name_or_path + ": no such config file, nor a preset " + preset.string());
 }
 
+void AddConfigOptions(CLI::App* sub, std::string& config, std::vector<std::string>& sets, const std::string& what) {
+  sub->add_option("--config", config, "Config file, or the name of a preset in config/ (e.g. nuscenes): " + what)
+      ->capture_default_str();
+  sub->add_option("--set", sets,
+                  "Override a config key: --set grid.resolution_m=0.125 (repeatable; keys in docs/config.md)");
+}
+
+ConfigFile LoadConfig(const std::string& name_or_path, const std::vector<std::string>& sets) {
+  return LoadConfigFile(ResolveConfig(name_or_path), sets);
+}
+
 }  // namespace parmg::cli
 
 int main(int argc, char** argv) {

@@ -61,9 +61,7 @@ Action RegisterMap(CLI::App& app) {
                   "(holds sequence.yaml)")
       ->required();
   sub->add_option("--out", opt->out, "Output folder; one sub-folder per scene")->capture_default_str();
-  sub->add_option("--config", opt->config, "Config file, or the name of a preset in config/ (e.g. nuscenes)")
-      ->capture_default_str();
-  sub->add_option("--set", opt->sets, "Override a config key: --set grid.resolution_m=0.125 (repeatable)");
+  AddConfigOptions(sub, opt->config, opt->sets, "grid, filter, sensor model and radar mounts");
   sub->add_option("--scene", opt->scenes, "nuScenes scene name(s) to map; default: all");
   sub->add_option("--version", opt->version, "nuScenes version folder")->capture_default_str();
   sub->add_option("--jobs", opt->jobs, "Scenes mapped in parallel")->capture_default_str()->check(CLI::Range(1, 256));
@@ -79,7 +77,7 @@ Action RegisterMap(CLI::App& app) {
   return [opt]() {
     // A bare name picks a preset from config/.
     std::error_code ec;
-    const ConfigFile config = LoadConfigFile(ResolveConfig(opt->config), opt->sets);
+    const ConfigFile config = LoadConfig(opt->config, opt->sets);
     const fs::path input = opt->input;
     if (!fs::exists(input, ec)) throw InputError(input.string() + ": no such file or folder");
     fs::create_directories(opt->out, ec);

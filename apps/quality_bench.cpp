@@ -172,7 +172,7 @@ int RunQualityBench(const QualityOptions& opt) {
     if (!first_error.empty()) throw InputError(first_error);
   };
   std::cerr << fmt::format("bench --quality: simulating {} scene(s) of {:.0f} s ...\n", seeds.size(), opt.duration_s);
-  const std::vector<sim::SimRadar> radars = RadarsFromConfig(setups.front().path);
+  const std::vector<sim::SimRadar> radars = RadarsFromConfig(setups.front().config);
   parallel(seeds.size(), [&](std::size_t k) {
     Scene& sc = scenes[k];
     sc.seed = seeds[k];

@@ -12,8 +12,7 @@
 
 namespace parmg::cli {
 
-std::vector<sim::SimRadar> RadarsFromConfig(const std::string& config_path) {
-  const ConfigFile config = LoadConfigFile(config_path);
+std::vector<sim::SimRadar> RadarsFromConfig(const ConfigFile& config) {
   std::vector<sim::SimRadar> radars;
   for (const SensorMount& m : config.sensors) radars.push_back(sim::SimRadar{m.name, m.ego_from_sensor});
   return radars;
@@ -31,6 +30,7 @@ Action RegisterSimulate(CLI::App& app) {
   auto opt = std::make_shared<sim::SimulateOptions>();
   auto out = std::make_shared<std::string>();
   auto config = std::make_shared<std::string>(DefaultConfig());
+  auto sets = std::make_shared<std::vector<std::string>>();
   CLI::App* sub = app.add_subcommand(
       "simulate",
       "Simulate street scenes (five ARS 408-21 radars, a 32-beam LiDAR, ground truth) and write them in "
@@ -41,13 +41,15 @@ Action RegisterSimulate(CLI::App& app) {
   sub->add_option("--seed", opt->seed, "Random seed; the same seed writes the same bytes")->capture_default_str();
   sub->add_option("--duration", opt->duration_s, "Seconds per scene")->capture_default_str();
   sub->add_option("--version", opt->version, "nuScenes version folder for the tables")->capture_default_str();
-  sub->add_option("--config", *config, "Config whose sensors: list places the radars")->capture_default_str();
+  // Only the config's sensors: list reaches the simulator (--set sensors[0].yaw_deg=2); the rest
+  // of the config is read and checked all the same, so a bad key fails here as in `parmg map`.
+  AddConfigOptions(sub, *config, *sets, "its sensors: list places the radars");
   sub->add_flag(
       "--no-lidar", [opt](std::int64_t) { opt->lidar = false; }, "Leave out LIDAR_TOP");
   sub->add_flag("--force", opt->force, "Overwrite a dataset already in --out");
-  return [opt, out, config]() {
+  return [opt, out, config, sets]() {
     opt->out = *out;
-    opt->radars = RadarsFromConfig(*config);
+    opt->radars = RadarsFromConfig(LoadConfig(*config, *sets));
     const auto scenes = sim::SimulateDataset(*opt, PrintSimulatedScene);
     std::cout << fmt::format("wrote {} scene(s) of {:.1f} s into {} ({}/, ground truth in parmg_ground_truth/)\n",
                              scenes.size(), opt->duration_s, opt->out.string(), opt->version);

@@ -46,7 +46,7 @@ gtest_discover_tests(parmg_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 6
 
 # Integration tests: the parmg command line, run as a user would.
 if(PARMG_BUILD_APPS)
-  add_executable(parmg_cli_tests integration/cli_bench_test.cpp integration/cli_inspect_test.cpp integration/cli_map_test.cpp integration/cli_simulate_test.cpp integration/cli_plugins_test.cpp
+  add_executable(parmg_cli_tests integration/cli_bench_test.cpp integration/cli_inspect_test.cpp integration/cli_map_test.cpp integration/cli_simulate_test.cpp integration/cli_plugins_test.cpp integration/cli_config_test.cpp
                                  integration/cli_support.cpp)
   parmg_target_defaults(parmg_cli_tests)
   target_link_libraries(parmg_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)

@@ -2,7 +2,7 @@
 // parmg_bench_engine: the PARMG half of `parmg bench`, in a process that loads only what the
 // engine needs (no PCL, VTK, OctoMap or MRPT), so its peak RSS is the engine's, as a program
 // embedding libparmg would see it. Prints one JSON object; `parmg bench` runs it.
-// Usage: parmg_bench_engine CONFIG EDGE_M FRAMES SEED RESOLUTION_M...
+// Usage: parmg_bench_engine CONFIG EDGE_M FRAMES SEED RESOLUTION_M... [--set KEY=VALUE]...
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
@@ -35,11 +35,23 @@ double PeakRssMb() {
 
 int main(int argc, char** argv) {
   if (argc < 6) {
-    std::cerr << "usage: parmg_bench_engine CONFIG EDGE_M FRAMES SEED RESOLUTION_M...\n";
+    std::cerr << "usage: parmg_bench_engine CONFIG EDGE_M FRAMES SEED RESOLUTION_M... [--set KEY=VALUE]...\n";
     return 2;
   }
   try {
-    const parmg::ConfigFile config = parmg::LoadConfigFile(argv[1]);
+    // `parmg bench --set`, passed on: the resolutions end at the first --set.
+    std::vector<double> resolutions;
+    std::vector<std::string> sets;
+    for (int k = 5; k < argc; ++k) {
+      if (std::string(argv[k]) == "--set" && k + 1 < argc) {
+        sets.emplace_back(argv[++k]);
+      } else if (sets.empty()) {
+        resolutions.push_back(std::stod(argv[k]));
+      } else {
+        throw parmg::InputError(std::string("parmg_bench_engine: ") + argv[k] + ": a resolution after --set");
+      }
+    }
+    const parmg::ConfigFile config = parmg::LoadConfigFile(argv[1], sets);
     const double edge_m = std::stod(argv[2]);
     parmg::bench::LoadSpec spec;
     spec.frames = std::stoi(argv[3]);
@@ -50,9 +62,9 @@ int main(int argc, char** argv) {
     nlohmann::json out;
     out["baseline_rss_mb"] = PeakRssMb();
     out["runs"] = nlohmann::json::array();
-    for (int k = 5; k < argc; ++k) {
+    for (const double resolution_m : resolutions) {
       parmg::MapperConfig mc = config.mapper;
-      mc.resolution_m = std::stod(argv[k]);
+      mc.resolution_m = resolution_m;
       mc.edge_m = edge_m;
       std::vector<double> integrate_s, render_s, touched;
       std::size_t occupied = 0, empty = 0, cells = 0;
