@@ -14,6 +14,7 @@ add_executable(parmg_unit_tests
   unit/config_file_test.cpp
   unit/config_keys_test.cpp
   unit/config_presets_test.cpp
+  unit/config_docs_test.cpp
   unit/ego_view_test.cpp
   unit/map_exports_test.cpp
   unit/map_writers_test.cpp

@@ -296,7 +296,8 @@ const std::vector<ConfigKey>& ConfigKeys() {
           "layers.occlusion_margin_m", "m", "... unless that cell lies within this of the detection", NonNegative(),
           [](auto& c) -> auto& { return c.mapper.occlusion_margin_m; }),
       Choice<C>(
-          "split.method", "velocity: |v_comp| > v_dynamic_mps is dynamic; dyn_prop: the classes in moving_dyn_props",
+          "split.method",
+          "velocity: faster than v_dynamic_mps (ego-compensated) is dynamic; dyn_prop: the classes in moving_dyn_props",
           std::vector<std::pair<std::string, DynamicSplit>>{{"velocity", DynamicSplit::kVelocity},
                                                             {"dyn_prop", DynamicSplit::kDynProp}},
           [](auto& c) -> auto& { return c.mapper.split; }),
