@@ -19,7 +19,6 @@
 #include "parmg/io/radar_pcd.hpp"
 #include "parmg/io/sequence_dir.hpp"
 #include "parmg/sim/radar_sim.hpp"
-#include "report.hpp"
 
 namespace parmg::cli {
 
