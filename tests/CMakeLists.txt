@@ -9,6 +9,12 @@ foreach(name bad_abi no_entry throwing nan_evidence)
   parmg_add_sensor_model(${name} SOURCES plugins/${name}_plugin.cpp OUTPUT_DIRECTORY "${PARMG_TEST_PLUGIN_DIR}")
 endforeach()
 
+# What the tests share: a scratch folder per test, reading files back (tests/support/*.hpp).
+add_library(parmg_test_support STATIC support/files.cpp support/temp_dir.cpp)
+parmg_target_defaults(parmg_test_support)
+target_include_directories(parmg_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/support")
+target_link_libraries(parmg_test_support PUBLIC GTest::gtest)
+
 # Unit tests, one file per library module.
 add_executable(parmg_unit_tests
   unit/config_file_test.cpp
@@ -34,7 +40,7 @@ add_executable(parmg_unit_tests
 parmg_target_defaults(parmg_unit_tests)
 # Hand-computed expectations mix int and float freely; -Wconversion guards the library, not these.
 target_compile_options(parmg_unit_tests PRIVATE -Wno-conversion)
-target_link_libraries(parmg_unit_tests PRIVATE parmg::io parmg::sim GTest::gtest_main fmt::fmt nlohmann_json::nlohmann_json pcl_common pcl_io opencv_core opencv_imgcodecs opencv_videoio octomap)
+target_link_libraries(parmg_unit_tests PRIVATE parmg_test_support parmg::io parmg::sim GTest::gtest_main fmt::fmt nlohmann_json::nlohmann_json pcl_common pcl_io opencv_core opencv_imgcodecs opencv_videoio octomap)
 target_include_directories(parmg_unit_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(parmg_unit_tests PRIVATE PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
                                                     PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}")
@@ -47,7 +53,7 @@ if(PARMG_BUILD_APPS)
   add_executable(parmg_cli_tests integration/cli_bench_test.cpp integration/cli_inspect_test.cpp integration/cli_map_test.cpp integration/cli_simulate_test.cpp integration/cli_plugins_test.cpp
                                  integration/cli_support.cpp)
   parmg_target_defaults(parmg_cli_tests)
-  target_link_libraries(parmg_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
+  target_link_libraries(parmg_cli_tests PRIVATE parmg_test_support GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
   target_compile_definitions(parmg_cli_tests PRIVATE
     PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
     PARMG_EXE="$<TARGET_FILE:parmg>"

@@ -2,7 +2,6 @@
 // `parmg inspect` and `parmg demo` run as a user would run them.
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -12,6 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "files.hpp"
+#include "temp_dir.hpp"
 
 namespace parmg::test {
 namespace {
@@ -107,14 +108,10 @@ TEST(CliInspect, TextReportForPeople) {
 }
 
 TEST(CliInspect, BadInputIsOneLineNamingTheFileAndExitsNonZero) {
-  const fs::path dir = fs::temp_directory_path() / ("parmg_cli_bad_" + std::to_string(::getpid()));
+  const TempDir dir("cli_bad");
   fs::create_directories(dir / "folder.pcd");
   std::ofstream(dir / "empty.pcd").close();
-  {
-    std::ifstream in(kSweeps[2].path, std::ios::binary);
-    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    std::ofstream(dir / "cut.pcd", std::ios::binary) << bytes.substr(0, 800);
-  }
+  std::ofstream(dir / "cut.pcd", std::ios::binary) << Slurp(kSweeps[2].path).substr(0, 800);
   for (const auto& [name, phrase] :
        std::vector<std::pair<std::string, std::string>>{{"folder.pcd", "is a directory"},
                                                         {"empty.pcd", "is empty"},
@@ -133,7 +130,6 @@ TEST(CliInspect, BadInputIsOneLineNamingTheFileAndExitsNonZero) {
                                    ShellQuote(kSweeps[0].path.string()));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_EQ(nlohmann::json::parse(r.out)["points"], 125);
-  fs::remove_all(dir);
 }
 
 TEST(CliInspect, BadOptionsAreRejected) {

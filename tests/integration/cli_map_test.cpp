@@ -4,13 +4,14 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "files.hpp"
+#include "temp_dir.hpp"
 
 namespace parmg::test {
 namespace {
@@ -18,11 +19,6 @@ namespace {
 namespace fs = std::filesystem;
 
 const fs::path kFixtures = PARMG_FIXTURES_DIR;
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 // The float32 grid of an .npy file we wrote (header already checked by the unit tests).
 std::vector<float> LoadNpy(const fs::path& path, std::int64_t& size) {
@@ -38,12 +34,8 @@ std::vector<float> LoadNpy(const fs::path& path, std::int64_t& size) {
 
 class CliMap : public ::testing::Test {
  protected:
-  void SetUp() override {
-    out_ = fs::temp_directory_path() / ("parmg_map_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  }
-  void TearDown() override { fs::remove_all(out_); }
-  fs::path out_;
+  const TempDir tmp_{"map", TempDir::Create::kNo};  // `parmg map --out` makes the folder
+  const fs::path out_ = tmp_.path();
 };
 
 TEST_F(CliMap, SequenceDirectoryToMapsMetricsAndExports) {

@@ -1,17 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // `parmg plugins`, and one vehicle mixing sensor models (sequence.yaml names, config per sensor).
-#include <unistd.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
 
-#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "temp_dir.hpp"
 
 namespace parmg::test {
 namespace {
@@ -58,12 +56,6 @@ TEST(CliPlugins, BadLibrariesOnTheSearchPathAreListedAndFailTheCommand) {
 
 class CliMix : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / fmt::format("parmg_cli_mix_{}_{}", ::getpid(),
-                                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   nlohmann::json Map(const std::string& config, int expect = 0, std::string* err = nullptr) {
     std::ofstream(dir_ / "c.yaml") << config;
     const CommandResult r =
@@ -75,7 +67,8 @@ class CliMix : public ::testing::Test {
     std::ifstream in(dir_ / "out" / "umrr" / "summary.json");
     return nlohmann::json::parse(in);
   }
-  fs::path dir_;
+  const TempDir tmp_{"cli_mix"};
+  const fs::path dir_ = tmp_.path();
 };
 
 TEST_F(CliMix, SequenceNamesAModelPerSensorAndTheConfigCanOverrideOne) {

@@ -1,38 +1,25 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // `parmg simulate`, `parmg map` scored against the simulator's ground truth, and `parmg demo`.
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 
-#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "files.hpp"
+#include "temp_dir.hpp"
 
 namespace parmg::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 class CliSimulate : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / fmt::format("parmg_cli_sim_{}_{}", ::getpid(),
-                                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string Q(const fs::path& p) const { return ShellQuote(p.string()); }
-  fs::path dir_;
+  const TempDir tmp_{"cli_sim"};
+  const fs::path dir_ = tmp_.path();
 };
 
 TEST_F(CliSimulate, WritesADatasetAndRefusesToOverwriteIt) {
@@ -135,11 +122,7 @@ TEST_F(CliSimulate, GroundTruthThatMissesTheSceneOrAnUnscorableSceneIsAnError) {
   ASSERT_EQ(RunParmg("simulate --out " + Q(dir_ / "d") + " --duration 2 --no-lidar").exit_code, 0);
   const fs::path gt = dir_ / "d" / "parmg_ground_truth" / "scene-0001";
   // The raster moved 10 km away: it does not cover where the radars look.
-  std::string yaml;
-  {
-    std::ifstream in(gt / "static.yaml");
-    yaml.assign(std::istreambuf_iterator<char>(in), {});
-  }
+  const std::string yaml = Slurp(gt / "static.yaml");
   const std::size_t origin = yaml.find("origin: [");
   ASSERT_NE(origin, std::string::npos);
   std::ofstream(gt / "static.yaml") << yaml.substr(0, origin) << "origin: [10000.0, 10000.0, 0.0]\n"

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "parmg/core/error.hpp"
+#include "temp_dir.hpp"
 
 namespace parmg {
 namespace {
@@ -16,8 +17,11 @@ namespace fs = std::filesystem;
 
 const fs::path kPreset = fs::path(PARMG_FIXTURES_DIR) / "../../config/nuscenes.yaml";
 
+// The config files the tests write, side by side (so `extends:` finds a sibling by name) in one
+// scratch folder per test process, made at the first write and removed at exit.
 fs::path WriteConfig(const std::string& name, const std::string& text) {
-  const fs::path path = fs::temp_directory_path() / ("parmg_cfg_" + std::to_string(::getpid()) + "_" + name);
+  static const test::TempDir dir("cfg");
+  const fs::path path = dir / name;
   std::ofstream(path) << text;
   return path;
 }
@@ -115,8 +119,7 @@ TEST(ConfigFile, ExtendsThatCannotBeFollowedNameTheFile) {
   ExpectError("extends: no_such_base\n", "key 'extends'");
   ExpectError("extends: [a, b]\n", "key 'extends' must name a config file");
   // A cycle: a extends b, b extends a.
-  const fs::path a =
-      WriteConfig("cycle_a.yaml", "extends: " + ("parmg_cfg_" + std::to_string(::getpid()) + "_cycle_b.yaml") + "\n");
+  const fs::path a = WriteConfig("cycle_a.yaml", "extends: cycle_b.yaml\n");
   const fs::path b = WriteConfig("cycle_b.yaml", "extends: " + a.filename().string() + "\n");
   try {
     LoadConfigFile(a);

@@ -2,19 +2,17 @@
 // Ground-truth folders: written, read back, and labelling an ego view.
 #include "parmg/io/ground_truth.hpp"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 
-#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "parmg/core/accuracy.hpp"
 #include "parmg/core/error.hpp"
+#include "temp_dir.hpp"
 
 namespace parmg {
 namespace {
@@ -24,9 +22,6 @@ namespace fs = std::filesystem;
 class GroundTruthFiles : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           fmt::format("parmg_gt_{}_{}", ::getpid(), ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
     // A 10 × 8 m raster at 0.5 m from (100, 200): one occupied block x in [104, 106), y in [203, 204).
     raster_.resolution_m = 0.5;
     raster_.origin_x_m = 100.0;
@@ -40,8 +35,8 @@ class GroundTruthFiles : public ::testing::Test {
     objects_ = {{0, "car", "vehicle.car", 102.0, 206.0, 0.0, 2.0, 1.0, 1.5},
                 {1000000, "car", "vehicle.car", 103.0, 206.0, 0.0, 2.0, 1.0, 1.5}};
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  const test::TempDir tmp_{"gt", test::TempDir::Create::kNo};  // WriteGroundTruth makes the folder
+  const fs::path dir_ = tmp_.path();
   GroundTruthRaster raster_;
   std::vector<GroundTruthObject> objects_;
 };

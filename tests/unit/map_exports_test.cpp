@@ -12,8 +12,10 @@
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
 
+#include "files.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/core/logistic.hpp"
+#include "temp_dir.hpp"
 
 namespace parmg {
 namespace {
@@ -23,9 +25,6 @@ namespace fs = std::filesystem;
 class MapExports : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("parmg_exports_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
     // A 10-cell window at 0.25 m: a wall of three occupied cells, two free cells, the rest unknown.
     layers_ = std::make_unique<ScrollingLayers>(0.25, 10);
     layers_->CenterOnCell(40, -8);
@@ -35,8 +34,8 @@ class MapExports : public ::testing::Test {
     layers_->static_layer()[layers_->Slot(40, -9)] = -1.0F;
     TwoSliceWorldCells(*layers_, 1.56F, CellStateThresholds{}, cells_);
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  const test::TempDir tmp_{"exports"};
+  const fs::path dir_ = tmp_.path();
   std::unique_ptr<ScrollingLayers> layers_;
   std::vector<SlicePoint> cells_;
 };
@@ -63,9 +62,7 @@ TEST_F(MapExports, PcdReadsBackWithPcl) {
   EXPECT_FLOAT_EQ(first[0], cells_[0].x_m);
   EXPECT_FLOAT_EQ(first[3], cells_[0].probability);
   // Binary, as the issue asks (PCL's writer with DATA binary).
-  std::ifstream in(dir_ / "cells.pcd");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("DATA binary\n"), std::string::npos);
+  EXPECT_NE(test::Slurp(dir_ / "cells.pcd").find("DATA binary\n"), std::string::npos);
 }
 
 TEST_F(MapExports, OctoMapReadsBackWithOctoMap) {

@@ -5,29 +5,24 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "files.hpp"
 #include "parmg/core/error.hpp"
+#include "temp_dir.hpp"
 
 namespace parmg {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using test::Slurp;
 
 class MapWriters : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("parmg_writers_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
     view_.size_cells = 5;
     view_.resolution_m = 0.5;
     view_.probability.assign(25, 0.5F);
@@ -36,8 +31,8 @@ class MapWriters : public ::testing::Test {
     view_.probability[24] = 0.3F;   // behind-right, empty
     view_.probability[12] = 0.52F;  // the reference view: unknown
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  const test::TempDir tmp_{"writers"};
+  const fs::path dir_ = tmp_.path();
   EgoGrid view_;
 };
 

@@ -13,6 +13,7 @@
 
 #include "parmg/core/error.hpp"
 #include "parmg/io/radar_pcd.hpp"
+#include "temp_dir.hpp"
 
 namespace parmg {
 namespace {
@@ -26,8 +27,6 @@ const fs::path kFront = fs::path(PARMG_FIXTURES_DIR) /
 class NuScenesTables : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = fs::temp_directory_path() / ("parmg_nusc_" + std::to_string(::getpid()) + "_" +
-                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(root_ / "v1.0-mini");
     tables_["log"] = Json::array(
         {{{"token", "log1"}, {"location", "boston-seaport"}}, {{"token", "log2"}, {"location", "singapore-onenorth"}}});
@@ -78,7 +77,6 @@ class NuScenesTables : public ::testing::Test {
     tables_["sample_data"] = data;
     WriteAll();
   }
-  void TearDown() override { fs::remove_all(root_); }
 
   void WriteAll() {
     for (const auto& [name, table] : tables_) std::ofstream(root_ / "v1.0-mini" / (name + ".json")) << table.dump(1);
@@ -93,7 +91,8 @@ class NuScenesTables : public ::testing::Test {
     }
   }
 
-  fs::path root_;
+  const test::TempDir tmp_{"nusc"};
+  const fs::path root_ = tmp_.path();
   std::map<std::string, Json> tables_;
 };
 

@@ -5,16 +5,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <string>
 
-#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
 
+#include "files.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/core/radar_filter.hpp"
+#include "temp_dir.hpp"
 
 namespace parmg {
 namespace {
@@ -28,21 +28,10 @@ const fs::path kBackRight =
     kFixtures / "RADAR_BACK_RIGHT/n008-2018-08-01-15-34-25-0400__RADAR_BACK_RIGHT__1533152711219287.pcd";
 const fs::path kFront = kFixtures / "RADAR_FRONT/n008-2018-05-21-11-06-59-0400__RADAR_FRONT__1526915243042374.pcd";
 
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using test::Slurp;
 
-// A scratch folder per test, removed afterwards.
 class RadarPcdFiles : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / fmt::format("parmg_pcd_{}_{}", info->name(), ::getpid());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   fs::path Write(const std::string& name, const std::string& bytes) const {
     const fs::path path = dir_ / name;
     std::ofstream(path, std::ios::binary) << bytes;
@@ -77,7 +66,8 @@ class RadarPcdFiles : public ::testing::Test {
     }
   }
 
-  fs::path dir_;
+  const test::TempDir tmp_{"pcd"};
+  const fs::path dir_ = tmp_.path();
 };
 
 TEST(RadarPcdReal, HeaderFacts) {

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "parmg/core/error.hpp"
+#include "temp_dir.hpp"
 
 namespace parmg {
 namespace {
@@ -18,9 +19,6 @@ namespace fs = std::filesystem;
 class SequenceDir : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("parmg_seq_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
     Write("sequence.yaml",
           "name: lab\nsensors:\n  - {name: F, translation: [3.4, 0, 0.5], rotation: [1, 0, 0, 0], model: umrr}\n"
           "  - {name: L, translation: [2.4, 0.8, 0.7], rotation: [0.7071067811865476, 0, 0, 0.7071067811865476]}\n");
@@ -35,7 +33,6 @@ class SequenceDir : public ::testing::Test {
           "250000,F,8,2,0,7,0,0,15\n"
           "500000,F,11,-1,0,1,0,0,9\n");
   }
-  void TearDown() override { fs::remove_all(dir_); }
   void Write(const std::string& name, const std::string& text) const { std::ofstream(dir_ / name) << text; }
   void ExpectError(const std::string& phrase) const {
     try {
@@ -45,7 +42,8 @@ class SequenceDir : public ::testing::Test {
       EXPECT_NE(std::string(e.what()).find(phrase), std::string::npos) << e.what();
     }
   }
-  fs::path dir_;
+  const test::TempDir tmp_{"seq"};
+  const fs::path dir_ = tmp_.path();
 };
 
 TEST_F(SequenceDir, CyclesInTimeOrderWithInterpolatedPoses) {

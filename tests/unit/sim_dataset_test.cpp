@@ -3,35 +3,30 @@
 // sensors saw, and the calibration against the thesis and the three real sweeps.
 #include "parmg/sim/simulate.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <map>
 
-#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "files.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/core/radar_filter.hpp"
 #include "parmg/io/ground_truth.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
 #include "parmg/io/radar_pcd.hpp"
 #include "parmg/sim/street_scene.hpp"
+#include "temp_dir.hpp"
 
 namespace parmg::sim {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using test::Slurp;
 
 nlohmann::json Table(const fs::path& root, const std::string& name) {
   std::ifstream in(root / "v1.0-mini" / (name + ".json"));
@@ -40,12 +35,6 @@ nlohmann::json Table(const fs::path& root, const std::string& name) {
 
 class SimDataset : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           fmt::format("parmg_sim_{}_{}", ::getpid(), ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   SimulateOptions Options(const std::string& sub, double duration, bool lidar) const {
     SimulateOptions o;
     o.out = dir_ / sub;
@@ -53,7 +42,8 @@ class SimDataset : public ::testing::Test {
     o.lidar = lidar;
     return o;
   }
-  fs::path dir_;
+  const test::TempDir tmp_{"sim", test::TempDir::Create::kNo};  // the simulator makes its folders
+  const fs::path dir_ = tmp_.path();
 };
 
 TEST_F(SimDataset, NuScenesLayoutTablesAndFiles) {
