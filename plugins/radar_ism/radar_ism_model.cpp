@@ -12,16 +12,15 @@
 #include <vector>
 
 #include "logit_kernel.hpp"
+#include "parmg/model/model_helpers.hpp"
 #include "parmg/model/sensor_model.hpp"
 
 namespace parmg::plugins {
 namespace {
 
-constexpr double kDegToRad = M_PI / 180.0;
-
-double LogitOf(double p) {
-  return std::log(p / (1.0 - p));
-}
+using ism::Degrees;
+using ism::Logit;
+using ism::Radians;
 
 double Sigmoid(double x) {
   return 1.0 / (1.0 + std::exp(-x));
@@ -95,8 +94,8 @@ struct RadarIsmParams {
 class RadarIsmModel final : public SensorModel {
  public:
   explicit RadarIsmModel(const ModelParams& params) : p_(Read(params)) {
-    grid_ = SymmetricPolarGrid(std::max(p_.near_half_fov_deg, p_.far_half_fov_deg) * kDegToRad,
-                               p_.azimuth_step_deg * kDegToRad, p_.max_range_m, p_.range_step_m);
+    grid_ = SymmetricPolarGrid(Radians(std::max(p_.near_half_fov_deg, p_.far_half_fov_deg)),
+                               Radians(p_.azimuth_step_deg), p_.max_range_m, p_.range_step_m);
     const std::uint32_t bins = grid_.azimuth_bins;
     // Field of view per azimuth bin, and the free evidence per range bin: fixed for the model.
     coverage_m_.resize(bins);
@@ -106,14 +105,13 @@ class RadarIsmModel final : public SensorModel {
     for (std::uint32_t k = 0; k < grid_.range_bins; ++k) {
       const double r = (k + 0.5) * p_.range_step_m;
       const double p_free = 0.5 - (0.5 - p_.p_free_near) * std::exp(-r / p_.free_range_scale_m);
-      free_los_[k] = static_cast<float>(LogitOf(std::clamp(p_free, p_.p_min, p_.p_max)));
+      free_los_[k] = static_cast<float>(Logit(std::clamp(p_free, p_.p_min, p_.p_max)));
       free_nlos_[k] = static_cast<float>(p_.penetration * free_los_[k]);
     }
-    // An odd count puts a bin centre on the detection, so its cell gets exactly the peak value.
-    patch_bins_ = 2 * static_cast<std::uint32_t>(std::ceil(p_.k_sigma * p_.patch_bins_per_sigma)) + 1;
+    patch_bins_ = ism::PatchBins(p_.k_sigma, p_.patch_bins_per_sigma);
     profile_.resize(patch_bins_);
     for (std::uint32_t i = 0; i < patch_bins_; ++i) {
-      const double d = (i + 0.5) * 2.0 * p_.k_sigma / patch_bins_ - p_.k_sigma;  // in σ
+      const double d = ism::PatchBinCentreSigmas(i, patch_bins_, p_.k_sigma);
       profile_[i] = std::exp(-d * d / 2.0);
     }
     // The Gaussian's distinct values over a patch: g(i, j) for i <= j < (n + 1) / 2 (the patch is
@@ -150,9 +148,8 @@ class RadarIsmModel final : public SensorModel {
 
     for (std::size_t i = 0; i < scan.detections.size(); ++i) {
       const RadarDetection& d = scan.detections[i];
-      const double r = std::hypot(static_cast<double>(d.x_m), static_cast<double>(d.y_m));
-      const double a = std::atan2(static_cast<double>(d.y_m), static_cast<double>(d.x_m));
-      const double abs_deg = std::abs(a) / kDegToRad;
+      const auto [r, a] = ism::ToPolar(d);
+      const double abs_deg = Degrees(std::abs(a));
       const bool near =
           abs_deg <= p_.near_half_fov_deg && r <= Interpolate(p_.near_range_at_deg, p_.near_range_m, abs_deg);
       const bool far = abs_deg <= p_.far_half_fov_deg && r <= p_.far_range_m;
@@ -161,9 +158,8 @@ class RadarIsmModel final : public SensorModel {
       t.range_m = r;
       t.azimuth_rad = a;
       t.sigma_range_m = near ? p_.sigma_range_near_m : p_.sigma_range_far_m;
-      t.sigma_azimuth_rad = (near ? Interpolate(p_.sigma_azimuth_near_at_deg, p_.sigma_azimuth_near_deg, abs_deg)
-                                  : p_.sigma_azimuth_far_deg) *
-                            kDegToRad;
+      t.sigma_azimuth_rad = Radians(near ? Interpolate(p_.sigma_azimuth_near_at_deg, p_.sigma_azimuth_near_deg, abs_deg)
+                                         : p_.sigma_azimuth_far_deg);
       if (p_.accuracy_from_rms && d.x_rms >= 0 && d.x_rms < 31 && d.y_rms >= 0 && d.y_rms < 31 &&
           (d.x_rms != 0 || d.y_rms != 0)) {
         // Var along the bearing and across it from the sensor-frame x/y deviations.
@@ -173,7 +169,7 @@ class RadarIsmModel final : public SensorModel {
         t.sigma_azimuth_rad = std::sqrt(s * s * sx * sx + c * c * sy * sy) / r;
       }
       t.rcs_weight = 0.5 + Sigmoid((static_cast<double>(d.rcs_dbsm) - p_.rcs_0_dbsm) / p_.rcs_scale_db);
-      t.dynamic = i < dynamic.size() && dynamic[i] != 0;
+      t.dynamic = ism::IsDynamic(dynamic, i);
       t.blocks = static_cast<double>(d.rcs_dbsm) >= p_.block_rcs_dbsm;
       t.frees = static_cast<double>(d.rcs_dbsm) >= p_.beam_min_rcs_dbsm;
       targets.push_back(t);
@@ -187,7 +183,7 @@ class RadarIsmModel final : public SensorModel {
     const std::size_t m = distinct_g_.size();
     logits.resize(m * targets.size());
     excess.resize(targets.size());
-    const double spread_rad = p_.spread_sigma_azimuth_deg * kDegToRad;
+    const double spread_rad = Radians(p_.spread_sigma_azimuth_deg);
     for (std::size_t i = 0; i < targets.size(); ++i) {
       const double spread = std::min(1.0, spread_rad / targets[i].sigma_azimuth_rad);
       excess[i] = (p_.p_hit - 0.5) * targets[i].rcs_weight * spread;
@@ -200,9 +196,9 @@ class RadarIsmModel final : public SensorModel {
     // Empty area, beams: up to r_i - kσ_r within kσ_θ of every target; the nearest one blocks sight.
     for (const Target& t : targets) {
       if (!t.frees) continue;
-      const auto reach = static_cast<float>(std::max(0.0, t.range_m - p_.k_sigma * t.sigma_range_m));
+      const float reach = ism::FreeReach(t.range_m, t.sigma_range_m, p_.k_sigma);
       const double half_width = p_.free_beam_k_sigma * t.sigma_azimuth_rad;
-      ForBins(t.azimuth_rad - half_width, t.azimuth_rad + half_width, [&](std::uint32_t k) {
+      ism::ForAzimuthBins(grid_, t.azimuth_rad - half_width, t.azimuth_rad + half_width, [&](std::uint32_t k) {
         out.free_reach_m[k] = std::max(out.free_reach_m[k], reach);
         block[k] = std::min(block[k], reach);
         if (t.blocks) opaque[k] = std::min(opaque[k], reach);
@@ -216,14 +212,13 @@ class RadarIsmModel final : public SensorModel {
     for (std::size_t n = 1; n < order.size(); ++n) {
       const Target& a = targets[order[n - 1]];
       const Target& b = targets[order[n]];
-      if (b.azimuth_rad - a.azimuth_rad > p_.max_cone_gap_deg * kDegToRad) continue;
+      if (b.azimuth_rad - a.azimuth_rad > Radians(p_.max_cone_gap_deg)) continue;
       const Target& farther = a.range_m >= b.range_m ? a : b;
       const Target& nearer = a.range_m >= b.range_m ? b : a;
-      const auto los = static_cast<float>(std::max(0.0, nearer.range_m - p_.k_sigma * nearer.sigma_range_m));
+      const float los = ism::FreeReach(nearer.range_m, nearer.sigma_range_m, p_.k_sigma);
       // A blocking nearer target ends the cone at itself: nothing is seen past it.
-      const auto reach =
-          nearer.blocks ? los : static_cast<float>(std::max(0.0, farther.range_m - p_.k_sigma * farther.sigma_range_m));
-      ForBins(a.azimuth_rad, b.azimuth_rad, [&](std::uint32_t k) {
+      const float reach = nearer.blocks ? los : ism::FreeReach(farther.range_m, farther.sigma_range_m, p_.k_sigma);
+      ism::ForAzimuthBins(grid_, a.azimuth_rad, b.azimuth_rad, [&](std::uint32_t k) {
         out.free_reach_m[k] = std::max(out.free_reach_m[k], reach);
         cone_los[k] = std::max(cone_los[k], los);
       });
@@ -293,9 +288,7 @@ class RadarIsmModel final : public SensorModel {
     p.patch_bins_per_sigma = in.Number("patch_bins_per_sigma", p.patch_bins_per_sigma);
     in.CheckAllUsed();
 
-    auto positive = [&](const char* key, double v) {
-      if (!(std::isfinite(v) && v > 0.0)) in.Throw(key, "must be a positive number, got " + std::to_string(v));
-    };
+    auto positive = [&](const char* key, double v) { ism::RequirePositive(in, key, v); };
     positive("sigma_range_near_m", p.sigma_range_near_m);
     positive("sigma_range_far_m", p.sigma_range_far_m);
     positive("sigma_azimuth_far_deg", p.sigma_azimuth_far_deg);
@@ -316,9 +309,9 @@ class RadarIsmModel final : public SensorModel {
     if (!(p.spread_sigma_azimuth_deg > 0.0))
       in.Throw("spread_sigma_azimuth_deg", "must be a positive number of degrees (.inf: off)");
     if (p.occupied_k_sigma > p.k_sigma) in.Throw("occupied_k_sigma", "must not exceed k_sigma");
-    if (std::max(p.near_half_fov_deg, p.far_half_fov_deg) >= 89.0) in.Throw("near_half_fov_deg", "must be below 89");
-    if (!(p.p_hit > 0.5 && p.p_hit < 1.0)) in.Throw("p_hit", "must lie in (0.5, 1)");
-    if (!(p.p_free_near > 0.0 && p.p_free_near < 0.5)) in.Throw("p_free_near", "must lie in (0, 0.5)");
+    ism::RequireHalfFov(in, "near_half_fov_deg", std::max(p.near_half_fov_deg, p.far_half_fov_deg));
+    ism::RequireHitProbability(in, "p_hit", p.p_hit);
+    ism::RequireFreeProbability(in, "p_free_near", p.p_free_near);
     if (!(p.penetration >= 0.0 && p.penetration <= 1.0)) in.Throw("penetration", "must lie in [0, 1]");
     if (!(p.p_min > 0.0 && p.p_min < 0.5 && p.p_max > 0.5 && p.p_max < 1.0))
       in.Throw("p_min", "p_min, p_max must bracket 0.5 within (0, 1)");
@@ -347,22 +340,11 @@ class RadarIsmModel final : public SensorModel {
 
   // Range the sensor covers at |azimuth|: the larger of the near and far scans, within max_range.
   [[nodiscard]] double Coverage(double abs_azimuth_rad) const {
-    const double deg = abs_azimuth_rad / kDegToRad;
+    const double deg = Degrees(abs_azimuth_rad);
     double r = 0.0;
     if (deg <= p_.near_half_fov_deg) r = Interpolate(p_.near_range_at_deg, p_.near_range_m, deg);
     if (deg <= p_.far_half_fov_deg) r = std::max(r, p_.far_range_m);
     return std::min(r, p_.max_range_m);
-  }
-
-  // Calls f(k) for every azimuth bin whose centre lies in [a0, a1].
-  template <typename F>
-  void ForBins(double a0, double a1, F&& f) const {
-    const double step = grid_.azimuth_step_rad;
-    const double first = std::ceil((a0 - grid_.azimuth_min_rad) / step - 0.5);
-    const double last = std::floor((a1 - grid_.azimuth_min_rad) / step - 0.5);
-    const double lo = std::max(first, 0.0);
-    const double hi = std::min(last, static_cast<double>(grid_.azimuth_bins) - 1.0);
-    for (double k = lo; k <= hi; k += 1.0) f(static_cast<std::uint32_t>(k));
   }
 
   static std::vector<std::size_t>& Order(const std::vector<Target>& targets) {
@@ -379,17 +361,6 @@ class RadarIsmModel final : public SensorModel {
   // 'quarter': scratch for (n + 1)² / 4 values.
   void AddPatch(const Target& t, const float* distinct, float* quarter, PolarEvidence& out) const {
     const std::uint32_t n = patch_bins_;
-    OccupiedPatch patch;
-    patch.range0_m = static_cast<float>(t.range_m - p_.k_sigma * t.sigma_range_m);
-    patch.azimuth0_rad = static_cast<float>(t.azimuth_rad - p_.k_sigma * t.sigma_azimuth_rad);
-    patch.range_step_m = static_cast<float>(2.0 * p_.k_sigma * t.sigma_range_m / n);
-    patch.azimuth_step_rad = static_cast<float>(2.0 * p_.k_sigma * t.sigma_azimuth_rad / n);
-    patch.range_bins = n;
-    patch.azimuth_bins = n;
-    patch.peak_range_m = static_cast<float>(t.range_m);
-    patch.peak_azimuth_rad = static_cast<float>(t.azimuth_rad);
-    patch.dynamic = t.dynamic;
-    patch.values_offset = out.patch_values.size();
     // Bins are σ-sized, so g = profile[i]·profile[j] for every target: the values are the
     // target's distinct ones (Evaluate computes them), 0 outside the truncation. A quarter of the
     // patch from them, then every row: a quarter row and its mirror image.
@@ -398,14 +369,13 @@ class RadarIsmModel final : public SensorModel {
       for (std::uint32_t j = i; j < half; ++j, ++k)
         quarter[i * half + j] = quarter[j * half + i] = kept_[k] != 0 ? distinct[k] : 0.0F;
     }
-    out.patch_values.resize(patch.values_offset + static_cast<std::size_t>(n) * n);
-    float* v = out.patch_values.data() + patch.values_offset;
+    float* v = ism::AddSquarePatch(out, {t.range_m, t.azimuth_rad, t.sigma_range_m, t.sigma_azimuth_rad}, p_.k_sigma, n,
+                                   t.dynamic);
     for (std::uint32_t a = 0; a < n; ++a, v += n) {
       const float* row = quarter + static_cast<std::size_t>(a < half ? a : n - 1 - a) * half;
       std::copy(row, row + half, v);
       std::reverse_copy(row, row + (n - half), v + half);
     }
-    out.patches.push_back(patch);
   }
 
   RadarIsmParams p_;

@@ -18,18 +18,13 @@
 #include <string>
 #include <vector>
 
+#include "parmg/model/model_helpers.hpp"
 #include "parmg/model/sensor_model.hpp"
 
 namespace parmg::plugins {
-namespace {
 
-constexpr double kDegToRad = M_PI / 180.0;
-
-double LogitOf(double p) {
-  return std::log(p / (1.0 - p));
-}
-
-}  // namespace
+using ism::Logit;
+using ism::Radians;
 
 /// Defaults: typical figures of a 77 GHz UMRR-type corner radar; set them from your datasheet.
 struct UmrrParams {
@@ -53,10 +48,9 @@ struct UmrrParams {
 class UmrrIsmModel final : public SensorModel {
  public:
   explicit UmrrIsmModel(const ModelParams& params) : p_(Read(params)) {
-    grid_ = SymmetricPolarGrid(p_.half_fov_deg * kDegToRad, p_.azimuth_step_deg * kDegToRad, p_.max_range_m,
-                               p_.range_step_m);
-    free_log_odds_ = static_cast<float>(LogitOf(p_.p_free));
-    patch_bins_ = 2 * static_cast<std::uint32_t>(std::ceil(p_.k_sigma * p_.patch_bins_per_sigma)) + 1;
+    grid_ = SymmetricPolarGrid(Radians(p_.half_fov_deg), Radians(p_.azimuth_step_deg), p_.max_range_m, p_.range_step_m);
+    free_log_odds_ = static_cast<float>(Logit(p_.p_free));
+    patch_bins_ = ism::PatchBins(p_.k_sigma, p_.patch_bins_per_sigma);
   }
 
   [[nodiscard]] PolarGrid Grid() const override { return grid_; }
@@ -69,23 +63,19 @@ class UmrrIsmModel final : public SensorModel {
     for (std::size_t i = 0; i < scan.detections.size(); ++i) {
       const RadarDetection& d = scan.detections[i];
       if (d.z_m < p_.min_z_m || d.z_m > p_.max_z_m) continue;  // overhead or below the road
-      const double r = std::hypot(static_cast<double>(d.x_m), static_cast<double>(d.y_m));
-      const double a = std::atan2(static_cast<double>(d.y_m), static_cast<double>(d.x_m));
-      if (r <= 0.0 || r > p_.max_range_m || std::abs(a) > p_.half_fov_deg * kDegToRad) continue;
+      const auto [r, a] = ism::ToPolar(d);
+      if (r <= 0.0 || r > p_.max_range_m || std::abs(a) > Radians(p_.half_fov_deg)) continue;
       const double sigma_r = std::max(p_.sigma_range_m, p_.sigma_range_fraction * r);
-      const double sigma_a = p_.sigma_azimuth_deg * kDegToRad / std::cos(a);
+      const double sigma_a = Radians(p_.sigma_azimuth_deg) / std::cos(a);
       const double rcs_m2 = std::pow(10.0, static_cast<double>(d.rcs_dbsm) / 10.0);
       const double w = std::clamp(std::sqrt(rcs_m2 / p_.rcs_reference_m2), p_.rcs_weight_min, 1.0);
-      AddPatch(r, a, sigma_r, sigma_a, w, i < dynamic.size() && dynamic[i] != 0, out);
+      AddPatch({r, a, sigma_r, sigma_a}, w, ism::IsDynamic(dynamic, i), out);
       // The beam to the detection, ending k·σ before it; the nearest detection in a bin wins.
-      const auto reach = static_cast<float>(std::max(0.0, r - p_.k_sigma * sigma_r));
-      const double lo = (a - p_.k_sigma * sigma_a - grid_.azimuth_min_rad) / grid_.azimuth_step_rad;
-      const double hi = (a + p_.k_sigma * sigma_a - grid_.azimuth_min_rad) / grid_.azimuth_step_rad;
-      for (auto k = static_cast<std::int64_t>(std::max(0.0, std::ceil(lo - 0.5)));
-           k <= static_cast<std::int64_t>(std::min(grid_.azimuth_bins - 1.0, std::floor(hi - 0.5))); ++k) {
-        float& n = nearest[static_cast<std::size_t>(k)];
+      const float reach = ism::FreeReach(r, sigma_r, p_.k_sigma);
+      ism::ForAzimuthBins(grid_, a - p_.k_sigma * sigma_a, a + p_.k_sigma * sigma_a, [&](std::uint32_t k) {
+        float& n = nearest[k];
         n = n < 0.0F ? reach : std::min(n, reach);
-      }
+      });
     }
     for (std::uint32_t k = 0; k < grid_.azimuth_bins; ++k) {
       const float reach = std::max(nearest[k], 0.0F);
@@ -113,9 +103,6 @@ class UmrrIsmModel final : public SensorModel {
     p.range_step_m = in.Number("range_step_m", p.range_step_m);
     p.patch_bins_per_sigma = in.Number("patch_bins_per_sigma", p.patch_bins_per_sigma);
     in.CheckAllUsed();
-    auto positive = [&](const char* key, double v) {
-      if (!(std::isfinite(v) && v > 0.0)) in.Throw(key, "must be a positive number, got " + std::to_string(v));
-    };
     for (const auto& [key, v] :
          std::vector<std::pair<const char*, double>>{{"half_fov_deg", p.half_fov_deg},
                                                      {"max_range_m", p.max_range_m},
@@ -126,45 +113,32 @@ class UmrrIsmModel final : public SensorModel {
                                                      {"azimuth_step_deg", p.azimuth_step_deg},
                                                      {"range_step_m", p.range_step_m},
                                                      {"patch_bins_per_sigma", p.patch_bins_per_sigma}}) {
-      positive(key, v);
+      ism::RequirePositive(in, key, v);
     }
     if (!(p.sigma_range_fraction >= 0.0 && p.sigma_range_fraction < 0.5))
       in.Throw("sigma_range_fraction", "must lie in [0, 0.5)");
-    if (p.half_fov_deg >= 89.0) in.Throw("half_fov_deg", "must be below 89");
+    ism::RequireHalfFov(in, "half_fov_deg", p.half_fov_deg);
     if (!(p.min_z_m < p.max_z_m)) in.Throw("max_z_m", "must be above min_z_m");
-    if (!(p.p_hit > 0.5 && p.p_hit < 1.0)) in.Throw("p_hit", "must lie in (0.5, 1)");
-    if (!(p.p_free > 0.0 && p.p_free < 0.5)) in.Throw("p_free", "must lie in (0, 0.5)");
+    ism::RequireHitProbability(in, "p_hit", p.p_hit);
+    ism::RequireFreeProbability(in, "p_free", p.p_free);
     if (!(p.rcs_weight_min > 0.0 && p.rcs_weight_min <= 1.0)) in.Throw("rcs_weight_min", "must lie in (0, 1]");
     return p;
   }
 
   // A Gaussian patch of k·σ in both axes, p = 0.5 + (p_hit - 0.5)·w·g, truncated at Mahalanobis k.
-  void AddPatch(double r, double a, double sigma_r, double sigma_a, double w, bool dyn, PolarEvidence& out) const {
+  void AddPatch(const ism::PolarGaussian& g, double w, bool dyn, PolarEvidence& out) const {
     const std::uint32_t n = patch_bins_;
-    OccupiedPatch patch;
-    patch.range0_m = static_cast<float>(r - p_.k_sigma * sigma_r);
-    patch.azimuth0_rad = static_cast<float>(a - p_.k_sigma * sigma_a);
-    patch.range_step_m = static_cast<float>(2.0 * p_.k_sigma * sigma_r / n);
-    patch.azimuth_step_rad = static_cast<float>(2.0 * p_.k_sigma * sigma_a / n);
-    patch.range_bins = n;
-    patch.azimuth_bins = n;
-    patch.peak_range_m = static_cast<float>(r);
-    patch.peak_azimuth_rad = static_cast<float>(a);
-    patch.dynamic = dyn;
-    patch.values_offset = out.patch_values.size();
-    out.patch_values.resize(patch.values_offset + static_cast<std::size_t>(n) * n);
-    float* v = out.patch_values.data() + patch.values_offset;
+    float* v = ism::AddSquarePatch(out, g, p_.k_sigma, n, dyn);
     for (std::uint32_t i = 0; i < n; ++i) {
-      const double di = (i + 0.5) * 2.0 * p_.k_sigma / n - p_.k_sigma;
+      const double di = ism::PatchBinCentreSigmas(i, n, p_.k_sigma);
       for (std::uint32_t j = 0; j < n; ++j) {
-        const double dj = (j + 0.5) * 2.0 * p_.k_sigma / n - p_.k_sigma;
+        const double dj = ism::PatchBinCentreSigmas(j, n, p_.k_sigma);
         const double m2 = di * di + dj * dj;
         v[i * n + j] = m2 > p_.k_sigma * p_.k_sigma
                            ? 0.0F
-                           : static_cast<float>(LogitOf(0.5 + (p_.p_hit - 0.5) * w * std::exp(-m2 / 2.0)));
+                           : static_cast<float>(Logit(0.5 + (p_.p_hit - 0.5) * w * std::exp(-m2 / 2.0)));
       }
     }
-    out.patches.push_back(patch);
   }
 
   UmrrParams p_;
