@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Ground-truth folders: written, read back, and labelling an ego view.
+// Ground-truth folders: written, read back, and what the radars could see of them.
 #include "parmg/io/ground_truth.hpp"
 
 #include <cmath>
@@ -59,33 +59,21 @@ TEST_F(GroundTruthFiles, RoundTripAndRosConventions) {
   EXPECT_FALSE(gt.raster().OccupiedAt(50.0, 50.0));  // outside: free
 }
 
-TEST_F(GroundTruthFiles, LabelsAnEgoViewWithStaticAndInterpolatedMovingBoxes) {
+// What VisibleGroundTruth counts as occupied at a scan's time: the static raster, and the moving
+// objects' boxes interpolated along their tracks.
+TEST_F(GroundTruthFiles, MovingBoxesAreInterpolatedBetweenSamplesAndGoneAfterTheirTrack) {
   WriteGroundTruth(dir_, raster_, objects_);
   const GroundTruth gt(dir_);
-  // A 21 × 21 view at 0.5 m centred on (103, 204), heading +y (yaw 90°): row 0 is y = 209 and
-  // column 0 is x = 98 (the vehicle's left is -x).
-  EgoGrid view;
-  view.size_cells = 21;
-  view.resolution_m = 0.5;
-  view.reference_x_m = 103.0;
-  view.reference_y_m = 204.0;
-  view.yaw_rad = M_PI / 2;
-  view.stamp_us = 500000;  // the car's centre at (102.5, 206)
-  std::vector<std::uint8_t> labels;
-  gt.Label(view, labels);
-  auto at_world = [&](double x, double y) {
-    const double fwd = y - 204.0, left = -(x - 103.0);
-    const int row = static_cast<int>(std::lround(10 - fwd / 0.5)), col = static_cast<int>(std::lround(10 - left / 0.5));
-    return labels[row * 21 + col];
-  };
-  EXPECT_EQ(at_world(104.5, 203.5), 1);  // the block: cell centres at x in 104.5 .. 105.5, y 203.5
-  EXPECT_EQ(at_world(103.5, 203.5), 0);
-  EXPECT_EQ(at_world(102.0, 206.0), 1);  // the car at 0.5 s covers x 101.5 .. 103.5
-  EXPECT_EQ(at_world(103.5, 206.0), 1);
-  EXPECT_EQ(at_world(100.5, 206.0), 0);
-  view.stamp_us = 3000000;  // 2 s after the track ends: gone
-  gt.Label(view, labels);
-  EXPECT_EQ(at_world(103.0, 206.0), 0);
+  std::vector<OrientedBox> boxes;
+  gt.ObjectsAt(500000, boxes);  // the car's centre at (102.5, 206)
+  ASSERT_EQ(boxes.size(), 1U);
+  EXPECT_TRUE(gt.raster().OccupiedAt(104.5, 203.5));  // the block: x in 104 .. 106, y 203 .. 204
+  EXPECT_FALSE(gt.raster().OccupiedAt(103.5, 203.5));
+  EXPECT_TRUE(boxes[0].Contains(102.0, 206.0));  // the car at 0.5 s covers x 101.5 .. 103.5
+  EXPECT_TRUE(boxes[0].Contains(103.5, 206.0));
+  EXPECT_FALSE(boxes[0].Contains(100.5, 206.0));
+  gt.ObjectsAt(3000000, boxes);  // 2 s after the track ends: gone
+  EXPECT_TRUE(boxes.empty());
 }
 
 TEST_F(GroundTruthFiles, RaysFromTheRadarLabelVisibleFreeAndSurfaceCellsAndTheLatestRayWins) {

@@ -70,7 +70,7 @@ TEST(Layers, DynamicMarkFadesToTenPercentInThreeCyclesThenReturnsToUnknown) {
   for (int cycle = 4; cycle <= 12; ++cycle)
     mapper.Integrate(Scan("R", cycle * kCycleUs, {}), Eigen::Isometry3d::Identity());
   EXPECT_EQ(DynamicAt(mapper, 20.0, 0.0), 0.0F);
-  EXPECT_EQ(mapper.layers().active_dynamic_cells(), 0U);
+  EXPECT_EQ(mapper.layers().active_dynamic_slots().size(), 0U);
   EgoGrid view;
   mapper.RenderEgoView(view);
   const std::int64_t c = view.size_cells / 2;

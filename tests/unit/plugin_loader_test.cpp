@@ -33,7 +33,10 @@ TEST(PluginLoader, TheReferenceModelLoadsByNameThroughTheAbi) {
   const auto model = CreateModel(plugin, ModelParams{});
   EXPECT_GT(model->Grid().azimuth_bins, 0U);
   bool listed = false;
-  for (const LoadedPlugin* p : DiscoverPlugins()) listed |= std::string(p->entry->name) == "radar_ism";
+  for (const PluginListing& p : ListPlugins()) {  // what `parmg plugins` lists
+    ASSERT_NE(p.plugin, nullptr) << p.error;
+    listed |= std::string(p.plugin->entry->name) == "radar_ism";
+  }
   EXPECT_TRUE(listed);
 }
 

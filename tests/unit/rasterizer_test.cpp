@@ -344,7 +344,7 @@ TEST(ScrollingLayers, DeferredDecayGivesTheValuesOfTheEagerOne) {
   }
   EXPECT_GT(nonzero, 50U);
   EXPECT_LE(near_threshold, 2U);
-  EXPECT_EQ(deferred.active_dynamic_cells(), eager.active_dynamic_cells());
+  EXPECT_EQ(deferred.active_dynamic_slots().size(), eager.active_dynamic_slots().size());
 }
 
 TEST(ScrollingLayers, StepsClearExactlyTheCellsThatEnterAndKeepTheRest) {
@@ -377,7 +377,7 @@ TEST(ScrollingLayers, StepsClearExactlyTheCellsThatEnterAndKeepTheRest) {
         kept_cells += kept ? 1 : 0;
       }
     }
-    EXPECT_EQ(layers.active_dynamic_cells(), kept_cells);  // the cells that entered are no longer tracked
+    EXPECT_EQ(layers.active_dynamic_slots().size(), kept_cells);  // the cells that entered are no longer tracked
     fill();
   }
 }

@@ -175,17 +175,6 @@ void ForEachViewCell(const EgoGrid& view, F&& f) {
 
 }  // namespace
 
-void GroundTruth::Label(const EgoGrid& view, std::vector<std::uint8_t>& occupied) const {
-  occupied.assign(static_cast<std::size_t>(view.size_cells * view.size_cells), 0);
-  std::vector<OrientedBox> boxes;
-  ObjectsAt(view.stamp_us, boxes);
-  ForEachViewCell(view, [&](std::size_t i, double x, double y) {
-    bool occ = raster_.OccupiedAt(x, y);
-    for (std::size_t k = 0; !occ && k < boxes.size(); ++k) occ = boxes[k].Contains(x, y);
-    occupied[i] = occ ? 1 : 0;
-  });
-}
-
 double RadarFieldOfView::RangeAt(double deg) const {
   double r = 0.0;
   if (deg <= near_half_fov_deg && !near_range_at_deg.empty()) {

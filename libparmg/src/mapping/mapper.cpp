@@ -266,7 +266,6 @@ ScanStats Mapper::Integrate(const RadarScan& scan, const Eigen::Isometry3d& worl
 
   last_stamp_us_ = scan.stamp_us;
   last_world_from_ego_ = world_from_ego;
-  has_pose_ = true;
   return stats;
 }
 

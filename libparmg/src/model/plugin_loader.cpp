@@ -114,15 +114,6 @@ const LoadedPlugin& LoadPluginByName(const std::string& name) {
                    looked + "; set PARMG_PLUGIN_PATH)");
 }
 
-std::vector<const LoadedPlugin*> DiscoverPlugins() {
-  std::vector<const LoadedPlugin*> out;
-  for (const PluginListing& item : ListPlugins()) {
-    if (!item.plugin) throw InputError(item.error);
-    out.push_back(item.plugin);
-  }
-  return out;
-}
-
 std::vector<PluginListing> ListPlugins() {
   std::vector<PluginListing> out;
   std::map<std::string, fs::path> first_of_name;

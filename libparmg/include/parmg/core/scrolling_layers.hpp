@@ -78,7 +78,8 @@ class ScrollingLayers {
   /// Every non-zero dynamic value must be marked: scrolling and decay visit only marked slots.
   void ActivateDynamic(std::size_t slot);
   /// Multiplies every non-zero dynamic value by 'factor' in (0, 1]; values whose magnitude falls
-  /// below 'forget_below' become exactly 0 (unknown) and are no longer visited.
+  /// below 'forget_below' become exactly 0 (unknown) and are no longer visited. The mapper uses
+  /// DeferDecay; this eager form stays as the reference the deferred one is tested against.
   void DecayDynamic(float factor, float forget_below);
   /// The same decay, deferred: the factors of successive calls multiply into one that the next
   /// ApplyDeferredDecay applies to every tracked value at once (also applied here once it falls
@@ -99,8 +100,6 @@ class ScrollingLayers {
   }
   /// Sets the decayed value of a dynamic slot (call ActivateDynamic for a non-zero one).
   void SetDynamic(std::size_t slot, float value) { dynamic_[slot] = deferred_ == 1.0F ? value : value / deferred_; }
-  /// Number of dynamic slots being tracked.
-  [[nodiscard]] std::size_t active_dynamic_cells() const { return active_.size(); }
   /// The slots whose dynamic value is not 0, in no particular order.
   [[nodiscard]] const std::vector<std::uint32_t>& active_dynamic_slots() const { return active_; }
 

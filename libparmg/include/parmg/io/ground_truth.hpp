@@ -53,7 +53,7 @@ struct OrientedBox {
   }
 };
 
-/// A ground-truth folder, read back; labels ego views with it.
+/// A ground-truth folder, read back (VisibleGroundTruth labels ego views with it).
 class GroundTruth {
  public:
   /// Throws InputError naming the file (and line, key or value) that is missing or malformed.
@@ -63,10 +63,6 @@ class GroundTruth {
   /// more than 60 ms before its first or after its last sample).
   void ObjectsAt(std::int64_t stamp_us, std::vector<OrientedBox>& boxes) const;
   [[nodiscard]] const std::filesystem::path& dir() const { return dir_; }
-
-  /// Occupancy labels (1 = occupied) for every cell of 'view' at its stamp and pose: the static
-  /// raster at the cell centre, and the boxes of the moving objects interpolated at the stamp.
-  void Label(const EgoGrid& view, std::vector<std::uint8_t>& occupied) const;
 
   [[nodiscard]] const GroundTruthRaster& raster() const { return raster_; }
   [[nodiscard]] std::size_t tracks() const { return tracks_.size(); }

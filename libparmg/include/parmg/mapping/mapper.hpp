@@ -99,7 +99,6 @@ class Mapper {
   void RenderEgoView(EgoGrid& out) const;
   void RenderEgoView(const Eigen::Isometry3d& world_from_ego, EgoGrid& out) const;
 
-  [[nodiscard]] std::int64_t ego_size_cells() const { return ego_size_; }
   /// The accumulated layers, with the dynamic layer decayed to the last integrated scan. The
   /// reference holds until the next Integrate (which may defer a decay again). This and the ego
   /// views apply the deferred decay, so, although const, they must not run concurrently with
@@ -109,7 +108,6 @@ class Mapper {
     return layers_;
   }
   [[nodiscard]] const MapperConfig& config() const { return config_; }
-  [[nodiscard]] std::int64_t last_stamp_us() const { return last_stamp_us_; }
 
  private:
   struct Sensor {
@@ -141,7 +139,6 @@ class Mapper {
   std::array<bool, 256> moving_dyn_prop_{};
   std::int64_t last_stamp_us_ = INT64_MIN;
   bool scrolled_once_ = false;  // the window is centred on the first scan's reference view
-  bool has_pose_ = false;
   Eigen::Isometry3d last_world_from_ego_ = Eigen::Isometry3d::Identity();
   // Scratch, reused across scans.
   RadarScan filtered_;

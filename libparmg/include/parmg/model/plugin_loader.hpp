@@ -27,9 +27,6 @@ const LoadedPlugin& LoadPlugin(const std::filesystem::path& path);
 /// Finds the library of model 'name' (file `libparmg_<name>.so`) on the search path and loads it.
 const LoadedPlugin& LoadPluginByName(const std::string& name);
 
-/// Every plugin library found on the search path (loaded). Throws on the first that fails.
-std::vector<const LoadedPlugin*> DiscoverPlugins();
-
 /// One `libparmg_*.so` on the search path, for `parmg plugins`: loaded, or why not.
 struct PluginListing {
   std::filesystem::path path;
