@@ -193,7 +193,9 @@ std::int64_t ViewRow(const float* layer, const ViewGeometry& g, std::int32_t fx,
 
 }  // namespace
 
-// The dynamic overlay has no AVX2 twin: its marks are few, the scalar code is as fast.
-const Table kAvx2 = {"avx2", FreeCells<false>, FreeCells<true>, SetReaches, SampleSpans, ViewRow, kScalar.overlay};
+// The wedges' intervals and the dynamic overlay have no AVX2 twin (AVX2 has no 64-bit compress
+// and no scatter): the scalar kernels serve.
+const Table kAvx2 = {"avx2",      FreeCells<false>, FreeCells<true>, SetReaches, kScalar.row_intervals,
+                     SampleSpans, ViewRow,          kScalar.overlay};
 
 }  // namespace parmg::kernels

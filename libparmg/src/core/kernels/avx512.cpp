@@ -271,8 +271,70 @@ std::size_t Overlay(const std::uint32_t* slots, std::size_t begin, std::size_t c
   return i;
 }
 
+// RowIntervals eight wedges at a time: the scalar twin's double operations lane by lane (floor
+// and ceil are exact either way), so the same integers come out, compressed in wedge order.
+std::size_t RowIntervals(const WedgeRows& w, const RowQuery& q, std::int64_t* lo_out, std::int64_t* hi_out,
+                         std::int64_t* wedge_out) {
+  const __m512i gyv = _mm512_set1_epi64(q.gy);
+  const __m512d qyv = _mm512_set1_pd(q.qy), sxc = _mm512_set1_pd(q.sx_cells), one = _mm512_set1_pd(1.0);
+  const __m512d win_lo = _mm512_set1_pd(q.win_lo), win_hi = _mm512_set1_pd(q.win_hi);
+  const __m512d crossing_lo = _mm512_set1_pd(q.win_lo - 1.0), crossing_hi = _mm512_set1_pd(q.win_hi + 1.0);
+  const __m512i lanes = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7);
+  constexpr int kFloor = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
+  constexpr int kCeil = _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC;
+  std::size_t n = 0;
+  for (std::size_t b = 0; b < w.blocks; ++b) {
+    const std::size_t i = 8 * b;
+    __mmask8 m = w.valid[b];
+    if (m == 0) continue;
+    m &= _mm512_cmpge_epi64_mask(gyv, _mm512_loadu_si512(w.gy_begin + i));
+    m &= _mm512_cmplt_epi64_mask(gyv, _mm512_loadu_si512(w.gy_end + i));
+    const __m512d free2 = _mm512_loadu_pd(w.free2 + i);
+    m &= _mm512_cmp_pd_mask(_mm512_set1_pd(q.qy2_low), free2, _CMP_LE_OQ);
+    if (m == 0) continue;
+    // CrossingCells: slope·qy + sx_cells clamped to one cell outside the window.
+    const __m512d y0 = _mm512_min_pd(
+        _mm512_max_pd(_mm512_add_pd(_mm512_mul_pd(_mm512_loadu_pd(w.start_slope + i), qyv), sxc), crossing_lo),
+        crossing_hi);
+    const __m512d y1 = _mm512_min_pd(
+        _mm512_max_pd(_mm512_add_pd(_mm512_mul_pd(_mm512_loadu_pd(w.end_slope + i), qyv), sxc), crossing_lo),
+        crossing_hi);
+    const __m512d after0 = _mm512_add_pd(_mm512_roundscale_pd(y0, kFloor), one);
+    const __m512d after1 = _mm512_add_pd(_mm512_roundscale_pd(y1, kFloor), one);
+    const __m512d ceil0 = _mm512_roundscale_pd(y0, kCeil), ceil1 = _mm512_roundscale_pd(y1, kCeil);
+    const __mmask8 start_hi = w.start_bounds_hi[b], end_lo = w.end_bounds_lo[b];
+    __m512d lo = _mm512_mask_max_pd(win_lo, static_cast<__mmask8>(~start_hi), win_lo, ceil0);
+    __m512d hi = _mm512_mask_min_pd(win_hi, start_hi, win_hi, after0);
+    lo = _mm512_mask_max_pd(lo, end_lo, lo, after1);
+    hi = _mm512_mask_min_pd(hi, static_cast<__mmask8>(~end_lo), hi, ceil1);
+    const __mmask8 long_ones = m & _mm512_cmp_pd_mask(_mm512_sub_pd(hi, lo), _mm512_set1_pd(24.0), _CMP_GT_OQ);
+    if (long_ones != 0) {
+      const __m512d half = _mm512_add_pd(
+          _mm512_sqrt_pd(_mm512_add_pd(_mm512_max_pd(_mm512_sub_pd(free2, _mm512_set1_pd(q.qy2)), _mm512_setzero_pd()),
+                                       _mm512_mul_pd(_mm512_set1_pd(1e-6), free2))),
+          _mm512_set1_pd(1e-3 * q.res));
+      const __m512d scaled = _mm512_mul_pd(half, _mm512_set1_pd(q.inv_res));
+      const __m512d disc_lo =
+          _mm512_roundscale_pd(_mm512_add_pd(_mm512_sub_pd(_mm512_setzero_pd(), scaled), sxc), kCeil);
+      const __m512d disc_hi = _mm512_add_pd(_mm512_roundscale_pd(_mm512_add_pd(scaled, sxc), kFloor), one);
+      lo = _mm512_mask_max_pd(lo, long_ones, lo, disc_lo);
+      hi = _mm512_mask_min_pd(hi, long_ones, hi, disc_hi);
+    }
+    m &= _mm512_cmp_pd_mask(lo, hi, _CMP_LT_OQ);
+    if (m == 0) continue;
+    const __m512i wedge = _mm512_add_epi64(lanes, _mm512_set1_epi64(static_cast<std::int64_t>(i)));
+    // Compressed in registers, stored whole (the outputs have 8 spare slots; see SampleSpansAvx512).
+    _mm512_storeu_si512(lo_out + n, _mm512_maskz_compress_epi64(m, _mm512_cvtpd_epi64(lo)));
+    _mm512_storeu_si512(hi_out + n, _mm512_maskz_compress_epi64(m, _mm512_cvtpd_epi64(hi)));
+    _mm512_storeu_si512(wedge_out + n, _mm512_maskz_compress_epi64(m, wedge));
+    n += static_cast<std::size_t>(__builtin_popcount(m));
+  }
+  return n;
+}
+
 }  // namespace
 
-const Table kAvx512 = {"avx512", FreeCells<false>, FreeCells<true>, SetReaches, SampleSpans, ViewRow, Overlay};
+const Table kAvx512 = {"avx512",     FreeCells<false>, FreeCells<true>, SetReaches,
+                       RowIntervals, SampleSpans,      ViewRow,         Overlay};
 
 }  // namespace parmg::kernels

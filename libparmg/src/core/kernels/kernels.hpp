@@ -52,6 +52,28 @@ struct PatchSpan {
   std::int32_t ring_col;   // the ring column of gx_begin: slots without a division per cell
 };
 
+/// The free area's wedges side by side, eight per block (block b holds wedges 8b ... 8b + 7; a
+/// bit per wedge of a block in the byte arrays), with what bounds their interval in a row.
+struct WedgeRows {
+  const double* start_slope;  // an edge's crossing of row qy, in cells: slope·qy + sx_cells
+  const double* end_slope;
+  const double* free2;  // the free reach squared
+  const std::int64_t* gy_begin;
+  const std::int64_t* gy_end;  // the rows the wedge can reach, [begin, end)
+  const std::uint8_t* valid;   // wedges of the block to do (a wedge with a level edge is not)
+  const std::uint8_t* start_bounds_hi;
+  const std::uint8_t* end_bounds_lo;
+  std::size_t blocks;
+};
+
+/// One row of the free area, for the wedges' intervals.
+struct RowQuery {
+  std::int64_t gy;
+  double qy, qy2, qy2_low;  // qy² a little low: a wedge whose free2 is below it misses the row
+  double sx_cells, inv_res, res;
+  double win_lo, win_hi;  // the window's columns [lo, hi)
+};
+
 /// The ego view's sampling of the world window (16.16 fixed-point positions, window-relative).
 struct ViewGeometry {
   std::int32_t side;
@@ -80,6 +102,12 @@ using SetReachesFn = void (*)(float* free2, float* los2, std::int64_t c0, std::i
 /// The outputs need 16 spare slots past the cell count.
 using SampleSpansFn = std::size_t (*)(const PatchRow& patch, const PatchSpan* spans, std::size_t count,
                                       std::int32_t* hit_span, std::int32_t* hit_col, float* hit_value);
+/// The intervals [lo, hi) of world columns that the wedges reaching row q.gy cover, clipped to the
+/// window and, for long ones (more than 24 cells), to the reach disc with a little slack (the
+/// free-cell kernel's per-cell test decides); in wedge order, with each interval's wedge. The
+/// outputs need 8 spare slots past the wedge count.
+using RowIntervalsFn = std::size_t (*)(const WedgeRows& w, const RowQuery& q, std::int64_t* lo, std::int64_t* hi,
+                                       std::int64_t* wedge);
 /// Logistic of the layer at output columns [0, n) of an ego-view row (0.5 outside the window),
 /// n <= size; returns n (the scalar twin finishes the row from there).
 using ViewRowFn = std::int64_t (*)(const float* layer, const ViewGeometry& g, std::int32_t fx, std::int32_t fy,
@@ -96,6 +124,7 @@ struct Table {
   FreeCellsFn free_cells_clipped;
   FreeCellsFn free_cells_tested;
   SetReachesFn set_reaches;
+  RowIntervalsFn row_intervals;
   SampleSpansFn sample_spans;
   ViewRowFn view_row;
   OverlayFn overlay;

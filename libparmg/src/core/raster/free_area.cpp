@@ -6,9 +6,63 @@
 #include <algorithm>
 #include <cmath>
 
-#include "occupied_footprints.hpp"  // FastFloor, FastCeil
+#include "../kernels/fast_round.hpp"
 
 namespace parmg::raster {
+
+using kernels::FastCeil;
+using kernels::FastFloor;
+
+// Window columns [c0, c1) into the row's current span if adjacent, else the span is filled first.
+[[gnu::always_inline]] inline void FreeArea::AddSpan(Row& row, const Scan& scan, std::int64_t c0, std::int64_t c1) {
+  if (c0 == row.span1) {
+    row.span1 = c1;
+  } else if (c1 == row.span0) {
+    row.span0 = c0;
+  } else {
+    Flush(row, scan, row.span0, row.span1);
+    row.span0 = c0, row.span1 = c1;
+  }
+}
+
+// The wedge's interval in row qy, [lo, hi) in world columns clipped to the window. Each edge bound
+// is the same expression for both wedges that share the edge, so no cell is counted twice. An
+// edge crosses the row at slope·qy + sx_cells cells, clamped to just outside the window (a
+// near-level edge's slope is huge; the clamp keeps it in range and changes no interval).
+[[gnu::always_inline]] inline void FreeArea::Interval(const Wedge& w, double qy, const Scan& scan, std::int64_t& lo,
+                                                      std::int64_t& hi) const {
+  if (w.level_edge) {  // an edge along the row: the general test (rare)
+    LevelInterval(w, qy, scan, lo, hi);
+    return;
+  }
+  const std::int64_t win_lo = scan.wx0, win_hi = scan.wx0 + scan.side;
+  const double y0 = Crossing(w.start_slope, qy, scan), y1 = Crossing(w.end_slope, qy, scan);
+  const std::int64_t f0 = FastFloor(y0), f1 = FastFloor(y1);
+  const std::int64_t after0 = f0 + 1, at_or_after0 = f0 + (static_cast<double>(f0) != y0 ? 1 : 0);
+  const std::int64_t after1 = f1 + 1, at_or_after1 = f1 + (static_cast<double>(f1) != y1 ? 1 : 0);
+  lo = std::max(win_lo, w.start_bounds_hi ? win_lo : at_or_after0);
+  hi = std::min(win_hi, w.start_bounds_hi ? after0 : win_hi);
+  lo = std::max(lo, w.end_bounds_lo ? after1 : win_lo);
+  hi = std::min(hi, w.end_bounds_lo ? win_hi : at_or_after1);
+}
+
+// An edge along the row: the general test, each edge's crossing in cells exactly as the ordinary
+// path computes it for the wedge next door.
+void FreeArea::LevelInterval(const Wedge& w, double qy, const Scan& scan, std::int64_t& lo, std::int64_t& hi) const {
+  const std::int64_t win_lo = scan.wx0, win_hi = scan.wx0 + scan.side;
+  lo = win_lo, hi = win_hi;
+  for (const auto& [edge, start] : {std::pair<std::uint32_t, bool>{w.first_edge, true}, {w.last_edge, false}}) {
+    // The crossing in cells exactly as the ordinary path computes it for the wedge next door.
+    const double dy = edge_dy_[edge], y = Crossing(edge_cot_[edge] * scan.inv_res, qy, scan);
+    if (dy > 0.0) {
+      start ? hi = std::min(hi, FastFloor(y) + 1) : lo = std::max(lo, FastFloor(y) + 1);
+    } else if (dy < 0.0) {
+      start ? lo = std::max(lo, FastCeil(y)) : hi = std::min(hi, FastCeil(y));
+    } else if (start ? edge_dx_[edge] * qy < 0.0 : -qy * edge_dx_[edge] <= 0.0) {
+      lo = hi;
+    }
+  }
+}
 
 std::size_t FreeArea::Apply(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers,
                             float limit, const PolarRasterizer::RangeTables& tables, const kernels::Table& kernels) {
@@ -45,18 +99,11 @@ std::size_t FreeArea::Apply(const PolarEvidence& evidence, const SensorPose2D& p
   args_.resolution = static_cast<float>(scan.res);
   args_.qx_origin = static_cast<float>((static_cast<double>(scan.wx0) + 0.5) * scan.res - scan.sx);
   args_.limit = limit;
-  std::size_t next = 0;
+  std::size_t next_event = 0;
   if (scan.one_reach) {
     BuildWholeRows(scan, rows_begin, rows_end);
   } else {
-    // Wedges enter the active list at their first row and leave after their last; the list stays
-    // in azimuth order, which is the order of their intervals along a row (either direction).
-    by_first_row_.resize(wedges_.size());
-    for (std::uint32_t i = 0; i < wedges_.size(); ++i) by_first_row_[i] = i;
-    std::sort(by_first_row_.begin(), by_first_row_.end(),
-              [&](std::uint32_t a, std::uint32_t b) { return wedges_[a].gy_begin < wedges_[b].gy_begin; });
-    active_.clear();
-    active_.reserve(wedges_.size());
+    BuildWedgeRows();
   }
   float* layer = layers.static_layer();
   for (std::int64_t gy = rows_begin; gy < rows_end; ++gy) {
@@ -77,9 +124,9 @@ std::size_t FreeArea::Apply(const PolarEvidence& evidence, const SensorPose2D& p
     row.ahead = layer + static_cast<std::size_t>(ahead_ring * scan.side);
     row.span0 = row.span1 = -1;  // no span yet
     if (scan.one_reach) {
-      FillOneReachRow(row, scan, next);
+      FillOneReachRow(row, scan, next_event);
     } else {
-      FillTestedRow(row, scan, next);
+      FillTestedRow(row, scan);
     }
     Flush(row, scan, row.span0, row.span1);
   }
@@ -112,19 +159,29 @@ void FreeArea::FillOneReachRow(Row& row, const Scan& scan, std::size_t& next_eve
   }
 }
 
-// The active wedges' intervals; a long one is bounded by the reach disc, with some slack, and the
-// kernel's per-cell r² test decides.
-void FreeArea::FillTestedRow(Row& row, const Scan& scan, std::size_t& next_wedge) {
-  while (next_wedge < by_first_row_.size() && wedges_[by_first_row_[next_wedge]].gy_begin <= row.gy) {
-    const std::uint32_t r = by_first_row_[next_wedge++];
-    active_.insert(std::upper_bound(active_.begin(), active_.end(), r), r);
+// The wedges' intervals by the kernel (eight at a time where it can), then those with an edge
+// along the rows by the general test; a long interval is bounded by the reach disc, with some
+// slack, and the free-cell kernel's per-cell r² test decides.
+void FreeArea::FillTestedRow(Row& row, const Scan& scan) {
+  const kernels::RowQuery q{row.gy,
+                            row.qy,
+                            row.qy2,
+                            row.qy2_low,
+                            scan.sx_cells,
+                            scan.inv_res,
+                            scan.res,
+                            static_cast<double>(scan.wx0),
+                            static_cast<double>(scan.wx0 + scan.side)};
+  const std::size_t n = kernels_->row_intervals(soa_view_, q, entry_lo_.data(), entry_hi_.data(), entry_wedge_.data());
+  for (std::size_t i = 0; i < n; ++i) {
+    const Wedge& wedge = wedges_[static_cast<std::size_t>(entry_wedge_[i])];
+    const std::int64_t c0 = entry_lo_[i] - scan.wx0, c1 = entry_hi_[i] - scan.wx0;
+    kernels_->set_reaches(row_free2_.data(), row_los2_.data(), c0, c1, wedge.free2, wedge.los2);
+    AddSpan(row, scan, c0, c1);
   }
-  std::size_t kept = 0;  // active wedges that reach past this row
-  for (const std::uint32_t r : active_) {
+  for (const std::uint32_t r : level_wedges_) {
     const Wedge& wedge = wedges_[r];
-    if (wedge.gy_end <= row.gy) continue;
-    active_[kept++] = r;
-    if (row.qy2_low > wedge.free2) continue;
+    if (row.gy < wedge.gy_begin || row.gy >= wedge.gy_end || row.qy2_low > wedge.free2) continue;
     std::int64_t lo = 0, hi = 0;
     Interval(wedge, row.qy, scan, lo, hi);
     if (hi - lo > 24) {
@@ -135,7 +192,6 @@ void FreeArea::FillTestedRow(Row& row, const Scan& scan, std::size_t& next_wedge
     }
     if (lo < hi) Take(row, scan, wedge, lo, hi);
   }
-  active_.resize(kept);
 }
 
 // One wedge's interval [lo, hi) of world columns in a row: clipped to its reach (one reach per
@@ -172,18 +228,6 @@ void FreeArea::Take(Row& row, const Scan& scan, const Wedge& wedge, std::int64_t
     c0 = b, c1 = e;
   }
   AddSpan(row, scan, c0, c1);
-}
-
-// Window columns [c0, c1) into the row's current span if adjacent, else the span is filled first.
-void FreeArea::AddSpan(Row& row, const Scan& scan, std::int64_t c0, std::int64_t c1) {
-  if (c0 == row.span1) {
-    row.span1 = c1;
-  } else if (c1 == row.span0) {
-    row.span0 = c0;
-  } else {
-    Flush(row, scan, row.span0, row.span1);
-    row.span0 = c0, row.span1 = c1;
-  }
 }
 
 // A span of adjacent wedges' intervals, window columns [c0, c1): one kernel pass over each part

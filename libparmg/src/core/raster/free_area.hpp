@@ -3,6 +3,7 @@
 // azimuth bin gets the free evidence of its range bin, once per scan.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -73,10 +74,16 @@ class FreeArea {
     std::int64_t span0, span1;  // the span of adjacent intervals not filled yet (window columns)
   };
 
-  // wedges.cpp: the wedges of a scan, their rows and their interval in a row.
+  // wedges.cpp: the wedges of a scan and their rows; free_area.cpp: their interval in a row.
   void BuildWedges(const PolarEvidence& evidence, bool one_table, bool los_only);
   void OrientWedges(const SensorPose2D& pose, const Scan& scan, std::int64_t& rows_begin, std::int64_t& rows_end);
+  void BuildWedgeRows();  // the wedges' row constants for the interval kernel
   void Interval(const Wedge& wedge, double qy, const Scan& scan, std::int64_t& lo, std::int64_t& hi) const;
+  // Where an edge of the given slope crosses row qy, in cells, clamped to just outside the window.
+  static double Crossing(double slope, double qy, const Scan& scan) {
+    return std::min(std::max(slope * qy + scan.sx_cells, scan.crossing_lo), scan.crossing_hi);
+  }
+  void LevelInterval(const Wedge& wedge, double qy, const Scan& scan, std::int64_t& lo, std::int64_t& hi) const;
   // With one reach per wedge: in which rows each wedge lies wholly within its reach ("whole": no
   // clipping, and adjacent whole wedges form one interval, that of their outer edges) and in
   // which it reaches the row only in part (an "edge" wedge), as events along the rows.
@@ -93,7 +100,7 @@ class FreeArea {
 
   // free_area.cpp: the rows.
   void FillOneReachRow(Row& row, const Scan& scan, std::size_t& next_event);
-  void FillTestedRow(Row& row, const Scan& scan, std::size_t& next_wedge);
+  void FillTestedRow(Row& row, const Scan& scan);
   void Take(Row& row, const Scan& scan, const Wedge& wedge, std::int64_t lo, std::int64_t hi);
   void AddSpan(Row& row, const Scan& scan, std::int64_t c0, std::int64_t c1);
   void Flush(Row& row, const Scan& scan, std::int64_t c0, std::int64_t c1);
@@ -103,14 +110,21 @@ class FreeArea {
   // Per scan.
   std::vector<Wedge> wedges_;
   std::vector<double> edge_dx_, edge_dy_, edge_cot_;  // world direction of the wedges' edges
-  std::vector<std::uint32_t> by_first_row_, active_;  // wedges by first row; those that reach this row
-  std::vector<float> row_free2_, row_los2_;           // per window column of the row being filled
-  std::vector<RowEvent> events_, scratch_events_;     // by row, then kind
-  std::vector<std::uint32_t> edge_list_;              // edge wedges of the row, in azimuth order
-  std::vector<std::uint64_t> whole_bits_;             // whole wedges of the row
-  std::vector<std::uint64_t> break_bits_;             // wedges without a neighbour after them
-  std::vector<std::uint32_t> event_counts_;           // for sorting the events
-  kernels::FreeRow args_{};                           // the kernels' view of the row
+  struct {  // the wedges' row constants side by side (kernels::WedgeRows views them)
+    std::vector<double> start_slope, end_slope, free2;
+    std::vector<std::int64_t> gy_begin, gy_end;
+    std::vector<std::uint8_t> valid, start_bounds_hi, end_bounds_lo;
+  } soa_;
+  kernels::WedgeRows soa_view_{};
+  std::vector<std::uint32_t> level_wedges_;                      // wedges with an edge along the rows
+  std::vector<std::int64_t> entry_lo_, entry_hi_, entry_wedge_;  // one row's intervals
+  std::vector<float> row_free2_, row_los2_;                      // per window column of the row being filled
+  std::vector<RowEvent> events_, scratch_events_;                // by row, then kind
+  std::vector<std::uint32_t> edge_list_;                         // edge wedges of the row, in azimuth order
+  std::vector<std::uint64_t> whole_bits_;                        // whole wedges of the row
+  std::vector<std::uint64_t> break_bits_;                        // wedges without a neighbour after them
+  std::vector<std::uint32_t> event_counts_;                      // for sorting the events
+  kernels::FreeRow args_{};                                      // the kernels' view of the row
   const kernels::Table* kernels_ = nullptr;
   std::size_t filled_ = 0;
 };

@@ -113,6 +113,7 @@ void OccupiedFootprints::Collect(const PolarEvidence& evidence, const SensorPose
   const double res = layers.resolution_m();
   const auto side32 = static_cast<std::int32_t>(layers.side_cells());
   BuildBoxes(evidence, pose, res);
+  const auto cos_yaw = static_cast<float>(std::cos(pose.yaw_rad)), sin_yaw = static_cast<float>(std::sin(pose.yaw_rad));
   for (std::size_t i = 0; i < evidence.patches.size(); ++i) {
     const OccupiedPatch& patch = evidence.patches[i];
     const Box& box = boxes_[i];
@@ -123,7 +124,7 @@ void OccupiedFootprints::Collect(const PolarEvidence& evidence, const SensorPose
     };
     kernels::PatchRow row{};
     row.resolution = static_cast<float>(res);
-    row.cos_yaw = static_cast<float>(std::cos(pose.yaw_rad)), row.sin_yaw = static_cast<float>(std::sin(pose.yaw_rad));
+    row.cos_yaw = cos_yaw, row.sin_yaw = sin_yaw;
     row.range0 = patch.range0_m, row.inv_range_step = 1.0F / patch.range_step_m;
     row.range_bins = static_cast<float>(patch.range_bins);
     row.azimuth0 = patch.azimuth0_rad, row.inv_azimuth_step = 1.0F / patch.azimuth_step_rad;

@@ -6,22 +6,15 @@
 #include <cstdint>
 #include <vector>
 
+#include "../kernels/fast_round.hpp"
 #include "../kernels/kernels.hpp"
 #include "parmg/core/polar_rasterizer.hpp"
 #include "touched_cells.hpp"
 
 namespace parmg::raster {
 
-/// Grid arithmetic shared by the method's files. floor/ceil without a libm call (x86-64's
-/// baseline SSE2 has no rounding instruction).
-inline std::int64_t FastFloor(double x) {
-  const auto t = static_cast<std::int64_t>(x);
-  return t - (static_cast<double>(t) > x ? 1 : 0);
-}
-inline std::int64_t FastCeil(double x) {
-  const auto t = static_cast<std::int64_t>(x);
-  return t + (static_cast<double>(t) < x ? 1 : 0);
-}
+using kernels::FastCeil;
+using kernels::FastFloor;
 
 class OccupiedFootprints {
  public:

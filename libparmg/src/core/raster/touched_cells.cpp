@@ -5,29 +5,6 @@
 
 namespace parmg::raster {
 
-TouchedCell& TouchedCells::Find(std::uint32_t slot) {
-  if (2 * (cells_.size() + 1) > index_.size()) Grow();
-  const auto mask = static_cast<std::uint32_t>(index_.size() - 1);
-  std::uint32_t bucket = Hash(slot);
-  while (index_[bucket] != kNoBucket) {
-    TouchedCell& t = cells_[index_[bucket]];
-    if (t.slot == slot) return t;
-    bucket = (bucket + 1) & mask;
-  }
-  index_[bucket] = static_cast<std::uint32_t>(cells_.size());
-  TouchedCell& t = cells_.emplace_back();
-  t.slot = slot;
-  t.bucket = bucket;
-  return t;
-}
-
-TouchedCell& TouchedCells::AddUnique(std::uint32_t slot) {
-  TouchedCell& t = cells_.emplace_back();
-  t.slot = slot;
-  t.bucket = kNoBucket;
-  return t;
-}
-
 void TouchedCells::Clear() {
   for (const TouchedCell& t : cells_) {
     if (t.bucket != kNoBucket) index_[t.bucket] = kNoBucket;

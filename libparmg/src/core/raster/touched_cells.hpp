@@ -38,9 +38,20 @@ class TouchedCells {
   static constexpr std::uint32_t kNoBucket = 0xFFFFFFFFU;
 
   /// The entry of 'slot', added if new.
-  TouchedCell& Find(std::uint32_t slot);
+  TouchedCell& Find(std::uint32_t slot) {
+    if (2 * (cells_.size() + 1) > index_.size()) Grow();
+    const auto mask = static_cast<std::uint32_t>(index_.size() - 1);
+    std::uint32_t bucket = Hash(slot);
+    while (index_[bucket] != kNoBucket) {
+      TouchedCell& t = cells_[index_[bucket]];
+      if (t.slot == slot) return t;
+      bucket = (bucket + 1) & mask;
+    }
+    index_[bucket] = static_cast<std::uint32_t>(cells_.size());
+    return Append(slot, bucket);
+  }
   /// A new entry for a slot that is in no other entry (not indexed).
-  TouchedCell& AddUnique(std::uint32_t slot);
+  TouchedCell& AddUnique(std::uint32_t slot) { return Append(slot, kNoBucket); }
   /// Forgets every entry (and its index buckets only: the cost is the scan's, not the table's).
   void Clear();
 
@@ -57,6 +68,12 @@ class TouchedCells {
   [[nodiscard]] std::uint32_t Hash(std::uint32_t slot) const { return (slot * 0x9E3779B1U) >> shift_; }
   std::uint32_t Insert(std::uint32_t slot, std::uint32_t index);  // returns its bucket
   void Grow();
+  TouchedCell& Append(std::uint32_t slot, std::uint32_t bucket) {
+    TouchedCell& t = cells_.emplace_back();
+    t.slot = slot;
+    t.bucket = bucket;
+    return t;
+  }
 
   std::vector<TouchedCell> cells_;
   std::vector<std::uint32_t> index_;  // bucket -> index into cells_ (kNoBucket: empty)

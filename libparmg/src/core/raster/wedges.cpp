@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "../kernels/fast_round.hpp"
 #include "free_area.hpp"
-#include "occupied_footprints.hpp"  // FastFloor, FastCeil
 
 namespace parmg {
 
@@ -31,6 +31,9 @@ void PolarRasterizer::RangeTables::Refresh(const PolarEvidence& evidence, const 
 }  // namespace parmg
 
 namespace parmg::raster {
+
+using kernels::FastCeil;
+using kernels::FastFloor;
 
 FreeArea::FreeArea(const PolarGrid& grid) {
   edge_rad_.resize(grid.azimuth_bins + 1);
@@ -104,38 +107,31 @@ void FreeArea::OrientWedges(const SensorPose2D& pose, const Scan& scan, std::int
   }
 }
 
-// The wedge's interval in row qy, [lo, hi) in world columns clipped to the window. Each edge bound
-// is the same expression for both wedges that share the edge, so no cell is counted twice. An
-// edge crosses the row at slope·qy + sx_cells cells, clamped to just outside the window (a
-// near-level edge's slope is huge; the clamp keeps it in range and changes no interval).
-void FreeArea::Interval(const Wedge& w, double qy, const Scan& scan, std::int64_t& lo, std::int64_t& hi) const {
-  const std::int64_t win_lo = scan.wx0, win_hi = scan.wx0 + scan.side;
-  auto crossing = [&](double slope) {
-    return std::min(std::max(slope * qy + scan.sx_cells, scan.crossing_lo), scan.crossing_hi);
-  };
-  if (w.level_edge) {  // an edge along the row: the general test (rare)
-    lo = win_lo, hi = win_hi;
-    for (const auto& [edge, start] : {std::pair<std::uint32_t, bool>{w.first_edge, true}, {w.last_edge, false}}) {
-      // The crossing in cells exactly as the ordinary path computes it for the wedge next door.
-      const double dy = edge_dy_[edge], y = crossing(edge_cot_[edge] * scan.inv_res);
-      if (dy > 0.0) {
-        start ? hi = std::min(hi, FastFloor(y) + 1) : lo = std::max(lo, FastFloor(y) + 1);
-      } else if (dy < 0.0) {
-        start ? lo = std::max(lo, FastCeil(y)) : hi = std::min(hi, FastCeil(y));
-      } else if (start ? edge_dx_[edge] * qy < 0.0 : -qy * edge_dx_[edge] <= 0.0) {
-        lo = hi;
-      }
+// The wedges' row constants side by side for the interval kernel; a wedge with an edge along the
+// rows takes the general test instead (Interval).
+void FreeArea::BuildWedgeRows() {
+  const std::size_t blocks = (wedges_.size() + 7) / 8;
+  for (auto* v : {&soa_.start_slope, &soa_.end_slope, &soa_.free2}) v->assign(8 * blocks, 0.0);
+  for (auto* v : {&soa_.gy_begin, &soa_.gy_end}) v->assign(8 * blocks, 0);
+  for (auto* v : {&soa_.valid, &soa_.start_bounds_hi, &soa_.end_bounds_lo}) v->assign(blocks, 0);
+  level_wedges_.clear();
+  for (std::size_t i = 0; i < wedges_.size(); ++i) {
+    const Wedge& w = wedges_[i];
+    if (w.level_edge) {
+      level_wedges_.push_back(static_cast<std::uint32_t>(i));
+      continue;
     }
-    return;
+    const auto bit = static_cast<std::uint8_t>(1U << (i % 8));
+    soa_.start_slope[i] = w.start_slope, soa_.end_slope[i] = w.end_slope, soa_.free2[i] = w.free2;
+    soa_.gy_begin[i] = w.gy_begin, soa_.gy_end[i] = w.gy_end;
+    soa_.valid[i / 8] |= bit;
+    if (w.start_bounds_hi) soa_.start_bounds_hi[i / 8] |= bit;
+    if (w.end_bounds_lo) soa_.end_bounds_lo[i / 8] |= bit;
   }
-  const double y0 = crossing(w.start_slope), y1 = crossing(w.end_slope);
-  const std::int64_t f0 = FastFloor(y0), f1 = FastFloor(y1);
-  const std::int64_t after0 = f0 + 1, at_or_after0 = f0 + (static_cast<double>(f0) != y0 ? 1 : 0);
-  const std::int64_t after1 = f1 + 1, at_or_after1 = f1 + (static_cast<double>(f1) != y1 ? 1 : 0);
-  lo = std::max(win_lo, w.start_bounds_hi ? win_lo : at_or_after0);
-  hi = std::min(win_hi, w.start_bounds_hi ? after0 : win_hi);
-  lo = std::max(lo, w.end_bounds_lo ? after1 : win_lo);
-  hi = std::min(hi, w.end_bounds_lo ? win_hi : at_or_after1);
+  soa_view_ = kernels::WedgeRows{soa_.start_slope.data(),     soa_.end_slope.data(),     soa_.free2.data(),
+                                 soa_.gy_begin.data(),        soa_.gy_end.data(),        soa_.valid.data(),
+                                 soa_.start_bounds_hi.data(), soa_.end_bounds_lo.data(), blocks};
+  entry_lo_.resize(wedges_.size() + 8), entry_hi_.resize(wedges_.size() + 8), entry_wedge_.resize(wedges_.size() + 8);
 }
 
 void FreeArea::BuildWholeRows(const Scan& scan, std::int64_t rows_begin, std::int64_t rows_end) {
