@@ -7,4 +7,6 @@ parmg_add_sensor_model(radar_ism SOURCES radar_ism_model.cpp logit_kernel.cpp IN
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   set_source_files_properties(logit_kernel.cpp PROPERTIES COMPILE_OPTIONS "-ffast-math;-fopenmp-simd")
   target_link_libraries(parmg_plugin_radar_ism PRIVATE mvec)
+else()
+  set_source_files_properties(logit_kernel.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
 endif()
