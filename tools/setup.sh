@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
 # Installs what PARMG needs on Debian 12, idempotently: Debian packages that are missing and,
-# with --test, the Python virtual environment (.venv) for the third-party cross-checks.
-# Usage: tools/setup.sh [--test]
+# with --test, the Python virtual environment (.venv) for the third-party cross-checks, and
+# with --cross, the aarch64 cross compiler and qemu-user for the cross-compiled SDK build (CI).
+# Usage: tools/setup.sh [--test] [--cross]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 want_test_venv=0
+want_cross=0
 for arg in "$@"; do
   case "$arg" in
     --test) want_test_venv=1 ;;
-    -h|--help) sed -n '3,5p' "$0"; exit 0 ;;
+    --cross) want_cross=1 ;;
+    -h|--help) sed -n '3,6p' "$0"; exit 0 ;;
     *) echo "setup.sh: unknown option '$arg' (try --help)" >&2; exit 2 ;;
   esac
 done
@@ -23,6 +26,7 @@ packages=(
   googletest libgtest-dev catch2
   python3 python3-venv
 )
+[ $want_cross -eq 0 ] || packages+=(g++-aarch64-linux-gnu qemu-user)
 
 missing=()
 for p in "${packages[@]}"; do
