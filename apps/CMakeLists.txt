@@ -7,14 +7,14 @@ add_executable(parmg
   bench/synthetic_load.cpp
   demo_command.cpp
   map_command.cpp
-  map_scene.cpp
+  progress.cpp
   simulate_command.cpp
   plugins_command.cpp
   quality_bench.cpp
   report.cpp
 )
 parmg_target_defaults(parmg)
-target_link_libraries(parmg PRIVATE parmg::io parmg::sim CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+target_link_libraries(parmg PRIVATE parmg::pipeline parmg::sim CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
                                     octomap mrpt::maps mrpt::obs mrpt::poses)
 target_include_directories(parmg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The bench loads the reference model as the application does.

@@ -13,18 +13,21 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "map_scene.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
 #include "parmg/io/map_writers.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
+#include "parmg/pipeline/scene_run.hpp"
 #include "parmg/sim/simulate.hpp"
+#include "progress.hpp"
 
 namespace parmg::cli {
 namespace {
 
 namespace fs = std::filesystem;
-using Json = nlohmann::ordered_json;
+using pipeline::Cycle;
+using pipeline::SceneExtras;
+using pipeline::SceneSummary;
 
 struct DemoOptions {
   std::string out = "out/demo";
@@ -36,9 +39,82 @@ struct DemoOptions {
   bool lidar = true;
 };
 
-std::string Fixed(const Json& v, int digits) {
-  if (v.is_null()) return "-";
-  return fmt::format("{:.{}f}", v.get<double>(), digits);
+// NaN (a score with nothing to count) prints as "-", as summary.json's null.
+std::string Fixed(double v, int digits) {
+  if (std::isnan(v)) return "-";
+  return fmt::format("{:.{}f}", v, digits);
+}
+
+// What the demo ran on, for its printout.
+struct DemoRun {
+  const DemoOptions& opt;
+  const sim::SimulatedScene& scene;
+  double resolution_m;
+  fs::path out, dataset;
+};
+
+// The printed tables: cell states of the raw baseline and the three maps, then their scores.
+void PrintResults(const DemoRun& run, const SceneSummary& s, const SceneSummary& thesis, const SceneSummary& los,
+                  double sim_s, double total_s, std::size_t video_frames) {
+  const sim::SimulatedScene& scene = run.scene;
+  const GridMetrics& m = s.final_metrics;
+  const GridMetrics& raw = s.final_raw_metrics;
+  const GridMetrics& tm = thesis.final_metrics;
+  const GridMetrics& lm = los.final_metrics;
+  const auto cells = static_cast<long long>(s.size_cells);
+  const double edge_m = static_cast<double>(cells - 1) * run.resolution_m;
+  fmt::print(
+      "\nPARMG demo: a simulated {:.0f} s street scene (seed {}), five ARS 408-21 radars, {} sweeps,\n"
+      "mapped at {} m: {} x {} cells = {:.0f} m x {:.0f} m around the vehicle.\n\n",
+      run.opt.duration_s, run.opt.seed, scene.radar_sweeps, run.resolution_m, cells, cells, edge_m, edge_m);
+  const auto row = [](const std::string& label, const std::string& a, const std::string& b, const std::string& c,
+                      const std::string& d) { fmt::print("{:<40}{:>12}{:>16}{:>16}{:>16}\n", label, a, b, c, d); };
+  row("at the end of the scene", "raw radar", "PARMG", "thesis", "line of sight");
+  row("points per fused frame, kept (all ranges)",
+      fmt::format("{:.0f} ± {:.0f}", scene.fused_kept_mean, scene.fused_kept_sd), "", "", "");
+  row("points per fused frame, kept, within 50 m",
+      fmt::format("{:.0f} ± {:.0f}", scene.fused_kept_50m_mean, scene.fused_kept_50m_sd), "", "", "");
+  const auto count = [](std::size_t v) { return std::to_string(v); };
+  row("occupied cells", count(raw.occupied), count(m.occupied), count(tm.occupied), count(lm.occupied));
+  row("empty cells", count(raw.empty), count(m.empty), count(tm.empty), count(lm.empty));
+  row("sparsity (share of unknown cells)", Fixed(raw.sparsity, 4), Fixed(m.sparsity, 4), Fixed(tm.sparsity, 4),
+      Fixed(lm.sparsity, 4));
+  row("entropy [bit per cell]", Fixed(raw.entropy, 4), Fixed(m.entropy, 4), Fixed(tm.entropy, 4), Fixed(lm.entropy, 4));
+  fmt::print(
+      "\naccuracy against what the ground truth lets the radars see, last key frame (mean over the {} key frames)\n",
+      s.accuracy->frames_scored);
+  const auto both = [](const SceneSummary& summary, double AccuracyMetrics::*score) {
+    return Fixed(summary.accuracy->final.*score, 3) + " (" + Fixed(summary.accuracy->mean_over_frames.*score, 3) + ")";
+  };
+  using Score = std::pair<std::string, double AccuracyMetrics::*>;
+  for (const auto& [label, score] :
+       std::vector<Score>{{"occupied precision (within 1 cell)", &AccuracyMetrics::occupied_precision},
+                          {"occupied recall (visible surfaces)", &AccuracyMetrics::occupied_recall},
+                          {"occupied F1", &AccuracyMetrics::occupied_f1},
+                          {"free precision", &AccuracyMetrics::free_precision},
+                          {"free recall", &AccuracyMetrics::free_recall},
+                          {"coverage (visible cells known)", &AccuracyMetrics::coverage},
+                          {"IoU occupied", &AccuracyMetrics::iou_occupied},
+                          {"IoU free", &AccuracyMetrics::iou_free},
+                          {"mIoU", &AccuracyMetrics::miou},
+                          {"ROC AUC (unknown at 0.5)", &AccuracyMetrics::roc_auc}}) {
+    row(label, "", both(s, score), both(thesis, score), both(los, score));
+  }
+  fmt::print(
+      "PARMG: config/nuscenes.yaml (the default, docs/radar-ism.md says why); thesis: config/thesis.yaml (the\n"
+      "thesis's penetration-aware empty area exactly); line of sight: config/line_of_sight.yaml (LiDAR-style).\n");
+  const double per_scan = s.timings.update_ms_median;
+  const double per_frame =
+      s.timings.update_ms_total / static_cast<double>(std::max<std::size_t>(1, scene.fused_frames));
+  fmt::print(
+      "\ntime: {:.2f} ms per radar scan (median), {:.2f} ms per fused five-radar frame (mean); simulation {:.1f} s, "
+      "whole demo {:.1f} s\n",
+      per_scan, per_frame, sim_s, total_s);
+  fmt::print(
+      "wrote {}: frames/ ({} key frames as PNG, NPY, PGM + YAML), demo.mp4 ({} frames), metrics.csv,\n"
+      "summary.json, final.png, final.pcd, final.bt, final.ot, compare.png (the three final maps), thesis/,\n"
+      "line_of_sight/; the simulated nuScenes dataset in {}\n",
+      run.out.string(), s.counts.frames, video_frames, run.dataset.string());
 }
 
 }  // namespace
@@ -71,7 +147,7 @@ Action RegisterDemo(CLI::App& app) {
     struct Comparison {
       std::string preset, label;
       ConfigFile config;
-      Json summary;
+      SceneSummary summary;
       EgoGrid final_view;
     };
     std::vector<Comparison> others = {{"thesis", "thesis", LoadConfig("thesis", sets), {}, {}},
@@ -99,10 +175,9 @@ Action RegisterDemo(CLI::App& app) {
 
     // 2. Map it as `parmg map` does, with the ground truth and an animation at RADAR_FRONT's rate.
     const NuScenesDataset data(dataset, so.version);
-    const SceneInput in = FromNuScenes(data, scene.name);
-    MapOptions mo;
-    mo.out = opt->out;
-    mo.config = opt->config;
+    const pipeline::SceneInput in = pipeline::FromNuScenes(data, scene.name);
+    pipeline::SceneRunOptions run;
+    run.input_path = dataset.string();
     SceneExtras extras;
     extras.ground_truth_path = (dataset / "parmg_ground_truth" / scene.name).string();
     extras.ground_truth = std::make_shared<const GroundTruth>(extras.ground_truth_path);
@@ -110,6 +185,7 @@ Action RegisterDemo(CLI::App& app) {
     const std::int64_t start_us = in.cycles.front().stamp_us;
     Progress progress;
     progress.scenes = 1;
+    extras.on_progress = progress.For(in.name);
     std::cerr << fmt::format("mapping {} scans at {} m ...\n", in.cycles.size(), resolution_m);
     const std::shared_ptr<const SensorModel> model = MakeSensorModel(config.model);
     EgoGrid final_default;
@@ -124,7 +200,7 @@ Action RegisterDemo(CLI::App& app) {
       video.Add(view, fmt::format("{} (simulated)  t = {:4.1f} s  {:.3g} m cells", scene.name,
                                   static_cast<double>(cycle.stamp_us - start_us) * 1e-6, view.resolution_m));
     };
-    const Json s = MapScene(in, config, model, out, mo, dataset.string(), progress, extras);
+    const SceneSummary s = pipeline::RunScene(in, config, model, out, run, extras);
     video.Close();
     for (Comparison& o : others) {
       std::cerr << fmt::format("mapping it again with config/{}.yaml ...\n", o.preset);
@@ -133,74 +209,17 @@ Action RegisterDemo(CLI::App& app) {
       other_extras.ground_truth = extras.ground_truth;
       other_extras.ground_truth_path = extras.ground_truth_path;
       other_extras.on_view = keep_final(o.final_view);
+      other_extras.on_progress = extras.on_progress;
       fs::create_directories(out / o.preset, ec);
-      o.summary = MapScene(in, other, MakeSensorModel(other.model), out / o.preset, mo, dataset.string(), progress,
-                           other_extras);
+      o.summary = pipeline::RunScene(in, other, MakeSensorModel(other.model), out / o.preset, run, other_extras);
     }
     WritePngSideBySide(out / "compare.png", {&final_default, &others[0].final_view, &others[1].final_view},
                        {"PARMG default", "thesis (penetrating)", "line of sight"});
     const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     // 3. What came out.
-    const Json& m = s["final_metrics"];
-    const Json& raw = s["final_raw_metrics"];
-    const auto cells = s["grid"]["size_cells"].get<long long>();
-    const double edge_m = static_cast<double>(cells - 1) * resolution_m;
-    fmt::print(
-        "\nPARMG demo: a simulated {:.0f} s street scene (seed {}), five ARS 408-21 radars, {} sweeps,\n"
-        "mapped at {} m: {} x {} cells = {:.0f} m x {:.0f} m around the vehicle.\n\n",
-        opt->duration_s, opt->seed, scene.radar_sweeps, resolution_m, cells, cells, edge_m, edge_m);
-    const Json& tm = others[0].summary["final_metrics"];
-    const Json& lm = others[1].summary["final_metrics"];
-    const auto row = [](const std::string& label, const std::string& a, const std::string& b, const std::string& c,
-                        const std::string& d) { fmt::print("{:<40}{:>12}{:>16}{:>16}{:>16}\n", label, a, b, c, d); };
-    row("at the end of the scene", "raw radar", "PARMG", "thesis", "line of sight");
-    row("points per fused frame, kept (all ranges)",
-        fmt::format("{:.0f} ± {:.0f}", scene.fused_kept_mean, scene.fused_kept_sd), "", "", "");
-    row("points per fused frame, kept, within 50 m",
-        fmt::format("{:.0f} ± {:.0f}", scene.fused_kept_50m_mean, scene.fused_kept_50m_sd), "", "", "");
-    auto count = [](const Json& v) { return std::to_string(v.get<long long>()); };
-    row("occupied cells", count(raw["occupied"]), count(m["occupied"]), count(tm["occupied"]), count(lm["occupied"]));
-    row("empty cells", count(raw["empty"]), count(m["empty"]), count(tm["empty"]), count(lm["empty"]));
-    row("sparsity (share of unknown cells)", Fixed(raw["sparsity"], 4), Fixed(m["sparsity"], 4),
-        Fixed(tm["sparsity"], 4), Fixed(lm["sparsity"], 4));
-    row("entropy [bit per cell]", Fixed(raw["entropy"], 4), Fixed(m["entropy"], 4), Fixed(tm["entropy"], 4),
-        Fixed(lm["entropy"], 4));
-    fmt::print(
-        "\naccuracy against what the ground truth lets the radars see, last key frame (mean over the {} key frames)\n",
-        s["accuracy"]["frames_scored"].get<long long>());
-    auto both = [](const Json& acc, const std::string& key) {
-      return Fixed(acc["final"][key], 3) + " (" + Fixed(acc["mean_over_frames"][key], 3) + ")";
-    };
-    for (const auto& [label, key] :
-         std::vector<std::pair<std::string, std::string>>{{"occupied precision (within 1 cell)", "occupied_precision"},
-                                                          {"occupied recall (visible surfaces)", "occupied_recall"},
-                                                          {"occupied F1", "occupied_f1"},
-                                                          {"free precision", "free_precision"},
-                                                          {"free recall", "free_recall"},
-                                                          {"coverage (visible cells known)", "coverage"},
-                                                          {"IoU occupied", "iou_occupied"},
-                                                          {"IoU free", "iou_free"},
-                                                          {"mIoU", "miou"},
-                                                          {"ROC AUC (unknown at 0.5)", "roc_auc"}}) {
-      row(label, "", both(s["accuracy"], key), both(others[0].summary["accuracy"], key),
-          both(others[1].summary["accuracy"], key));
-    }
-    fmt::print(
-        "PARMG: config/nuscenes.yaml (the default, docs/radar-ism.md says why); thesis: config/thesis.yaml (the\n"
-        "thesis's penetration-aware empty area exactly); line of sight: config/line_of_sight.yaml (LiDAR-style).\n");
-    const double per_scan = s["timings"]["update_ms_median"].get<double>();
-    const double per_frame = s["timings"]["update_ms_total"].get<double>() /
-                             static_cast<double>(std::max<std::size_t>(1, scene.fused_frames));
-    fmt::print(
-        "\ntime: {:.2f} ms per radar scan (median), {:.2f} ms per fused five-radar frame (mean); simulation {:.1f} s, "
-        "whole demo {:.1f} s\n",
-        per_scan, per_frame, std::chrono::duration<double>(t_sim - t0).count(), total_s);
-    fmt::print(
-        "wrote {}: frames/ ({} key frames as PNG, NPY, PGM + YAML), demo.mp4 ({} frames), metrics.csv,\n"
-        "summary.json, final.png, final.pcd, final.bt, final.ot, compare.png (the three final maps), thesis/,\n"
-        "line_of_sight/; the simulated nuScenes dataset in {}\n",
-        out.string(), s["counts"]["frames"].get<long long>(), video.frames(), dataset.string());
+    PrintResults({*opt, scene, resolution_m, out, dataset}, s, others[0].summary, others[1].summary,
+                 std::chrono::duration<double>(t_sim - t0).count(), total_s, video.frames());
     return 0;
   };
 }

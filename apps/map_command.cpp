@@ -4,15 +4,11 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
-#include <mutex>
-#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -20,23 +16,31 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "map_scene.hpp"
 #include "parmg/core/error.hpp"
-#include "parmg/core/metrics.hpp"
 #include "parmg/io/config_file.hpp"
-#include "parmg/io/map_exports.hpp"
-#include "parmg/io/map_writers.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
-#include "parmg/io/radar_pcd.hpp"
-#include "parmg/io/sequence_dir.hpp"
-#include "report.hpp"
+#include "parmg/pipeline/scene_run.hpp"
+#include "progress.hpp"
 
 namespace parmg::cli {
 namespace {
 
 namespace fs = std::filesystem;
-using Json = nlohmann::ordered_json;
-using Clock = std::chrono::steady_clock;
+using pipeline::SceneExtras;
+using pipeline::SceneInput;
+
+struct MapOptions {
+  std::string input;
+  std::string out = "out/map";
+  std::string config = DefaultConfig();
+  std::vector<std::string> sets;
+  std::vector<std::string> scenes;
+  std::string version = "v1.0-mini";
+  int jobs = 1;
+  bool force = false;
+  double cadence_hz = 0.0;  // 0: every key frame (nuScenes), 2 Hz (sequences)
+  bool frames_3d = false;
+};
 
 bool AlreadyComplete(const fs::path& summary) {
   std::ifstream in(summary);
@@ -88,13 +92,13 @@ Action RegisterMap(CLI::App& app) {
     std::vector<std::pair<std::string, std::function<SceneInput()>>> jobs;
     std::unique_ptr<NuScenesDataset> dataset;
     if (fs::is_regular_file(input / "sequence.yaml", ec)) {
-      jobs.emplace_back(input.filename().string(), [input] { return FromSequence(input); });
+      jobs.emplace_back(input.filename().string(), [input] { return pipeline::FromSequence(input); });
     } else if (fs::is_directory(input / opt->version, ec)) {
       dataset = std::make_unique<NuScenesDataset>(input, opt->version);
       std::vector<std::string> names = opt->scenes.empty() ? dataset->SceneNames() : opt->scenes;
       for (const std::string& name : names) {
         const NuScenesDataset* data = dataset.get();
-        jobs.emplace_back(name, [data, name] { return FromNuScenes(*data, name); });
+        jobs.emplace_back(name, [data, name] { return pipeline::FromNuScenes(*data, name); });
       }
     } else {
       throw InputError(input.string() + ": neither a sequence directory (sequence.yaml) nor a nuScenes dataroot (" +
@@ -107,6 +111,11 @@ Action RegisterMap(CLI::App& app) {
     for (const SensorMount& m : config.sensors) {
       if (m.has_model) sensor_models[m.name] = {MakeSensorModel(m.model), m.model.name, SensorModelLabel(m.model)};
     }
+    pipeline::SceneRunOptions run;
+    run.cadence_hz = opt->cadence_hz;
+    run.frames_3d = opt->frames_3d;
+    run.input_path = input.string();
+    run.version = opt->version;
     Progress progress;
     progress.scenes = jobs.size();
     std::atomic<std::size_t> next{0};
@@ -122,23 +131,21 @@ Action RegisterMap(CLI::App& app) {
             const SceneInput in = jobs[k].second();
             SceneExtras extras;
             extras.sensor_models = sensor_models;
-            if (opt->ground_truth && in.format == "nuscenes") {
+            if (in.format == "nuscenes") {
               const fs::path gt = input / "parmg_ground_truth" / in.name;
               if (fs::is_regular_file(gt / "static.yaml")) {
                 extras.ground_truth = std::make_shared<const GroundTruth>(gt);
                 extras.ground_truth_path = gt.string();
               }
             }
-            const Json summary = MapScene(in, config, config_model, fs::path(opt->out) / in.name, *opt, input.string(),
-                                          progress, extras);
+            extras.on_progress = progress.For(in.name);
+            const pipeline::SceneSummary s =
+                pipeline::RunScene(in, config, config_model, fs::path(opt->out) / in.name, run, extras);
             progress.Line(fmt::format(
                 "scene {}: {} scans, {} frames, sparsity {:.3f} (raw {:.3f}), entropy {:.4f} (raw "
                 "{:.4f}), {:.1f} s",
-                in.name, summary["counts"]["scans"].get<std::size_t>(), summary["counts"]["frames"].get<std::size_t>(),
-                summary["final_metrics"]["sparsity"].get<double>(),
-                summary["final_raw_metrics"]["sparsity"].get<double>(),
-                summary["final_metrics"]["entropy"].get<double>(),
-                summary["final_raw_metrics"]["entropy"].get<double>(), summary["timings"]["total_s"].get<double>()));
+                in.name, s.counts.scans, s.counts.frames, s.final_metrics.sparsity, s.final_raw_metrics.sparsity,
+                s.final_metrics.entropy, s.final_raw_metrics.entropy, s.timings.total_s));
           }
         } catch (const std::exception& e) {
           ++failed;

@@ -20,11 +20,12 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "map_scene.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
+#include "parmg/pipeline/scene_run.hpp"
 #include "parmg/sim/simulate.hpp"
+#include "progress.hpp"
 
 namespace parmg::cli {
 namespace {
@@ -32,6 +33,7 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 using Clock = std::chrono::steady_clock;
+using pipeline::AccuracyScores;
 
 // A temporary folder removed with everything in it when it goes.
 struct TempDir {
@@ -74,6 +76,67 @@ Stat MeanSd(const std::vector<double>& values) {
 
 Json Number(double v) {
   return std::isnan(v) ? Json(nullptr) : Json(v);
+}
+
+// A configuration of the comparison.
+struct Setup {
+  std::string name, path;
+  ConfigFile config;
+  std::shared_ptr<const SensorModel> model;
+};
+
+// Each configuration's scores over the scenes (results[config][scene]), as JSON or a table.
+int Report(const QualityOptions& opt, const std::vector<std::uint64_t>& seeds, const std::vector<Setup>& setups,
+           const std::vector<std::vector<pipeline::SceneSummary::Accuracy>>& results, Clock::time_point t0) {
+  // 3. Mean ± sd over scenes of each scene's mean over its key frames.
+  Json doc;
+  doc["schema"] = "parmg.bench-quality/1";
+  doc["seeds"] = seeds;
+  doc["duration_s"] = opt.duration_s;
+  doc["resolution_m"] = opt.resolution_m;
+  doc["sets"] = opt.sets;
+  doc["per_scene"] = "the mean over the scene's scored key frames (2 Hz)";
+  Json configs = Json::array();
+  for (std::size_t c = 0; c < setups.size(); ++c) {
+    Json entry;
+    entry["name"] = setups[c].name;
+    entry["path"] = setups[c].path;
+    Json scores;
+    for (const auto& [score, member] : AccuracyScores()) {
+      std::vector<double> values;
+      for (const pipeline::SceneSummary::Accuracy& r : results[c]) values.push_back(r.mean_over_frames.*member);
+      const Stat st = MeanSd(values);
+      Json per_scene = Json::array();
+      for (const double v : values) per_scene.push_back(Number(v));
+      scores[score] = {{"mean", Number(st.mean)}, {"sd", Number(st.sd)}, {"scenes", st.n}, {"per_scene", per_scene}};
+    }
+    entry["scores"] = scores;
+    configs.push_back(entry);
+  }
+  doc["configs"] = configs;
+  doc["seconds"] = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (opt.json) {
+    std::cout << doc.dump(2) << "\n";
+    return 0;
+  }
+  fmt::print("PARMG map quality: {} simulated scene(s) (seeds {}), {:.0f} s each, at {} m; mean ± sd over scenes\n",
+             seeds.size(), opt.seeds, opt.duration_s, opt.resolution_m);
+  fmt::print("of each scene's mean over its key frames, against the visible ground truth (docs/map-outputs.md)\n\n");
+  fmt::print("{:<20}", "score");
+  for (const Setup& s : setups) fmt::print("{:>18}", s.name);
+  fmt::print("\n");
+  for (const auto& [score, member] : AccuracyScores()) {
+    fmt::print("{:<20}", score);
+    for (const Json& entry : doc["configs"]) {
+      const Json& v = entry["scores"][score];
+      fmt::print("{:>18}", v["mean"].is_null()
+                               ? "-"
+                               : fmt::format("{:.3f} ± {:.3f}", v["mean"].get<double>(), v["sd"].get<double>()));
+    }
+    fmt::print("\n");
+  }
+  fmt::print("\n{:.1f} s in all\n", doc["seconds"].get<double>());
+  return 0;
 }
 
 }  // namespace
@@ -121,11 +184,6 @@ int RunQualityBench(const QualityOptions& opt) {
       opt.configs.empty() ? std::vector<std::string>{"thesis", "line_of_sight", "nuscenes"} : opt.configs;
 
   // The configurations, each at the bench's resolution; their models made here, in one thread.
-  struct Setup {
-    std::string name, path;
-    ConfigFile config;
-    std::shared_ptr<const SensorModel> model;
-  };
   std::vector<Setup> setups;
   for (const std::string& name : names) {
     Setup s;
@@ -143,7 +201,7 @@ int RunQualityBench(const QualityOptions& opt) {
   struct Scene {
     std::uint64_t seed = 0;
     std::unique_ptr<NuScenesDataset> data;
-    SceneInput input;
+    pipeline::SceneInput input;
     std::shared_ptr<const GroundTruth> truth;
     std::string truth_path;
   };
@@ -185,7 +243,7 @@ int RunQualityBench(const QualityOptions& opt) {
     so.radars = radars;
     const sim::SimulatedScene simulated = sim::SimulateDataset(so).front();
     sc.data = std::make_unique<NuScenesDataset>(so.out, so.version);
-    sc.input = FromNuScenes(*sc.data, simulated.name);
+    sc.input = pipeline::FromNuScenes(*sc.data, simulated.name);
     sc.truth_path = (so.out / "parmg_ground_truth" / simulated.name).string();
     sc.truth = std::make_shared<const GroundTruth>(sc.truth_path);
   });
@@ -193,71 +251,24 @@ int RunQualityBench(const QualityOptions& opt) {
   // 2. Map every scene with every configuration, scoring its key frames.
   std::cerr << fmt::format("bench --quality: mapping {} scene(s) x {} configuration(s) at {} m ...\n", scenes.size(),
                            setups.size(), opt.resolution_m);
-  std::vector<std::vector<Json>> results(setups.size(), std::vector<Json>(scenes.size()));
+  std::vector<std::vector<pipeline::SceneSummary::Accuracy>> results(
+      setups.size(), std::vector<pipeline::SceneSummary::Accuracy>(scenes.size()));
   Progress progress;
   parallel(setups.size() * scenes.size(), [&](std::size_t k) {
     const std::size_t c = k / scenes.size(), s = k % scenes.size();
-    MapOptions mo;
-    mo.scores_only = true;
-    SceneExtras extras;
+    pipeline::SceneRunOptions run;
+    run.scores_only = true;
+    run.input_path = "simulated";
+    pipeline::SceneExtras extras;
     extras.ground_truth = scenes[s].truth;
     extras.ground_truth_path = scenes[s].truth_path;
-    results[c][s] = MapScene(scenes[s].input, setups[c].config, setups[c].model, tmp.path / "unused", mo, "simulated",
-                             progress, extras)["accuracy"];
+    extras.on_progress = progress.For(scenes[s].input.name);
+    results[c][s] =
+        *pipeline::RunScene(scenes[s].input, setups[c].config, setups[c].model, tmp.path / "unused", run, extras)
+             .accuracy;
   });
 
-  // 3. Mean ± sd over scenes of each scene's mean over its key frames.
-  Json doc;
-  doc["schema"] = "parmg.bench-quality/1";
-  doc["seeds"] = seeds;
-  doc["duration_s"] = opt.duration_s;
-  doc["resolution_m"] = opt.resolution_m;
-  doc["sets"] = opt.sets;
-  doc["per_scene"] = "the mean over the scene's scored key frames (2 Hz)";
-  Json configs = Json::array();
-  for (std::size_t c = 0; c < setups.size(); ++c) {
-    Json entry;
-    entry["name"] = setups[c].name;
-    entry["path"] = setups[c].path;
-    Json scores;
-    for (const auto& [score, member] : AccuracyScores()) {
-      std::vector<double> values;
-      for (const Json& r : results[c]) {
-        const Json& v = r["mean_over_frames"][score];
-        values.push_back(v.is_null() ? std::nan("") : v.get<double>());
-      }
-      const Stat st = MeanSd(values);
-      Json per_scene = Json::array();
-      for (const double v : values) per_scene.push_back(Number(v));
-      scores[score] = {{"mean", Number(st.mean)}, {"sd", Number(st.sd)}, {"scenes", st.n}, {"per_scene", per_scene}};
-    }
-    entry["scores"] = scores;
-    configs.push_back(entry);
-  }
-  doc["configs"] = configs;
-  doc["seconds"] = std::chrono::duration<double>(Clock::now() - t0).count();
-  if (opt.json) {
-    std::cout << doc.dump(2) << "\n";
-    return 0;
-  }
-  fmt::print("PARMG map quality: {} simulated scene(s) (seeds {}), {:.0f} s each, at {} m; mean ± sd over scenes\n",
-             scenes.size(), opt.seeds, opt.duration_s, opt.resolution_m);
-  fmt::print("of each scene's mean over its key frames, against the visible ground truth (docs/map-outputs.md)\n\n");
-  fmt::print("{:<20}", "score");
-  for (const Setup& s : setups) fmt::print("{:>18}", s.name);
-  fmt::print("\n");
-  for (const auto& [score, member] : AccuracyScores()) {
-    fmt::print("{:<20}", score);
-    for (const Json& entry : doc["configs"]) {
-      const Json& v = entry["scores"][score];
-      fmt::print("{:>18}", v["mean"].is_null()
-                               ? "-"
-                               : fmt::format("{:.3f} ± {:.3f}", v["mean"].get<double>(), v["sd"].get<double>()));
-    }
-    fmt::print("\n");
-  }
-  fmt::print("\n{:.1f} s in all\n", doc["seconds"].get<double>());
-  return 0;
+  return Report(opt, seeds, setups, results, t0);
 }
 
 }  // namespace parmg::cli
