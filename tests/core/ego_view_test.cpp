@@ -129,19 +129,6 @@ TEST(EgoView, ViewsWiderThanTheWidestWindowAllowsAreRefused) {
   EXPECT_EQ(view.probability.size(), 1U);
 }
 
-TEST(EgoView, LayersWithADeferredDecayAreRefusedUntilItIsApplied) {
-  ScrollingLayers layers(0.5, 64);
-  layers.SetDynamic(layers.Slot(0, 0), 2.0F);
-  layers.ActivateDynamic(layers.Slot(0, 0));
-  layers.DeferDecay(0.5F, 0.01F, 7.0F);
-  EgoGrid view;
-  EXPECT_THROW(RenderEgoView(layers, 0.0, 0.0, 0.0, 5, view), std::logic_error);
-  EXPECT_EQ(layers.DynamicValue(layers.Slot(0, 0)), 1.0F);
-  layers.ApplyDeferredDecay();
-  EXPECT_EQ(layers.dynamic_layer()[layers.Slot(0, 0)], 1.0F);
-  EXPECT_NO_THROW(RenderEgoView(layers, 0.0, 0.0, 0.0, 5, view));
-}
-
 class EgoViewAtLevel : public AtVectorLevel {};
 PARMG_AT_EACH_VECTOR_LEVEL(EgoViewAtLevel);
 

@@ -296,57 +296,26 @@ TEST_P(RasterizerAtLevel, VectorAndScalarCodeGiveTheSameBits) {
 namespace parmg {
 namespace {
 
-// The mapper defers the dynamic decay to the next reader; the result must be the eager one:
-// the same values (to rounding), the same cells forgotten, the clamp never exceeded.
-TEST(ScrollingLayers, DeferredDecayGivesTheValuesOfTheEagerOne) {
-  constexpr float kLimit = 7.0F, kForget = 0.05F;
-  ScrollingLayers eager(0.5, 64), deferred(0.5, 64);
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<float> factor(0.3F, 0.99F), value(-3.0F, 3.0F);
-  std::uniform_int_distribution<std::size_t> slot_of(0, 64 * 64 - 1);
-  std::size_t clamped_writes = 0, deferred_writes = 0;
-  for (int step = 0; step < 300; ++step) {
-    const float f = factor(rng);
-    eager.DecayDynamic(f, kForget);
-    deferred.DeferDecay(f, kForget, kLimit);
-    for (int w = 0; w < 12; ++w) {
-      const std::size_t slot = slot_of(rng) % 700;  // a few hundred slots, written again and again
-      const float v = w == 0 ? 9.0F : value(rng);   // one write a step runs into the clamp
-      const float a = ClampLogOdds(eager.dynamic_layer()[slot] + v, kLimit);
-      eager.SetDynamic(slot, a);  // (no decay deferred in this one: the raw value)
-      if (a != 0.0F) eager.ActivateDynamic(slot);
-      const float b = ClampLogOdds(deferred.DynamicValue(slot) + v, kLimit);
-      deferred.SetDynamic(slot, b);
-      if (b != 0.0F) deferred.ActivateDynamic(slot);
-      ASSERT_LE(std::abs(deferred.DynamicValue(slot)), kLimit) << step;
-      clamped_writes += b == kLimit ? 1 : 0;
-      deferred_writes += deferred.deferred_decay() != 1.0F ? 1 : 0;
-    }
-    if (step % 7 == 6) {  // a reader now and then, right after writes that hit the clamp
-      deferred.ApplyDeferredDecay();
-      for (const std::uint32_t slot : deferred.active_dynamic_slots()) {
-        ASSERT_LE(std::abs(deferred.dynamic_layer()[slot]), kLimit) << step;
-      }
-    }
+// The decay by hand: 2 -> 1 -> 0.5; -0.3 -> -0.15 -> 0.075 < 0.1, forgotten and no longer
+// tracked; a value at the limit stays within it.
+TEST(ScrollingLayers, DecayHalvesForgetsBelowTheThresholdAndUntracks) {
+  ScrollingLayers layers(0.5, 64);
+  const std::size_t a = layers.Slot(0, 0), b = layers.Slot(1, 0), c = layers.Slot(2, 0);
+  for (const auto& [slot, v] : {std::pair<std::size_t, float>{a, 2.0F}, {b, -0.3F}, {c, 7.0F}}) {
+    layers.SetDynamic(slot, v);
+    layers.ActivateDynamic(slot);
   }
-  deferred.ApplyDeferredDecay();
-  EXPECT_EQ(deferred.deferred_decay(), 1.0F);
-  EXPECT_GT(clamped_writes, 100U);
-  EXPECT_GT(deferred_writes, 2000U);
-  std::size_t nonzero = 0, near_threshold = 0;
-  for (std::size_t i = 0; i < 64 * 64; ++i) {
-    const float a = eager.dynamic_layer()[i], b = deferred.dynamic_layer()[i];
-    ASSERT_LE(std::abs(b), kLimit) << i;
-    nonzero += a != 0.0F ? 1 : 0;
-    if (std::abs(std::abs(a) - kForget) < 1e-5F || std::abs(std::abs(b) - kForget) < 1e-5F) {
-      ++near_threshold;  // rounding may decide a value at the threshold either way
-      continue;
-    }
-    ASSERT_NEAR(b, a, 2e-5F * std::max(1.0F, std::abs(a))) << i;
-  }
-  EXPECT_GT(nonzero, 50U);
-  EXPECT_LE(near_threshold, 2U);
-  EXPECT_EQ(deferred.active_dynamic_slots().size(), eager.active_dynamic_slots().size());
+  layers.DecayDynamic(0.5F, 0.1F, 7.0F);
+  EXPECT_EQ(layers.DynamicValue(a), 1.0F);
+  EXPECT_EQ(layers.DynamicValue(b), -0.15F);
+  EXPECT_EQ(layers.DynamicValue(c), 3.5F);
+  EXPECT_EQ(layers.active_dynamic_slots().size(), 3U);
+  layers.DecayDynamic(0.5F, 0.1F, 7.0F);
+  EXPECT_EQ(layers.DynamicValue(a), 0.5F);
+  EXPECT_EQ(layers.DynamicValue(b), 0.0F);
+  EXPECT_EQ(layers.active_dynamic_slots().size(), 2U);
+  layers.DecayDynamic(1.0F, 0.1F, 1.0F);  // a lower limit clamps
+  EXPECT_EQ(layers.DynamicValue(c), 1.0F);
 }
 
 TEST(ScrollingLayers, StepsClearExactlyTheCellsThatEnterAndKeepTheRest) {

@@ -27,9 +27,6 @@ void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double r
                                 std::to_string(layers.side_cells()) + " (at most " + std::to_string(kMaxEgoViewCells) +
                                 " in one below 16384)");
   }
-  if (layers.deferred_decay() != 1.0F) {
-    throw std::logic_error("RenderEgoView: the dynamic layer's decay is deferred; apply it first");
-  }
   const double res = layers.resolution_m();
   out.size_cells = size_cells;
   out.resolution_m = res;

@@ -49,7 +49,6 @@ std::size_t ScrollingLayers::BytesFor(std::int64_t side_cells) {
 }
 
 void ScrollingLayers::Clear() {
-  deferred_ = 1.0F;
   std::fill(static_.begin(), static_.end(), 0.0F);
   std::fill(dynamic_.begin(), dynamic_.end(), 0.0F);
   for (const std::uint32_t slot : active_) active_flag_[slot] = 0;
@@ -135,11 +134,7 @@ void ScrollingLayers::ActivateDynamic(std::size_t slot) {
   active_.push_back(static_cast<std::uint32_t>(slot));
 }
 
-void ScrollingLayers::DecayDynamic(float factor, float forget_below) {
-  ScaleTracked(factor, forget_below, std::numeric_limits<float>::infinity());
-}
-
-void ScrollingLayers::ScaleTracked(float factor, float forget_below, float limit) {
+void ScrollingLayers::DecayDynamic(float factor, float forget_below, float limit) {
   std::size_t keep = 0;
   for (const std::uint32_t slot : active_) {
     float& value = dynamic_[slot];
@@ -151,20 +146,6 @@ void ScrollingLayers::ScaleTracked(float factor, float forget_below, float limit
     }
   }
   active_.resize(keep);
-}
-
-void ScrollingLayers::DeferDecay(float factor, float forget_below, float limit) {
-  deferred_ *= factor;
-  deferred_forget_below_ = forget_below;
-  deferred_limit_ = limit;
-  if (deferred_ < 1e-3F) ApplyDeferredDecay();
-}
-
-void ScrollingLayers::ApplyDeferredDecay() {
-  if (deferred_ == 1.0F) return;
-  // (value / factor) · factor can exceed a clamped value by a rounding step: clamp again.
-  ScaleTracked(deferred_, deferred_forget_below_, deferred_limit_);
-  deferred_ = 1.0F;
 }
 
 }  // namespace parmg

@@ -240,13 +240,11 @@ ScanStats Mapper::Integrate(const RadarScan& scan, const Eigen::Isometry3d& worl
     scrolled_once_ = true;
   }
 
-  // 5. Forget dynamic evidence: L_d <- exp(-Δt/τ) L_d, Δt since the last decay. Deferred: the
-  //    factors multiply until someone reads the layer, and the rasteriser reads and writes
-  //    decayed values meanwhile.
+  // 5. Forget dynamic evidence: L_d <- exp(-Δt/τ) L_d (DecayLogOdds), Δt since the last scan.
   if (last_stamp_us_ != INT64_MIN && scan.stamp_us > last_stamp_us_) {
     const double dt_s = static_cast<double>(scan.stamp_us - last_stamp_us_) * 1e-6;
-    layers_.DeferDecay(static_cast<float>(std::exp(-dt_s / config_.dynamic_tau_s)), config_.dynamic_forget_below,
-                       config_.log_odds_limit);
+    layers_.DecayDynamic(static_cast<float>(std::exp(-dt_s / config_.dynamic_tau_s)), config_.dynamic_forget_below,
+                         config_.log_odds_limit);
   }
 
   // 6. Rasterise into the layers at this scan's own sensor pose.
@@ -384,7 +382,6 @@ void Mapper::RenderEgoView(EgoGrid& out) const {
 
 void Mapper::RenderEgoView(const Eigen::Isometry3d& world_from_ego, EgoGrid& out) const {
   const Eigen::Vector3d reference = world_from_ego * config_.reference_view_in_ego;
-  layers_.ApplyDeferredDecay();
   parmg::RenderEgoView(layers_, reference.x(), reference.y(), YawOf(world_from_ego), ego_size_, out);
   out.stamp_us = last_stamp_us_;
 }

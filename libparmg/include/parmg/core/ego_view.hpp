@@ -34,8 +34,6 @@ struct EgoGrid {
 /// Resizes 'out' only if its size changed. This is the one re-sampling of the accumulated state,
 /// done only when a view is asked for. The window must be below 16384 cells per side and the view
 /// at most kMaxEgoViewCells (the overlay's candidate cells rely on it); std::invalid_argument else.
-/// The layers' dynamic decay must not be deferred (ScrollingLayers::ApplyDeferredDecay; the
-/// Mapper does it): std::logic_error else.
 /// Probabilities are Logistic(ShownLogOdds(static, dynamic)) (parmg/core/rules.hpp); the vector
 /// kernels (AVX2, AVX-512) give bit-identical results.
 void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double reference_y_m, double yaw_rad,

@@ -46,9 +46,8 @@ class PolarRasterizer {
   PolarRasterizer& operator=(PolarRasterizer&&) noexcept;
 
   /// Adds the evidence of one scan to 'layers' (static: occupied static + free; dynamic: occupied
-  /// dynamic; the dynamic layer must already be decayed to this scan's time, or its decay
-  /// deferred), each touched cell by UpdateLogOdds (parmg/core/rules.hpp). Occupied evidence
-  /// replaces free evidence in its cells.
+  /// dynamic; the dynamic layer must already be decayed to this scan's time), each touched cell by UpdateLogOdds
+  /// (parmg/core/rules.hpp). Occupied evidence replaces free evidence in its cells.
   RasterStats Apply(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers, float limit);
 
   /// Appends to 'out' the layer slots that the last Apply gave static occupied evidence.

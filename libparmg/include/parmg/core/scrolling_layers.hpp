@@ -71,36 +71,22 @@ class ScrollingLayers {
 
   [[nodiscard]] float* static_layer() { return static_.data(); }
   [[nodiscard]] const float* static_layer() const { return static_.data(); }
-  /// The dynamic layer's raw values: the decayed values divided by deferred_decay() (they are the
-  /// values themselves when no decay is deferred). Written only through SetDynamic, so that every
-  /// non-zero value is tracked (ActivateDynamic) and read right while a decay is deferred.
+  /// The dynamic layer. Written only through SetDynamic, so that every non-zero value is tracked
+  /// (ActivateDynamic).
   [[nodiscard]] const float* dynamic_layer() const { return dynamic_.data(); }
 
   /// Marks a dynamic slot as holding a non-zero value (so DecayDynamic visits it). Idempotent.
   /// Every non-zero dynamic value must be marked: scrolling and decay visit only marked slots.
   void ActivateDynamic(std::size_t slot);
-  /// Multiplies every non-zero dynamic value by 'factor' in (0, 1]; values whose magnitude falls
-  /// below 'forget_below' become exactly 0 (unknown) and are no longer visited. The mapper uses
-  /// DeferDecay; this eager form stays as the reference the deferred one is tested against.
-  void DecayDynamic(float factor, float forget_below);
-  /// The same decay, deferred: the factors of successive calls multiply into one that the next
-  /// ApplyDeferredDecay applies to every tracked value at once (also applied here once it falls
-  /// below 1e-3, so stored values stay well scaled). Until then DynamicValue and SetDynamic read
-  /// and write the decayed values; the raw layer holds them divided by deferred_decay().
-  /// 'forget_below' and 'limit' must not change while a decay is deferred.
-  void DeferDecay(float factor, float forget_below, float limit);
-  /// Applies the deferred factor: value·factor, clamped to ±limit, 0 (and no longer tracked)
-  /// below forget_below. Afterwards the raw layer holds the decayed values.
-  void ApplyDeferredDecay();
-  /// The product of the deferred factors (1: the raw layer holds the values).
-  [[nodiscard]] float deferred_decay() const { return deferred_; }
-  /// The decayed value of a dynamic slot: what ApplyDeferredDecay would leave there.
-  [[nodiscard]] float DynamicValue(std::size_t slot) const {
-    if (deferred_ == 1.0F) return dynamic_[slot];
-    return DecayLogOdds(dynamic_[slot], deferred_, deferred_limit_, deferred_forget_below_);
-  }
-  /// Sets the decayed value of a dynamic slot (call ActivateDynamic for a non-zero one).
-  void SetDynamic(std::size_t slot, float value) { dynamic_[slot] = deferred_ == 1.0F ? value : value / deferred_; }
+  /// DecayLogOdds (parmg/core/rules.hpp) on every non-zero dynamic value: value·factor with
+  /// 'factor' in (0, 1], clamped to ±limit; values whose magnitude falls below 'forget_below'
+  /// become exactly 0 (unknown) and are no longer visited. The mapper calls it once per scan
+  /// (docs/architecture.md says why not once per view).
+  void DecayDynamic(float factor, float forget_below, float limit);
+  /// The value of a dynamic slot.
+  [[nodiscard]] float DynamicValue(std::size_t slot) const { return dynamic_[slot]; }
+  /// Sets the value of a dynamic slot (call ActivateDynamic for a non-zero one).
+  void SetDynamic(std::size_t slot, float value) { dynamic_[slot] = value; }
   /// The slots whose dynamic value is not 0, in no particular order.
   [[nodiscard]] const std::vector<std::uint32_t>& active_dynamic_slots() const { return active_; }
 
@@ -117,7 +103,6 @@ class ScrollingLayers {
   // and ring rows [first_row, first_row + rows) (both wrapping).
   void ForgetDynamic(std::int64_t first_col, std::int64_t cols, std::int64_t first_row, std::int64_t rows);
   // Tracked values <- clamp(value · factor, lo, hi); those below forget_below become 0, untracked.
-  void ScaleTracked(float factor, float forget_below, float limit);
 
   double resolution_m_;
   std::int64_t side_;
@@ -125,8 +110,6 @@ class ScrollingLayers {
   std::int64_t origin_y_ = 0;
   std::vector<float, LayerAllocator<float>> static_;
   std::vector<float, LayerAllocator<float>> dynamic_;
-  float deferred_ = 1.0F;  // product of deferred decay factors
-  float deferred_forget_below_ = 0.0F, deferred_limit_ = 0.0F;
   std::vector<std::uint32_t> active_;                                    // slots with a non-zero dynamic value
   std::vector<std::uint8_t, LayerAllocator<std::uint8_t>> active_flag_;  // 1 if the slot is in active_
 };

@@ -99,14 +99,8 @@ class Mapper {
   void RenderEgoView(EgoGrid& out) const;
   void RenderEgoView(const Eigen::Isometry3d& world_from_ego, EgoGrid& out) const;
 
-  /// The accumulated layers, with the dynamic layer decayed to the last integrated scan. The
-  /// reference holds until the next Integrate (which may defer a decay again). This and the ego
-  /// views apply the deferred decay, so, although const, they must not run concurrently with
-  /// each other on one Mapper (the Mapper is not meant to be shared between threads).
-  [[nodiscard]] const ScrollingLayers& layers() const {
-    layers_.ApplyDeferredDecay();
-    return layers_;
-  }
+  /// The accumulated layers, with the dynamic layer decayed to the last integrated scan.
+  [[nodiscard]] const ScrollingLayers& layers() const { return layers_; }
   [[nodiscard]] const MapperConfig& config() const { return config_; }
 
  private:
@@ -131,9 +125,7 @@ class Mapper {
   MapperConfig config_;
   RadarFilter filter_;
   std::int64_t ego_size_;
-  // Mutable for the dynamic decay, which Integrate defers to the next reader (layers(), an
-  // ego view): applied once per view instead of once per scan, with the same result.
-  mutable ScrollingLayers layers_;
+  ScrollingLayers layers_;
   std::vector<Sensor> sensors_;
   std::map<std::string, std::size_t> sensor_index_;
   std::array<bool, 256> moving_dyn_prop_{};
