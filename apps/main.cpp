@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "exit_codes.hpp"
 #include "parmg/core/error.hpp"
 
 namespace parmg::cli {
@@ -68,16 +69,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  try {
+  return parmg::app::RunWithExitCodes([&] {
     for (const auto& [sub, action] : actions) {
       if (sub->parsed()) return action();
     }
     return 2;
-  } catch (const parmg::InputError& e) {
-    std::cerr << "parmg: error: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "parmg: internal error: " << e.what() << "\n";
-    return 3;
-  }
+  });
 }

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../exit_codes.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
 #include "synthetic_load.hpp"
@@ -38,7 +39,7 @@ int main(int argc, char** argv) {
     std::cerr << "usage: parmg_bench_engine CONFIG EDGE_M FRAMES SEED RESOLUTION_M... [--set KEY=VALUE]...\n";
     return 2;
   }
-  try {
+  return parmg::app::RunWithExitCodes([&] {
     // `parmg bench --set`, passed on: the resolutions end at the first --set.
     std::vector<double> resolutions;
     std::vector<std::string> sets;
@@ -104,11 +105,5 @@ int main(int argc, char** argv) {
     }
     std::cout << out.dump() << "\n";
     return 0;
-  } catch (const parmg::InputError& e) {
-    std::cerr << "parmg: error: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "parmg: internal error: " << e.what() << "\n";
-    return 3;
-  }
+  });
 }
