@@ -73,6 +73,7 @@ target_link_libraries(parmg_mapping PUBLIC parmg_core parmg_model)
 
 add_library(parmg_io
   src/io/config_file.cpp
+  src/io/config_keys.cpp
   src/io/ground_truth.cpp
   src/io/map_exports.cpp
   src/io/map_writers.cpp

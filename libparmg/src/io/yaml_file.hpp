@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Internal to parmg_io: loading a YAML file with errors that name it.
+// Internal to parmg_io: loading a YAML file with errors that name it, and a value as errors show it.
 #pragma once
 
 #include <filesystem>
@@ -22,6 +22,17 @@ inline YAML::Node LoadYamlFile(const std::filesystem::path& path, const std::str
   } catch (const YAML::Exception& e) {
     throw InputError(path.string() + ": not valid YAML: " + e.what());
   }
+}
+
+/// A value as it was written, for error messages: scalars verbatim, lists and maps in flow style.
+inline std::string YamlText(const YAML::Node& node) {
+  if (node.IsScalar()) return node.Scalar();
+  if (node.IsNull()) return "nothing";
+  YAML::Emitter e;
+  e.SetSeqFormat(YAML::Flow);
+  e.SetMapFormat(YAML::Flow);
+  e << node;
+  return e.c_str();
 }
 
 }  // namespace parmg

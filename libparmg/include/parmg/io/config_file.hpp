@@ -45,7 +45,7 @@ struct ConfigFile {
 
 /// One config key, declared once: the YAML reader, `--set`, the "did you mean" suggestions, the
 /// effective configuration in summary.json and docs/config.md's key list all come from its entry
-/// (the tables are in config_file.cpp). 'Target' is the struct the key fills: ConfigFile for the
+/// (the tables are in config_keys.cpp). 'Target' is the struct the key fills: ConfigFile for the
 /// host's keys, SensorMount for the keys of one `sensors:` item. Sensor-model params are not here:
 /// they pass through as ModelParams and the model validates them.
 template <typename Target>
