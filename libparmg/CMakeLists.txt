@@ -93,7 +93,9 @@ target_compile_definitions(parmg_io PRIVATE OCTOMAP_NODEBUGOUT)
 add_library(parmg_sim
   src/sim/lidar_sim.cpp
   src/sim/radar_sim.cpp
+  src/sim/scene_truth.cpp
   src/sim/simulate.cpp
+  src/sim/simulate_scene.cpp
   src/sim/street_scene.cpp
   src/sim/world.cpp
 )
