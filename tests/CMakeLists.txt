@@ -27,6 +27,7 @@ add_executable(parmg_unit_tests
   unit/plugin_loader_test.cpp
   unit/radar_ism_test.cpp
   unit/radar_pcd_test.cpp
+  unit/radar_pcd_fields_test.cpp
   unit/sequence_dir_test.cpp
   unit/radar_sim_test.cpp
   unit/sim_dataset_test.cpp
