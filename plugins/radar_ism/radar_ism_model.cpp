@@ -242,30 +242,33 @@ class RadarIsmModel final : public SensorModel {
 
   static RadarIsmParams Read(const ModelParams& in) {
     RadarIsmParams p;
-    p.sigma_range_near_m = in.Number("sigma_range_near_m", p.sigma_range_near_m);
-    p.sigma_range_far_m = in.Number("sigma_range_far_m", p.sigma_range_far_m);
+    using P = RadarIsmParams;
+    ism::ReadNumbers(in, p,
+                     {{"sigma_range_near_m", &P::sigma_range_near_m}, {"sigma_range_far_m", &P::sigma_range_far_m}});
     p.sigma_azimuth_near_at_deg = in.Numbers("sigma_azimuth_near_at_deg", p.sigma_azimuth_near_at_deg);
     p.sigma_azimuth_near_deg = in.Numbers("sigma_azimuth_near_deg", p.sigma_azimuth_near_deg);
-    p.sigma_azimuth_far_deg = in.Number("sigma_azimuth_far_deg", p.sigma_azimuth_far_deg);
-    p.near_half_fov_deg = in.Number("near_half_fov_deg", p.near_half_fov_deg);
+    ism::ReadNumbers(
+        in, p, {{"sigma_azimuth_far_deg", &P::sigma_azimuth_far_deg}, {"near_half_fov_deg", &P::near_half_fov_deg}});
     p.near_range_at_deg = in.Numbers("near_range_at_deg", p.near_range_at_deg);
     p.near_range_m = in.Numbers("near_range_m", p.near_range_m);
-    p.far_half_fov_deg = in.Number("far_half_fov_deg", p.far_half_fov_deg);
-    p.far_range_m = in.Number("far_range_m", p.far_range_m);
-    p.max_range_m = in.Number("max_range_m", p.max_range_m);
-    p.k_sigma = in.Number("k_sigma", p.k_sigma);
-    p.p_hit = in.Number("p_hit", p.p_hit);
-    p.rcs_0_dbsm = in.Number("rcs_0_dbsm", p.rcs_0_dbsm);
-    p.rcs_scale_db = in.Number("rcs_scale_db", p.rcs_scale_db);
-    p.p_free_near = in.Number("p_free_near", p.p_free_near);
-    p.free_range_scale_m = in.Number("free_range_scale_m", p.free_range_scale_m);
-    p.max_cone_gap_deg = in.Number("max_cone_gap_deg", p.max_cone_gap_deg);
+    ism::ReadNumbers(in, p,
+                     {{"far_half_fov_deg", &P::far_half_fov_deg},
+                      {"far_range_m", &P::far_range_m},
+                      {"max_range_m", &P::max_range_m},
+                      {"k_sigma", &P::k_sigma},
+                      {"p_hit", &P::p_hit},
+                      {"rcs_0_dbsm", &P::rcs_0_dbsm},
+                      {"rcs_scale_db", &P::rcs_scale_db},
+                      {"p_free_near", &P::p_free_near},
+                      {"free_range_scale_m", &P::free_range_scale_m},
+                      {"max_cone_gap_deg", &P::max_cone_gap_deg}});
     p.free_beam_k_sigma = in.Number("free_beam_k_sigma", p.k_sigma);
     p.occupied_k_sigma = in.Number("occupied_k_sigma", p.k_sigma);
-    p.spread_sigma_azimuth_deg = in.Number("spread_sigma_azimuth_deg", p.spread_sigma_azimuth_deg);
-    p.penetration = in.Number("penetration", p.penetration);
-    p.block_rcs_dbsm = in.Number("block_rcs_dbsm", p.block_rcs_dbsm);
-    p.beam_min_rcs_dbsm = in.Number("beam_min_rcs_dbsm", p.beam_min_rcs_dbsm);
+    ism::ReadNumbers(in, p,
+                     {{"spread_sigma_azimuth_deg", &P::spread_sigma_azimuth_deg},
+                      {"penetration", &P::penetration},
+                      {"block_rcs_dbsm", &P::block_rcs_dbsm},
+                      {"beam_min_rcs_dbsm", &P::beam_min_rcs_dbsm}});
     const std::string empty_area = in.String("empty_area", "penetrating");
     if (empty_area == "line_of_sight") {
       p.penetration = 0.0;  // the LiDAR-style empty area: beams end at the first target
@@ -278,31 +281,31 @@ class RadarIsmModel final : public SensorModel {
     } else if (accuracy != "datasheet") {
       in.Throw("accuracy", "must be 'datasheet' or 'rms_codes', got '" + accuracy + "'");
     }
-    p.p_min = in.Number("p_min", p.p_min);
-    p.p_max = in.Number("p_max", p.p_max);
-    p.azimuth_step_deg = in.Number("azimuth_step_deg", p.azimuth_step_deg);
-    p.range_step_m = in.Number("range_step_m", p.range_step_m);
-    p.patch_bins_per_sigma = in.Number("patch_bins_per_sigma", p.patch_bins_per_sigma);
+    ism::ReadNumbers(in, p,
+                     {{"p_min", &P::p_min},
+                      {"p_max", &P::p_max},
+                      {"azimuth_step_deg", &P::azimuth_step_deg},
+                      {"range_step_m", &P::range_step_m},
+                      {"patch_bins_per_sigma", &P::patch_bins_per_sigma}});
     in.CheckAllUsed();
 
-    auto positive = [&](const char* key, double v) { ism::RequirePositive(in, key, v); };
-    positive("sigma_range_near_m", p.sigma_range_near_m);
-    positive("sigma_range_far_m", p.sigma_range_far_m);
-    positive("sigma_azimuth_far_deg", p.sigma_azimuth_far_deg);
-    for (const double v : p.sigma_azimuth_near_deg) positive("sigma_azimuth_near_deg", v);
-    positive("near_half_fov_deg", p.near_half_fov_deg);
-    positive("far_half_fov_deg", p.far_half_fov_deg);
-    positive("far_range_m", p.far_range_m);
-    positive("max_range_m", p.max_range_m);
-    positive("k_sigma", p.k_sigma);
-    positive("rcs_scale_db", p.rcs_scale_db);
-    positive("free_range_scale_m", p.free_range_scale_m);
-    positive("azimuth_step_deg", p.azimuth_step_deg);
-    positive("range_step_m", p.range_step_m);
-    positive("patch_bins_per_sigma", p.patch_bins_per_sigma);
-    positive("max_cone_gap_deg", p.max_cone_gap_deg);
-    positive("free_beam_k_sigma", p.free_beam_k_sigma);
-    positive("occupied_k_sigma", p.occupied_k_sigma);
+    ism::RequirePositive(in, {{"sigma_range_near_m", p.sigma_range_near_m},
+                              {"sigma_range_far_m", p.sigma_range_far_m},
+                              {"sigma_azimuth_far_deg", p.sigma_azimuth_far_deg}});
+    for (const double v : p.sigma_azimuth_near_deg) ism::RequirePositive(in, "sigma_azimuth_near_deg", v);
+    ism::RequirePositive(in, {{"near_half_fov_deg", p.near_half_fov_deg},
+                              {"far_half_fov_deg", p.far_half_fov_deg},
+                              {"far_range_m", p.far_range_m},
+                              {"max_range_m", p.max_range_m},
+                              {"k_sigma", p.k_sigma},
+                              {"rcs_scale_db", p.rcs_scale_db},
+                              {"free_range_scale_m", p.free_range_scale_m},
+                              {"azimuth_step_deg", p.azimuth_step_deg},
+                              {"range_step_m", p.range_step_m},
+                              {"patch_bins_per_sigma", p.patch_bins_per_sigma},
+                              {"max_cone_gap_deg", p.max_cone_gap_deg},
+                              {"free_beam_k_sigma", p.free_beam_k_sigma},
+                              {"occupied_k_sigma", p.occupied_k_sigma}});
     if (!(p.spread_sigma_azimuth_deg > 0.0))
       in.Throw("spread_sigma_azimuth_deg", "must be a positive number of degrees (.inf: off)");
     if (p.occupied_k_sigma > p.k_sigma) in.Throw("occupied_k_sigma", "must not exceed k_sigma");

@@ -87,34 +87,33 @@ class UmrrIsmModel final : public SensorModel {
  private:
   static UmrrParams Read(const ModelParams& in) {
     UmrrParams p;
-    p.half_fov_deg = in.Number("half_fov_deg", p.half_fov_deg);
-    p.max_range_m = in.Number("max_range_m", p.max_range_m);
-    p.sigma_range_m = in.Number("sigma_range_m", p.sigma_range_m);
-    p.sigma_range_fraction = in.Number("sigma_range_fraction", p.sigma_range_fraction);
-    p.sigma_azimuth_deg = in.Number("sigma_azimuth_deg", p.sigma_azimuth_deg);
-    p.min_z_m = in.Number("min_z_m", p.min_z_m);
-    p.max_z_m = in.Number("max_z_m", p.max_z_m);
-    p.k_sigma = in.Number("k_sigma", p.k_sigma);
-    p.p_hit = in.Number("p_hit", p.p_hit);
-    p.rcs_reference_m2 = in.Number("rcs_reference_m2", p.rcs_reference_m2);
-    p.rcs_weight_min = in.Number("rcs_weight_min", p.rcs_weight_min);
-    p.p_free = in.Number("p_free", p.p_free);
-    p.azimuth_step_deg = in.Number("azimuth_step_deg", p.azimuth_step_deg);
-    p.range_step_m = in.Number("range_step_m", p.range_step_m);
-    p.patch_bins_per_sigma = in.Number("patch_bins_per_sigma", p.patch_bins_per_sigma);
+    using P = UmrrParams;
+    ism::ReadNumbers(in, p,
+                     {{"half_fov_deg", &P::half_fov_deg},
+                      {"max_range_m", &P::max_range_m},
+                      {"sigma_range_m", &P::sigma_range_m},
+                      {"sigma_range_fraction", &P::sigma_range_fraction},
+                      {"sigma_azimuth_deg", &P::sigma_azimuth_deg},
+                      {"min_z_m", &P::min_z_m},
+                      {"max_z_m", &P::max_z_m},
+                      {"k_sigma", &P::k_sigma},
+                      {"p_hit", &P::p_hit},
+                      {"rcs_reference_m2", &P::rcs_reference_m2},
+                      {"rcs_weight_min", &P::rcs_weight_min},
+                      {"p_free", &P::p_free},
+                      {"azimuth_step_deg", &P::azimuth_step_deg},
+                      {"range_step_m", &P::range_step_m},
+                      {"patch_bins_per_sigma", &P::patch_bins_per_sigma}});
     in.CheckAllUsed();
-    for (const auto& [key, v] :
-         std::vector<std::pair<const char*, double>>{{"half_fov_deg", p.half_fov_deg},
-                                                     {"max_range_m", p.max_range_m},
-                                                     {"sigma_range_m", p.sigma_range_m},
-                                                     {"sigma_azimuth_deg", p.sigma_azimuth_deg},
-                                                     {"k_sigma", p.k_sigma},
-                                                     {"rcs_reference_m2", p.rcs_reference_m2},
-                                                     {"azimuth_step_deg", p.azimuth_step_deg},
-                                                     {"range_step_m", p.range_step_m},
-                                                     {"patch_bins_per_sigma", p.patch_bins_per_sigma}}) {
-      ism::RequirePositive(in, key, v);
-    }
+    ism::RequirePositive(in, {{"half_fov_deg", p.half_fov_deg},
+                              {"max_range_m", p.max_range_m},
+                              {"sigma_range_m", p.sigma_range_m},
+                              {"sigma_azimuth_deg", p.sigma_azimuth_deg},
+                              {"k_sigma", p.k_sigma},
+                              {"rcs_reference_m2", p.rcs_reference_m2},
+                              {"azimuth_step_deg", p.azimuth_step_deg},
+                              {"range_step_m", p.range_step_m},
+                              {"patch_bins_per_sigma", p.patch_bins_per_sigma}});
     if (!(p.sigma_range_fraction >= 0.0 && p.sigma_range_fraction < 0.5))
       in.Throw("sigma_range_fraction", "must lie in [0, 0.5)");
     ism::RequireHalfFov(in, "half_fov_deg", p.half_fov_deg);

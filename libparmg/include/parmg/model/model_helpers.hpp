@@ -10,7 +10,9 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "parmg/core/radar_scan.hpp"
@@ -110,10 +112,22 @@ void ForAzimuthBins(const PolarGrid& grid, double a0_rad, double a1_rad, F&& f) 
   for (double k = lo; k <= hi; k += 1.0) f(static_cast<std::uint32_t>(k));
 }
 
+/// Reads each number key into its member of 'p' in the order given, the member's value as the
+/// default (ModelParams::Number): a params struct's defaults stay in its initialisers.
+template <typename Params>
+void ReadNumbers(const ModelParams& in, Params& p,
+                 std::initializer_list<std::pair<const char*, double Params::*>> keys) {
+  for (const auto& [key, member] : keys) p.*member = in.Number(key, p.*member);
+}
+
 /// Parameter checks with the messages users see (ModelParams::Throw names the key). Call them
 /// after CheckAllUsed, so a misspelt key is reported as that rather than as a bad value.
 inline void RequirePositive(const ModelParams& in, const char* key, double value) {
   if (!(std::isfinite(value) && value > 0.0)) in.Throw(key, "must be a positive number, got " + std::to_string(value));
+}
+/// RequirePositive on each (key, value) in turn: the first that is not positive is reported.
+inline void RequirePositive(const ModelParams& in, std::initializer_list<std::pair<const char*, double>> values) {
+  for (const auto& [key, value] : values) RequirePositive(in, key, value);
 }
 /// An occupied probability: above 0.5 (evidence for occupied), below 1 (finite log-odds).
 inline void RequireHitProbability(const ModelParams& in, const char* key, double p) {
