@@ -13,8 +13,6 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <pcl/PCLPointCloud2.h>
-#include <pcl/io/pcd_io.h>
 
 #include "parmg/io/radar_pcd.hpp"
 #include "radar_pcd_fixture.hpp"
@@ -298,14 +296,8 @@ TEST_F(RadarPcdFiles, WriteThenReadRoundTripsInEveryDataFormat) {
   EXPECT_EQ(fs::file_size(binary), 4096U + 43U * 2U);
   EXPECT_EQ(Slurp(binary).rfind(HandHeader(NuScenesLayout(), 2), 0), 0U) << "the header of the real files";
 
-  pcl::PCDReader reader;
-  pcl::PCLPointCloud2 cloud;
-  ASSERT_EQ(reader.read(binary.string(), cloud), 0);
-  pcl::PCDWriter writer;
-  const fs::path ascii = dir_ / "written_ascii.pcd";
-  const fs::path compressed = dir_ / "written_compressed.pcd";
-  ASSERT_EQ(writer.writeASCII(ascii.string(), cloud, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), 9), 0);
-  ASSERT_EQ(writer.writeBinaryCompressed(compressed.string(), cloud), 0);
+  fs::path ascii, compressed;
+  ASSERT_NO_FATAL_FAILURE(WritePclCopies(binary, "written", ascii, compressed));
 
   for (const auto& [path, decoder] :
        {std::pair{binary, PcdBodyDecoder::kNuScenesRecord}, std::pair{ascii, PcdBodyDecoder::kPcl},

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // What the PCD reader's tests share (radar_pcd_test.cpp, radar_pcd_fields_test.cpp): the three
 // real nuScenes sweeps of the fixtures and RadarPcdFiles, a scratch folder to write variants of
-// them into with the checks of an expected error.
+// them into with the checks of an expected error, and PCL's own ascii and binary_compressed copies.
 #pragma once
 
 #include <filesystem>
@@ -10,6 +10,8 @@
 #include <utility>
 
 #include <gtest/gtest.h>
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
 
 #include "files.hpp"
 #include "parmg/core/error.hpp"
@@ -60,6 +62,21 @@ class RadarPcdFiles : public ::testing::Test {
       EXPECT_NE(what.find(phrase), std::string::npos) << what;
       EXPECT_EQ(what.find('\n'), std::string::npos) << "one line: " << what;
     }
+  }
+
+  // PCL's own copies of 'source' (read by PCL, written by its writer): ascii with 9 digits as
+  // <stem>_ascii.pcd and binary_compressed as <stem>_compressed.pcd. Call it inside
+  // ASSERT_NO_FATAL_FAILURE.
+  void WritePclCopies(const std::filesystem::path& source, const std::string& stem, std::filesystem::path& ascii,
+                      std::filesystem::path& compressed) const {
+    pcl::PCDReader reader;
+    pcl::PCLPointCloud2 cloud;
+    ASSERT_EQ(reader.read(source.string(), cloud), 0);
+    ascii = dir_ / (stem + "_ascii.pcd");
+    compressed = dir_ / (stem + "_compressed.pcd");
+    pcl::PCDWriter writer;
+    ASSERT_EQ(writer.writeASCII(ascii.string(), cloud, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), 9), 0);
+    ASSERT_EQ(writer.writeBinaryCompressed(compressed.string(), cloud), 0);
   }
 
   const test::TempDir tmp_{"pcd"};

@@ -18,8 +18,6 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <pcl/PCLPointCloud2.h>
-#include <pcl/io/pcd_io.h>
 
 #include "parmg/core/error.hpp"
 #include "parmg/core/radar_filter.hpp"
@@ -157,14 +155,8 @@ TEST(RadarPcdNames, ParsesNuScenesFileNames) {
 
 TEST_F(RadarPcdFiles, AsciiAndBinaryCompressedReadTheSameValues) {
   // Both variants written by PCL's own writer from the real binary file.
-  pcl::PCDReader reader;
-  pcl::PCLPointCloud2 cloud;
-  ASSERT_EQ(reader.read(kFront.string(), cloud), 0);
-  const fs::path ascii = dir_ / "front_ascii.pcd";
-  const fs::path compressed = dir_ / "front_compressed.pcd";
-  pcl::PCDWriter writer;
-  ASSERT_EQ(writer.writeASCII(ascii.string(), cloud, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), 9), 0);
-  ASSERT_EQ(writer.writeBinaryCompressed(compressed.string(), cloud), 0);
+  fs::path ascii, compressed;
+  ASSERT_NO_FATAL_FAILURE(WritePclCopies(kFront, "front", ascii, compressed));
 
   const RadarPcd binary = ReadRadarPcd(kFront);
   for (const fs::path& path : {ascii, compressed}) {
@@ -287,14 +279,8 @@ TEST_F(RadarPcdFiles, UnpaddedBinaryIsFine) {
 }
 
 TEST_F(RadarPcdFiles, CorruptAsciiAndCompressedBlocks) {
-  pcl::PCDReader reader;
-  pcl::PCLPointCloud2 cloud;
-  ASSERT_EQ(reader.read(kFront.string(), cloud), 0);
-  pcl::PCDWriter writer;
-  const fs::path ascii = dir_ / "a.pcd";
-  const fs::path compressed = dir_ / "c.pcd";
-  ASSERT_EQ(writer.writeASCII(ascii.string(), cloud, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), 9), 0);
-  ASSERT_EQ(writer.writeBinaryCompressed(compressed.string(), cloud), 0);
+  fs::path ascii, compressed;
+  ASSERT_NO_FATAL_FAILURE(WritePclCopies(kFront, "corrupt", ascii, compressed));
 
   const std::string a = Slurp(ascii);
   const std::size_t half = a.find('\n', a.find("DATA ascii\n") + 2000);
