@@ -73,6 +73,7 @@ target_link_libraries(parmg_mapping PUBLIC parmg_core parmg_model)
 
 add_library(parmg_io
   src/io/config_file.cpp
+  src/io/config_keys.cpp
   src/io/ground_truth.cpp
   src/io/map_exports.cpp
   src/io/map_writers.cpp
@@ -92,7 +93,9 @@ target_compile_definitions(parmg_io PRIVATE OCTOMAP_NODEBUGOUT)
 add_library(parmg_sim
   src/sim/lidar_sim.cpp
   src/sim/radar_sim.cpp
+  src/sim/scene_truth.cpp
   src/sim/simulate.cpp
+  src/sim/simulate_scene.cpp
   src/sim/street_scene.cpp
   src/sim/world.cpp
 )
