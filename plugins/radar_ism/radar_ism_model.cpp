@@ -30,15 +30,7 @@ constexpr double kRmsCodeMetres[31] = {0.005, 0.006, 0.008, 0.011, 0.014, 0.018,
                                        0.081, 0.105, 0.135, 0.174, 0.224, 0.288, 0.371, 0.478, 0.616, 0.794, 1.023,
                                        1.317, 1.697, 2.187, 2.817, 3.630, 4.676, 6.025, 7.762, 10.000};
 
-// Piecewise-linear y(x) through (xs, ys), constant beyond the ends; xs ascending.
-double Interpolate(const std::vector<double>& xs, const std::vector<double>& ys, double x) {
-  if (x <= xs.front()) return ys.front();
-  if (x >= xs.back()) return ys.back();
-  const auto it = std::upper_bound(xs.begin(), xs.end(), x);
-  const std::size_t i = static_cast<std::size_t>(it - xs.begin());
-  const double f = (x - xs[i - 1]) / (xs[i] - xs[i - 1]);
-  return ys[i - 1] + f * (ys[i] - ys[i - 1]);
-}
+using ism::PiecewiseLinear;
 
 }  // namespace
 
@@ -148,15 +140,16 @@ class RadarIsmModel final : public SensorModel {
       const auto [r, a] = ism::ToPolar(d);
       const double abs_deg = Degrees(std::abs(a));
       const bool near =
-          abs_deg <= p_.near_half_fov_deg && r <= Interpolate(p_.near_range_at_deg, p_.near_range_m, abs_deg);
+          abs_deg <= p_.near_half_fov_deg && r <= PiecewiseLinear(p_.near_range_at_deg, p_.near_range_m, abs_deg);
       const bool far = abs_deg <= p_.far_half_fov_deg && r <= p_.far_range_m;
       if (!(near || far) || r > p_.max_range_m || r <= 0.0) continue;  // evidence only inside the field of view
       Target t;
       t.range_m = r;
       t.azimuth_rad = a;
       t.sigma_range_m = near ? p_.sigma_range_near_m : p_.sigma_range_far_m;
-      t.sigma_azimuth_rad = Radians(near ? Interpolate(p_.sigma_azimuth_near_at_deg, p_.sigma_azimuth_near_deg, abs_deg)
-                                         : p_.sigma_azimuth_far_deg);
+      t.sigma_azimuth_rad =
+          Radians(near ? PiecewiseLinear(p_.sigma_azimuth_near_at_deg, p_.sigma_azimuth_near_deg, abs_deg)
+                       : p_.sigma_azimuth_far_deg);
       if (p_.accuracy_from_rms && d.x_rms >= 0 && d.x_rms < 31 && d.y_rms >= 0 && d.y_rms < 31 &&
           (d.x_rms != 0 || d.y_rms != 0)) {
         // Var along the bearing and across it from the sensor-frame x/y deviations.
@@ -342,7 +335,7 @@ class RadarIsmModel final : public SensorModel {
   [[nodiscard]] double Coverage(double abs_azimuth_rad) const {
     const double deg = Degrees(abs_azimuth_rad);
     double r = 0.0;
-    if (deg <= p_.near_half_fov_deg) r = Interpolate(p_.near_range_at_deg, p_.near_range_m, deg);
+    if (deg <= p_.near_half_fov_deg) r = PiecewiseLinear(p_.near_range_at_deg, p_.near_range_m, deg);
     if (deg <= p_.far_half_fov_deg) r = std::max(r, p_.far_range_m);
     return std::min(r, p_.max_range_m);
   }

@@ -17,6 +17,7 @@
 #include "parmg/core/error.hpp"
 #include "parmg/core/grid_walk.hpp"
 #include "parmg/io/map_writers.hpp"
+#include "parmg/model/model_helpers.hpp"
 #include "yaml_file.hpp"
 
 namespace parmg {
@@ -178,16 +179,7 @@ void ForEachViewCell(const EgoGrid& view, F&& f) {
 double RadarFieldOfView::RangeAt(double deg) const {
   double r = 0.0;
   if (deg <= near_half_fov_deg && !near_range_at_deg.empty()) {
-    const auto& xs = near_range_at_deg;
-    const auto& ys = near_range_m;
-    if (deg <= xs.front()) {
-      r = ys.front();
-    } else if (deg >= xs.back()) {
-      r = ys.back();
-    } else {
-      const std::size_t i = static_cast<std::size_t>(std::upper_bound(xs.begin(), xs.end(), deg) - xs.begin());
-      r = ys[i - 1] + (deg - xs[i - 1]) / (xs[i] - xs[i - 1]) * (ys[i] - ys[i - 1]);
-    }
+    r = ism::PiecewiseLinear(near_range_at_deg, near_range_m, deg);  // the reference model's own table lookup
   }
   if (deg <= far_half_fov_deg) r = std::max(r, far_range_m);
   return std::min(r, range_gate_m);

@@ -26,6 +26,17 @@ namespace parmg::ism {
 using parmg::Logit;
 using parmg::Probability;
 
+/// Piecewise-linear y(x) through (xs, ys), constant beyond the ends; xs ascending and as long
+/// as ys, at least one point (a datasheet's range-over-azimuth table, say).
+inline double PiecewiseLinear(const std::vector<double>& xs, const std::vector<double>& ys, double x) {
+  if (x <= xs.front()) return ys.front();
+  if (x >= xs.back()) return ys.back();
+  const auto it = std::upper_bound(xs.begin(), xs.end(), x);
+  const std::size_t i = static_cast<std::size_t>(it - xs.begin());
+  const double f = (x - xs[i - 1]) / (xs[i] - xs[i - 1]);
+  return ys[i - 1] + f * (ys[i] - ys[i - 1]);
+}
+
 inline constexpr double kRadiansPerDegree = M_PI / 180.0;
 
 /// Degrees to radians and back. Degrees() divides by the same factor Radians() multiplies by, so
