@@ -38,6 +38,27 @@ if(PARMG_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${PARMG_CCACHE}")
 endif()
 
+# The install tree: bin/parmg, the plugins in lib/parmg/plugins, the presets in share/parmg/config,
+# and the plugin SDK (headers, parmg::model_api, parmg::core, the CMake package), also for an
+# SDK-only build (a vendor's aarch64 target finds it with find_package(parmg)).
+macro(parmg_install_package)
+include(CMakePackageConfigHelpers)
+set(PARMG_INSTALL_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/parmg")
+set(PARMG_INSTALL_PLUGIN_DIR "${CMAKE_INSTALL_LIBDIR}/parmg/plugins")
+set(PARMG_INSTALL_BIN_DIR "${CMAKE_INSTALL_BINDIR}")
+install(DIRECTORY config/ DESTINATION "${CMAKE_INSTALL_DATADIR}/parmg/config")
+install(DIRECTORY DESTINATION "${PARMG_INSTALL_PLUGIN_DIR}")
+install(EXPORT parmgTargets NAMESPACE parmg:: DESTINATION "${PARMG_INSTALL_CMAKE_DIR}")
+configure_package_config_file(cmake/parmgConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/parmgConfig.cmake"
+  INSTALL_DESTINATION "${PARMG_INSTALL_CMAKE_DIR}"
+  PATH_VARS PARMG_INSTALL_PLUGIN_DIR PARMG_INSTALL_BIN_DIR)
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/parmgConfigVersion.cmake"
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/parmgConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/parmgConfigVersion.cmake"
+              cmake/ParmgSensorModel.cmake
+        DESTINATION "${PARMG_INSTALL_CMAKE_DIR}")
+endmacro()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 if(PARMG_SDK_ONLY)
@@ -46,6 +67,7 @@ if(PARMG_SDK_ONLY)
   if(PARMG_BUILD_PLUGINS)
     add_subdirectory(plugins)
   endif()
+  parmg_install_package()
   if(PARMG_BUILD_TESTS)
     enable_testing()
     include(ParmgGTest)
@@ -73,24 +95,7 @@ if(PARMG_BUILD_APPS)
   find_package(mrpt-obs REQUIRED)
   add_subdirectory(apps)
 endif()
-# The install tree: bin/parmg, the plugins in lib/parmg/plugins, the presets in share/parmg/config,
-# and the plugin SDK (headers, parmg::model_api, parmg::core, the CMake package).
-include(CMakePackageConfigHelpers)
-set(PARMG_INSTALL_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/parmg")
-set(PARMG_INSTALL_PLUGIN_DIR "${CMAKE_INSTALL_LIBDIR}/parmg/plugins")
-set(PARMG_INSTALL_BIN_DIR "${CMAKE_INSTALL_BINDIR}")
-install(DIRECTORY config/ DESTINATION "${CMAKE_INSTALL_DATADIR}/parmg/config")
-install(DIRECTORY DESTINATION "${PARMG_INSTALL_PLUGIN_DIR}")
-install(EXPORT parmgTargets NAMESPACE parmg:: DESTINATION "${PARMG_INSTALL_CMAKE_DIR}")
-configure_package_config_file(cmake/parmgConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/parmgConfig.cmake"
-  INSTALL_DESTINATION "${PARMG_INSTALL_CMAKE_DIR}"
-  PATH_VARS PARMG_INSTALL_PLUGIN_DIR PARMG_INSTALL_BIN_DIR)
-write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/parmgConfigVersion.cmake"
-  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
-install(FILES "${CMAKE_CURRENT_BINARY_DIR}/parmgConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/parmgConfigVersion.cmake"
-              cmake/ParmgSensorModel.cmake
-        DESTINATION "${PARMG_INSTALL_CMAKE_DIR}")
-
+parmg_install_package()
 if(PARMG_BUILD_TESTS)
   enable_testing()
   include(ParmgGTest)

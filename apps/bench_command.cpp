@@ -240,6 +240,7 @@ Action RegisterBench(CLI::App& app) {
                    {"config", config_path}};
     doc["edge_m"] = opt->edge_m;
     doc["baseline_rss_mb"] = baseline_rss;
+    doc["simd"] = engine.value("simd", "");
     doc["results"] = results;
     doc["thesis_seconds_per_801_map"] = 166.54;
 
@@ -247,9 +248,11 @@ Action RegisterBench(CLI::App& app) {
       std::cout << doc.dump(2) << "\n";
       return 0;
     }
-    fmt::print("PARMG bench: {} fused frames of {} radars, {} detections per frame out to {:g} m, one core ({})\n",
-               spec.frames, config.sensors.size(), spec.detections_per_frame, spec.max_range_m,
-               doc["cpu"].get<std::string>());
+    fmt::print(
+        "PARMG bench: {} fused frames of {} radars, {} detections per frame out to {:g} m, one core ({}, "
+        "{} kernels)\n",
+        spec.frames, config.sensors.size(), spec.detections_per_frame, spec.max_range_m, doc["cpu"].get<std::string>(),
+        doc["simd"].get<std::string>());
     fmt::print("times in ms per fused frame: median / p90 / max; RSS: peak of the engine's own process\n\n");
     fmt::print("{:>6} {:>8} | {:>22} | {:>22} | {:>9} {:>7} | {:>9} {:>6} | {:>9} {:>6}\n", "cells", "res [m]",
                "integrate", "ego view", "touched", "RSS MB", "OctoMap", "x", "MRPT", "x");

@@ -30,16 +30,14 @@ parmg_target_defaults(parmg_core)
 target_link_libraries(parmg_core PUBLIC parmg_model_api)
 # The kernels: scalar everywhere; AVX2 and AVX-512 twins on x86-64 unless PARMG_SIMD is OFF, each
 # file compiled with its own ISA flags and chosen at run time (src/core/kernels/kernels.hpp). The
-# twins must round alike: no fused multiply-adds where a file's target would allow them.
-set(parmg_kernel_sources src/core/kernels/scalar.cpp src/core/raster/free_area.cpp
-                         src/core/raster/occupied_footprints.cpp src/core/ego_view.cpp)
+# twins must round alike: no fused multiply-adds where a target (AVX-512, aarch64) would allow them,
+# on all of core (the method recomputes some of the kernels' per-cell tests).
 if(PARMG_SIMD)
   target_sources(parmg_core PRIVATE src/core/kernels/avx2.cpp src/core/kernels/avx512.cpp)
-  set_source_files_properties(src/core/kernels/avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
-  set_source_files_properties(src/core/kernels/avx512.cpp PROPERTIES COMPILE_OPTIONS
-                              "-mavx512f;-mavx512dq;-ffp-contract=off")
+  set_source_files_properties(src/core/kernels/avx2.cpp PROPERTIES COMPILE_OPTIONS -mavx2)
+  set_source_files_properties(src/core/kernels/avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512dq")
 endif()
-set_source_files_properties(${parmg_kernel_sources} PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+target_compile_options(parmg_core PRIVATE -ffp-contract=off)
 target_compile_definitions(parmg_core PRIVATE PARMG_SIMD=$<BOOL:${PARMG_SIMD}>)
 
 # The plugin SDK: the model and core headers, parmg::model_api and parmg::core (Eigen only).

@@ -14,6 +14,7 @@
 
 #include "../exit_codes.hpp"
 #include "parmg/core/error.hpp"
+#include "parmg/core/simd.hpp"
 #include "parmg/io/config_file.hpp"
 #include "synthetic_load.hpp"
 
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
     const auto model = parmg::MakeSensorModel(config.model);
     nlohmann::json out;
     out["baseline_rss_mb"] = PeakRssMb();
+    out["simd"] = parmg::SimdName(parmg::ActiveSimd());  // the kernels that ran
     out["runs"] = nlohmann::json::array();
     for (const double resolution_m : resolutions) {
       parmg::MapperConfig mc = config.mapper;

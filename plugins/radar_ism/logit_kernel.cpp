@@ -25,7 +25,7 @@ PARMG_LOGIT_CLONES void PatchLogOdds(const double* g, std::size_t m, const doubl
 #pragma omp simd
     for (std::size_t k = 0; k < m; ++k) {
       const double p = std::min(std::max(0.5 + e * g[k], p_min), p_max);
-      o[k] = std::log(static_cast<float>(p / (1.0 - p)));
+      o[k] = std::log(static_cast<float>(p / (1.0 - p)));  // Logit (parmg/core/rules.hpp), the log in float
     }
   }
 }

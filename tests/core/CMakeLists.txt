@@ -16,3 +16,11 @@ target_include_directories(parmg_core_tests PRIVATE "${PROJECT_SOURCE_DIR}/libpa
 target_link_libraries(parmg_core_tests PRIVATE parmg::core GTest::gtest_main)
 # Under a cross build, CMAKE_CROSSCOMPILING_EMULATOR (qemu-aarch64) runs discovery and the tests.
 gtest_discover_tests(parmg_core_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 120)
+
+# The vector kernel files share nothing with the baseline code and run nothing before main.
+if(PARMG_SIMD)
+  add_test(NAME kernel_isa_isolation
+           COMMAND "${PROJECT_SOURCE_DIR}/tools/check-kernel-isolation" $<TARGET_OBJECTS:parmg_core>
+           COMMAND_EXPAND_LISTS)
+  set_tests_properties(kernel_isa_isolation PROPERTIES LABELS unit)
+endif()

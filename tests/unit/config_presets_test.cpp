@@ -6,11 +6,11 @@
 // reference plugin, which exposes no defaults (the plugin ABI has only a factory), so a param
 // counts as default when a model given only it produces the same evidence, bit for bit, as a model
 // given no params.
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -39,21 +39,31 @@ struct PresetKey {
 std::vector<PresetKey> KeysWritten(const fs::path& file) {
   std::ifstream in(file);
   EXPECT_TRUE(in) << file;
-  const std::regex key_line(R"(^( *)([A-Za-z_][A-Za-z0-9_]*):\s*([^#]*?)\s*(#.*)?$)");
   std::vector<std::pair<std::size_t, std::string>> open;  // (indent, name) of the enclosing maps
   std::vector<PresetKey> keys;
   for (std::string line; std::getline(in, line);) {
-    std::smatch m;
-    if (!std::regex_match(line, m, key_line)) continue;  // comments, blank lines, `- {...}` items
-    const std::size_t indent = m[1].length();
+    // `<indent><name>:<value> #<comment>`; comments, blank lines and `- {...}` items are skipped.
+    const std::size_t indent = line.find_first_not_of(' ');
+    if (indent == std::string::npos ||
+        !(std::isalpha(static_cast<unsigned char>(line[indent])) || line[indent] == '_')) {
+      continue;
+    }
+    std::size_t end = indent;
+    while (end < line.size() && (std::isalnum(static_cast<unsigned char>(line[end])) || line[end] == '_')) ++end;
+    if (end == line.size() || line[end] != ':') continue;
+    const std::string name = line.substr(indent, end - indent);
+    const std::size_t hash = line.find('#', end);
+    const std::string comment = hash == std::string::npos ? "" : line.substr(hash);
+    const std::string rest = line.substr(end + 1, hash == std::string::npos ? std::string::npos : hash - end - 1);
+    const bool has_value = rest.find_first_not_of(" \t") != std::string::npos;
     while (!open.empty() && open.back().first >= indent) open.pop_back();
     std::string path;
-    for (const auto& [i, name] : open) path += name + ".";
-    path += m[2].str();
-    if (m[3].length() == 0) {
-      open.emplace_back(indent, m[2].str());
+    for (const auto& [i, parent] : open) path += parent + ".";
+    path += name;
+    if (!has_value) {
+      open.emplace_back(indent, name);
     } else {
-      keys.push_back({path, m[4].str().find("[Q]") != std::string::npos});
+      keys.push_back({path, comment.find("[Q]") != std::string::npos});
     }
   }
   return keys;

@@ -9,6 +9,7 @@
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
 
+#include "parmg/core/rules.hpp"
 #include "parmg/io/map_writers.hpp"
 
 namespace parmg {
@@ -44,7 +45,7 @@ void WriteOctoMap(const fs::path& path, const std::vector<SlicePoint>& cells, do
   octomap::OcTree tree(resolution_m);
   for (const SlicePoint& c : cells) {
     const double p = std::min(std::max(static_cast<double>(c.probability), 1e-6), 1.0 - 1e-6);
-    tree.setNodeValue(octomap::point3d(c.x_m, c.y_m, c.z_m), static_cast<float>(std::log(p / (1.0 - p))), true);
+    tree.setNodeValue(octomap::point3d(c.x_m, c.y_m, c.z_m), static_cast<float>(Logit(p)), true);
   }
   tree.updateInnerOccupancy();
   const bool binary = path.extension() == ".bt";

@@ -102,7 +102,6 @@ class ScrollingLayers {
   // Resets and stops tracking the dynamic slots in ring columns [first_col, first_col + cols)
   // and ring rows [first_row, first_row + rows) (both wrapping).
   void ForgetDynamic(std::int64_t first_col, std::int64_t cols, std::int64_t first_row, std::int64_t rows);
-  // Tracked values <- clamp(value · factor, lo, hi); those below forget_below become 0, untracked.
 
   double resolution_m_;
   std::int64_t side_;

@@ -7,7 +7,8 @@ namespace parmg {
 /// -DPARMG_SIMD=OFF (automatic off x86-64) has the scalar kernels only.
 enum class SimdLevel { kScalar, kAvx2, kAvx512 };
 
-/// Caps the vector code at 'level' (default: the widest, kAvx512); each loop still picks only what
+/// Caps the vector code at 'level' (default: $PARMG_SIMD_LEVEL if it names a level, else the widest,
+/// kAvx512); each loop still picks only what
 /// the CPU has. The vector and scalar kernels run the same float operations in the same order,
 /// so results are bit-identical at every level; the switch is for tests and benchmarks.
 void LimitSimd(SimdLevel level);

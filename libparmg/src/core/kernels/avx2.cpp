@@ -195,7 +195,7 @@ std::int64_t ViewRow(const float* layer, const ViewGeometry& g, std::int32_t fx,
 
 // The wedges' intervals and the dynamic overlay have no AVX2 twin (AVX2 has no 64-bit compress
 // and no scatter): the scalar kernels serve.
-const Table kAvx2 = {"avx2",      FreeCells<false>, FreeCells<true>, SetReaches, kScalar.row_intervals,
-                     SampleSpans, ViewRow,          kScalar.overlay};
+const Table kAvx2 = {"avx2",      FreeCells<false>, FreeCells<true>, SetReaches, RowIntervalsScalar,
+                     SampleSpans, ViewRow,          OverlayScalar};
 
 }  // namespace parmg::kernels

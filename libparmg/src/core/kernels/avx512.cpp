@@ -222,6 +222,7 @@ std::size_t Overlay(const std::uint32_t* slots, std::size_t begin, std::size_t c
     const __m512i slot = _mm512_loadu_si512(slots + i);
     const __m512 d = _mm512_i32gather_ps(slot, dynamic_layer, 4);
     const __m512 st = _mm512_i32gather_ps(slot, static_layer, 4);
+    // DynamicShows (rules.hpp): d > 0 and d > static.
     const __mmask16 shown = _mm512_cmp_ps_mask(d, zero, _CMP_GT_OQ) & _mm512_cmp_ps_mask(d, st, _CMP_GT_OQ);
     if (shown == 0) continue;
     // Ring row and column of the slot: a float quotient, corrected to the exact one.
@@ -323,7 +324,7 @@ std::size_t RowIntervals(const WedgeRows& w, const RowQuery& q, std::int64_t* lo
     m &= _mm512_cmp_pd_mask(lo, hi, _CMP_LT_OQ);
     if (m == 0) continue;
     const __m512i wedge = _mm512_add_epi64(lanes, _mm512_set1_epi64(static_cast<std::int64_t>(i)));
-    // Compressed in registers, stored whole (the outputs have 8 spare slots; see SampleSpansAvx512).
+    // Compressed in registers, stored whole (the outputs have 8 spare slots; see SampleSpans).
     _mm512_storeu_si512(lo_out + n, _mm512_maskz_compress_epi64(m, _mm512_cvtpd_epi64(lo)));
     _mm512_storeu_si512(hi_out + n, _mm512_maskz_compress_epi64(m, _mm512_cvtpd_epi64(hi)));
     _mm512_storeu_si512(wedge_out + n, _mm512_maskz_compress_epi64(m, wedge));

@@ -2,6 +2,8 @@
 // Which kernel table runs: the widest the CPU has, capped by LimitSimd. Chosen per call (an atomic
 // load and two cached CPU flags), so tests and benchmarks can switch levels at run time.
 #include <atomic>
+#include <cstdlib>
+#include <cstring>
 #include <initializer_list>
 
 #include "kernels.hpp"
@@ -10,8 +12,19 @@
 namespace parmg {
 namespace {
 
+// The cap starts at $PARMG_SIMD_LEVEL (scalar, avx2 or avx512; anything else: no cap), so a user
+// can compare the kernels' levels on their own data without a rebuild.
+SimdLevel LevelFromEnvironment() {
+  const char* value = std::getenv("PARMG_SIMD_LEVEL");
+  if (value == nullptr) return SimdLevel::kAvx512;
+  for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2}) {
+    if (std::strcmp(value, SimdName(level)) == 0) return level;
+  }
+  return SimdLevel::kAvx512;
+}
+
 std::atomic<SimdLevel>& Limit() {
-  static std::atomic<SimdLevel> limit{SimdLevel::kAvx512};
+  static std::atomic<SimdLevel> limit{LevelFromEnvironment()};
   return limit;
 }
 

@@ -131,6 +131,13 @@ struct Table {
 };
 
 extern const Table kScalar;  // scalar.cpp
+// The scalar kernels that vector tables reuse where no twin pays, by name: a table of addresses
+// of functions is constant-initialised (no code of a vector file runs before main).
+std::size_t RowIntervalsScalar(const WedgeRows& w, const RowQuery& q, std::int64_t* lo, std::int64_t* hi,
+                               std::int64_t* wedge);
+std::size_t OverlayScalar(const std::uint32_t* slots, std::size_t begin, std::size_t count, const float* dynamic_layer,
+                          const float* static_layer, const ViewGeometry& g, const OverlayGeometry& o,
+                          const std::int32_t* row_fx, const std::int32_t* row_fy, float* out);
 #if PARMG_SIMD
 extern const Table kAvx2;    // avx2.cpp
 extern const Table kAvx512;  // avx512.cpp

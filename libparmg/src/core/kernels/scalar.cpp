@@ -8,6 +8,7 @@
 #include "fast_round.hpp"
 #include "kernels.hpp"
 #include "parmg/core/rules.hpp"
+#include "wedge_interval.hpp"
 
 namespace parmg::kernels {
 namespace {
@@ -33,38 +34,6 @@ std::size_t FreeCells(const FreeRow& a, std::int64_t c0, std::int64_t c1) {
 void SetReaches(float* free2, float* los2, std::int64_t c0, std::int64_t c1, float free2_value, float los2_value) {
   std::fill(free2 + c0, free2 + c1, free2_value);
   std::fill(los2 + c0, los2 + c1, los2_value);
-}
-
-// Per wedge of the row: its edges' crossings clamped to a cell outside the window, each edge's
-// bound (at or after the start crossing when the start edge points down, up to and including it
-// when up; after the end crossing when the end edge points up, before it when down), the disc.
-std::size_t RowIntervals(const WedgeRows& w, const RowQuery& q, std::int64_t* lo_out, std::int64_t* hi_out,
-                         std::int64_t* wedge_out) {
-  const double crossing_lo = q.win_lo - 1.0, crossing_hi = q.win_hi + 1.0;
-  auto crossing = [&](double slope) { return std::min(std::max(slope * q.qy + q.sx_cells, crossing_lo), crossing_hi); };
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < 8 * w.blocks; ++i) {
-    const auto bit = static_cast<std::uint8_t>(1U << (i % 8));
-    if ((w.valid[i / 8] & bit) == 0 || q.gy < w.gy_begin[i] || q.gy >= w.gy_end[i] || !(q.qy2_low <= w.free2[i])) {
-      continue;
-    }
-    const double y0 = crossing(w.start_slope[i]), y1 = crossing(w.end_slope[i]);
-    const bool start_hi = (w.start_bounds_hi[i / 8] & bit) != 0, end_lo = (w.end_bounds_lo[i / 8] & bit) != 0;
-    double lo = start_hi ? q.win_lo : std::max(q.win_lo, static_cast<double>(FastCeil(y0)));
-    double hi = start_hi ? std::min(q.win_hi, static_cast<double>(FastFloor(y0) + 1)) : q.win_hi;
-    if (end_lo) lo = std::max(lo, static_cast<double>(FastFloor(y1) + 1));
-    if (!end_lo) hi = std::min(hi, static_cast<double>(FastCeil(y1)));
-    if (hi - lo > 24.0) {
-      const double half = std::sqrt(std::max(w.free2[i] - q.qy2, 0.0) + 1e-6 * w.free2[i]) + 1e-3 * q.res;
-      const double scaled = half * q.inv_res;
-      lo = std::max(lo, static_cast<double>(FastCeil((0.0 - scaled) + q.sx_cells)));
-      hi = std::min(hi, static_cast<double>(FastFloor(scaled + q.sx_cells) + 1));
-    }
-    if (!(lo < hi)) continue;
-    lo_out[n] = static_cast<std::int64_t>(lo), hi_out[n] = static_cast<std::int64_t>(hi);
-    wedge_out[n++] = static_cast<std::int64_t>(i);
-  }
-  return n;
 }
 
 // The cell ↔ bin rule: a cell belongs to the patch bin that holds its centre, in the patch's
@@ -115,9 +84,36 @@ std::int64_t ViewRow(const float* layer, const ViewGeometry& g, std::int32_t fx,
   return size;
 }
 
-std::size_t Overlay(const std::uint32_t* slots, std::size_t begin, std::size_t count, const float* dynamic_layer,
-                    const float* static_layer, const ViewGeometry& g, const OverlayGeometry& o,
-                    const std::int32_t* row_fx, const std::int32_t* row_fy, float* out) {
+}  // namespace
+
+// Per wedge of the row: its edges' crossings clamped to a cell outside the window, each edge's
+// bound (at or after the start crossing when the start edge points down, up to and including it
+// when up; after the end crossing when the end edge points up, before it when down), the disc.
+std::size_t RowIntervalsScalar(const WedgeRows& w, const RowQuery& q, std::int64_t* lo_out, std::int64_t* hi_out,
+                               std::int64_t* wedge_out) {
+  const double crossing_lo = q.win_lo - 1.0, crossing_hi = q.win_hi + 1.0;
+  const auto win_lo = static_cast<std::int64_t>(q.win_lo), win_hi = static_cast<std::int64_t>(q.win_hi);
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < 8 * w.blocks; ++i) {
+    const auto bit = static_cast<std::uint8_t>(1U << (i % 8));
+    if ((w.valid[i / 8] & bit) == 0 || q.gy < w.gy_begin[i] || q.gy >= w.gy_end[i] || !(q.qy2_low <= w.free2[i])) {
+      continue;
+    }
+    std::int64_t lo = 0, hi = 0;
+    WedgeInterval(Crossing(w.start_slope[i], q.qy, q.sx_cells, crossing_lo, crossing_hi),
+                  Crossing(w.end_slope[i], q.qy, q.sx_cells, crossing_lo, crossing_hi),
+                  (w.start_bounds_hi[i / 8] & bit) != 0, (w.end_bounds_lo[i / 8] & bit) != 0, win_lo, win_hi, lo, hi);
+    ClipToDisc(w.free2[i], q.qy2, q.res, q.inv_res, q.sx_cells, lo, hi);
+    if (lo >= hi) continue;
+    lo_out[n] = lo, hi_out[n] = hi;
+    wedge_out[n++] = static_cast<std::int64_t>(i);
+  }
+  return n;
+}
+
+std::size_t OverlayScalar(const std::uint32_t* slots, std::size_t begin, std::size_t count, const float* dynamic_layer,
+                          const float* static_layer, const ViewGeometry& g, const OverlayGeometry& o,
+                          const std::int32_t* row_fx, const std::int32_t* row_fy, float* out) {
   const std::int64_t size_cells = o.size_cells;
   const double c = o.cos_yaw, s = o.sin_yaw;
   for (std::size_t i = begin; i < count; ++i) {
@@ -163,9 +159,7 @@ std::size_t Overlay(const std::uint32_t* slots, std::size_t begin, std::size_t c
   return count;
 }
 
-}  // namespace
-
-const Table kScalar = {"scalar",     FreeCells<false>, FreeCells<true>, SetReaches,
-                       RowIntervals, SampleSpans,      ViewRow,         Overlay};
+const Table kScalar = {"scalar",           FreeCells<false>, FreeCells<true>, SetReaches,
+                       RowIntervalsScalar, SampleSpans,      ViewRow,         OverlayScalar};
 
 }  // namespace parmg::kernels

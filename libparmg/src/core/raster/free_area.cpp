@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "../kernels/fast_round.hpp"
+#include "../kernels/wedge_interval.hpp"
 
 namespace parmg::raster {
 
@@ -35,15 +36,8 @@ using kernels::FastFloor;
     LevelInterval(w, qy, scan, lo, hi);
     return;
   }
-  const std::int64_t win_lo = scan.wx0, win_hi = scan.wx0 + scan.side;
-  const double y0 = Crossing(w.start_slope, qy, scan), y1 = Crossing(w.end_slope, qy, scan);
-  const std::int64_t f0 = FastFloor(y0), f1 = FastFloor(y1);
-  const std::int64_t after0 = f0 + 1, at_or_after0 = f0 + (static_cast<double>(f0) != y0 ? 1 : 0);
-  const std::int64_t after1 = f1 + 1, at_or_after1 = f1 + (static_cast<double>(f1) != y1 ? 1 : 0);
-  lo = std::max(win_lo, w.start_bounds_hi ? win_lo : at_or_after0);
-  hi = std::min(win_hi, w.start_bounds_hi ? after0 : win_hi);
-  lo = std::max(lo, w.end_bounds_lo ? after1 : win_lo);
-  hi = std::min(hi, w.end_bounds_lo ? win_hi : at_or_after1);
+  kernels::WedgeInterval(Crossing(w.start_slope, qy, scan), Crossing(w.end_slope, qy, scan), w.start_bounds_hi,
+                         w.end_bounds_lo, scan.wx0, scan.wx0 + scan.side, lo, hi);
 }
 
 // An edge along the row: the general test, each edge's crossing in cells exactly as the ordinary
@@ -184,12 +178,7 @@ void FreeArea::FillTestedRow(Row& row, const Scan& scan) {
     if (row.gy < wedge.gy_begin || row.gy >= wedge.gy_end || row.qy2_low > wedge.free2) continue;
     std::int64_t lo = 0, hi = 0;
     Interval(wedge, row.qy, scan, lo, hi);
-    if (hi - lo > 24) {
-      const double half =
-          std::sqrt(std::max(0.0, static_cast<double>(wedge.free2) - row.qy2) + 1e-6 * wedge.free2) + 1e-3 * scan.res;
-      lo = std::max(lo, FastCeil(-half * scan.inv_res + scan.sx_cells));
-      hi = std::min(hi, FastFloor(half * scan.inv_res + scan.sx_cells) + 1);
-    }
+    kernels::ClipToDisc(wedge.free2, row.qy2, scan.res, scan.inv_res, scan.sx_cells, lo, hi);
     if (lo < hi) Take(row, scan, wedge, lo, hi);
   }
 }

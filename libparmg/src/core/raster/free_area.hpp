@@ -3,11 +3,11 @@
 // azimuth bin gets the free evidence of its range bin, once per scan.
 #pragma once
 
-#include <algorithm>
 #include <cstdint>
 #include <vector>
 
 #include "../kernels/kernels.hpp"
+#include "../kernels/wedge_interval.hpp"
 #include "parmg/core/polar_rasterizer.hpp"
 
 namespace parmg {
@@ -81,7 +81,7 @@ class FreeArea {
   void Interval(const Wedge& wedge, double qy, const Scan& scan, std::int64_t& lo, std::int64_t& hi) const;
   // Where an edge of the given slope crosses row qy, in cells, clamped to just outside the window.
   static double Crossing(double slope, double qy, const Scan& scan) {
-    return std::min(std::max(slope * qy + scan.sx_cells, scan.crossing_lo), scan.crossing_hi);
+    return kernels::Crossing(slope, qy, scan.sx_cells, scan.crossing_lo, scan.crossing_hi);
   }
   void LevelInterval(const Wedge& wedge, double qy, const Scan& scan, std::int64_t& lo, std::int64_t& hi) const;
   // With one reach per wedge: in which rows each wedge lies wholly within its reach ("whole": no
