@@ -9,7 +9,9 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
+#include "temp_dir.hpp"
 
 #include "cli_support.hpp"
 
@@ -20,12 +22,6 @@ namespace fs = std::filesystem;
 
 class CliConfig : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("parmg_cliconfig_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   [[nodiscard]] std::string Q(const fs::path& p) const { return ShellQuote(p.string()); }
   static nlohmann::json ReadJson(const fs::path& p) {
     std::ifstream in(p);
@@ -40,7 +36,8 @@ class CliConfig : public ::testing::Test {
             {"bench --quality", "bench --quality --seeds 5 --duration 1"},
             {"simulate", "simulate --out " + Q(dir_ / "sim") + " --duration 1 --no-lidar"}};
   }
-  fs::path dir_;
+  TempDir scratch_{"cliconfig"};
+  const fs::path& dir_ = scratch_.path();
 };
 
 // One line on stderr naming the problem, nothing on stdout, exit code 1.

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The key table (ConfigKeys, MountKeys): each entry is read from a file and from --set, shows in
 // the effective config, and names the source, key and value when the value is bad.
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -10,6 +9,8 @@
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "temp_dir.hpp"
 
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
@@ -23,12 +24,6 @@ using Json = nlohmann::ordered_json;
 // A config file of its own per test (tests run in parallel under ctest).
 class ConfigKeysTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("parmg_keys_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   fs::path Write(const std::string& text) {
     const fs::path p = dir_ / "c.yaml";
     std::ofstream(p) << text;
@@ -42,7 +37,8 @@ class ConfigKeysTest : public ::testing::Test {
     }
     return "(no error)";
   }
-  fs::path dir_;
+  test::TempDir scratch_{"keys"};
+  const fs::path& dir_ = scratch_.path();
 };
 
 TEST_F(ConfigKeysTest, EveryEntryIsComplete) {
