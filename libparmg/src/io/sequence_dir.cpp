@@ -149,23 +149,40 @@ std::vector<SequenceSensor> ReadSequenceYaml(const fs::path& file, std::string& 
   return sensors;
 }
 
-}  // namespace
+// The ego poses of ego_poses.csv, interpolated by MRPT within [first, last].
+struct EgoPoses {
+  fs::path file;
+  mrpt::poses::CPose3DInterpolator path;
+  std::int64_t first = 0, last = 0;
 
-Sequence LoadSequenceDir(const fs::path& dir) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw InputError(dir.string() + ": not a directory");
-  Sequence seq;
-  seq.sensors = ReadSequenceYaml(dir / "sequence.yaml", seq.name);
+  // World pose of the ego at t (clamped to the pose range).
+  [[nodiscard]] Eigen::Isometry3d At(std::int64_t t) const {
+    mrpt::poses::CPose3D pose;
+    bool valid = false;
+    path.interpolate(TimeOf(std::clamp(t, first, last)), pose, valid);
+    if (!valid) throw InputError(file.string() + ": cannot interpolate a pose at " + std::to_string(t) + " us");
+    Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+    const auto r = pose.getRotationMatrix();
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) out.linear()(a, b) = r(a, b);
+    }
+    out.translation() = Eigen::Vector3d(pose.x(), pose.y(), pose.z());
+    return out;
+  }
+};
 
-  // Ego poses: strictly increasing timestamps, interpolated by MRPT.
-  const Csv poses = ReadCsv(dir / "ego_poses.csv");
+// Ego poses: strictly increasing timestamps, unit quaternions.
+EgoPoses ReadEgoPoses(const fs::path& file) {
+  const Csv poses = ReadCsv(file);
   const std::array<std::size_t, 8> pc = {
       poses.Column("timestamp_us"), poses.Column("x"),  poses.Column("y"),  poses.Column("z"),
       poses.Column("qw"),           poses.Column("qx"), poses.Column("qy"), poses.Column("qz")};
   if (poses.rows.empty()) throw InputError(poses.file.string() + ": no poses");
-  mrpt::poses::CPose3DInterpolator path;
-  path.setInterpolationMethod(mrpt::poses::imLinearSlerp);
-  std::int64_t first = 0, last = 0;
+  EgoPoses ego;
+  ego.file = poses.file;
+  ego.path.setInterpolationMethod(mrpt::poses::imLinearSlerp);
+  std::int64_t& first = ego.first;
+  std::int64_t& last = ego.last;
   for (std::size_t r = 0; r < poses.rows.size(); ++r) {
     const auto& [line, f] = poses.rows[r];
     const std::int64_t t = Stamp(poses, line, pc[0], f[pc[0]]);
@@ -182,29 +199,44 @@ Sequence LoadSequenceDir(const fs::path& dir) {
       throw InputError(poses.file.string() + ":" + std::to_string(line) + ": rotation is not a unit quaternion");
     }
     const mrpt::math::CQuaternionDouble q(v[3] / norm, v[4] / norm, v[5] / norm, v[6] / norm);
-    path.insert(TimeOf(t), mrpt::poses::CPose3D(mrpt::poses::CPose3DQuat(v[0], v[1], v[2], q)).asTPose());
+    ego.path.insert(TimeOf(t), mrpt::poses::CPose3D(mrpt::poses::CPose3DQuat(v[0], v[1], v[2], q)).asTPose());
   }
+  return ego;
+}
 
-  // Detections: one cycle per (timestamp_us, sensor). Cartesian (x, y, z, rcs in dBsm, compensated
-  // velocities) or polar (range, azimuth, elevation, relative radial speed, rcs in m²).
-  const Csv det = ReadCsv(dir / "detections.csv");
-  const bool polar = std::find(det.header.begin(), det.header.end(), "range_m") != det.header.end();
-  const std::size_t c_t = det.Column("timestamp_us"), c_s = det.Column("sensor");
-  std::size_t c_x = 0, c_y = 0, c_z = 0, c_rcs = 0, c_vx = 0, c_vy = 0;
-  std::size_t c_range = 0, c_az = 0, c_el = 0, c_vr = 0, c_rcs_m2 = 0;
-  if (polar) {
-    c_range = det.Column("range_m"), c_az = det.Column("azimuth_deg"), c_el = det.Column("elevation_deg");
-    c_vr = det.Column("radial_speed_mps"), c_rcs_m2 = det.Column("rcs_m2");
+// The columns of detections.csv: Cartesian (x, y, z, rcs in dBsm, compensated velocities) or
+// polar (range, azimuth, elevation, relative radial speed, rcs in m²); the optional ones -1 if absent.
+struct DetectionColumns {
+  bool polar = false;
+  std::size_t t = 0, sensor = 0;
+  std::size_t x = 0, y = 0, z = 0, rcs = 0, vx = 0, vy = 0;
+  std::size_t range = 0, az = 0, el = 0, vr = 0, rcs_m2 = 0;
+  long dyn = -1, amb = -1, inv = -1, pdh0 = -1, id = -1;
+};
+
+// Finds the columns of detections.csv (throws naming the first one missing).
+DetectionColumns FindDetectionColumns(const Csv& det) {
+  DetectionColumns c;
+  c.polar = std::find(det.header.begin(), det.header.end(), "range_m") != det.header.end();
+  c.t = det.Column("timestamp_us"), c.sensor = det.Column("sensor");
+  if (c.polar) {
+    c.range = det.Column("range_m"), c.az = det.Column("azimuth_deg"), c.el = det.Column("elevation_deg");
+    c.vr = det.Column("radial_speed_mps"), c.rcs_m2 = det.Column("rcs_m2");
   } else {
-    c_x = det.Column("x"), c_y = det.Column("y"), c_z = det.Column("z"), c_rcs = det.Column("rcs");
-    c_vx = det.Column("vx_comp"), c_vy = det.Column("vy_comp");
+    c.x = det.Column("x"), c.y = det.Column("y"), c.z = det.Column("z"), c.rcs = det.Column("rcs");
+    c.vx = det.Column("vx_comp"), c.vy = det.Column("vy_comp");
   }
   auto optional = [&](const char* name) -> long {
     const auto it = std::find(det.header.begin(), det.header.end(), name);
     return it == det.header.end() ? -1 : static_cast<long>(it - det.header.begin());
   };
-  const long c_dyn = optional("dyn_prop"), c_amb = optional("ambig_state"), c_inv = optional("invalid_state"),
-             c_pdh0 = optional("pdh0"), c_id = optional("id");
+  c.dyn = optional("dyn_prop"), c.amb = optional("ambig_state"), c.inv = optional("invalid_state"),
+  c.pdh0 = optional("pdh0"), c.id = optional("id");
+  return c;
+}
+
+// The columns of detections.csv that PARMG does not read, in header order.
+std::vector<std::string> ExtraColumns(const Csv& det) {
   const std::vector<std::string> known = {"timestamp_us",
                                           "sensor",
                                           "x",
@@ -223,106 +255,136 @@ Sequence LoadSequenceDir(const fs::path& dir) {
                                           "elevation_deg",
                                           "radial_speed_mps",
                                           "rcs_m2"};
+  std::vector<std::string> extra;
   for (const std::string& h : det.header) {
-    if (std::find(known.begin(), known.end(), h) == known.end()) seq.extra_columns.push_back(h);
+    if (std::find(known.begin(), known.end(), h) == known.end()) extra.push_back(h);
   }
-  // World pose of the ego at t (clamped to the pose range): for each cycle and, ±20 ms around it,
-  // for the sensors' own velocity.
-  auto ego_at = [&](std::int64_t t) {
-    mrpt::poses::CPose3D pose;
-    bool valid = false;
-    path.interpolate(TimeOf(std::clamp(t, first, last)), pose, valid);
-    if (!valid) throw InputError(poses.file.string() + ": cannot interpolate a pose at " + std::to_string(t) + " us");
-    Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-    const auto r = pose.getRotationMatrix();
-    for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) out.linear()(a, b) = r(a, b);
-    }
-    out.translation() = Eigen::Vector3d(pose.x(), pose.y(), pose.z());
-    return out;
-  };
+  return extra;
+}
+
+// An optional integer column in [-128, 127]; 'fallback' if the column is absent.
+std::int8_t Int8Field(const Csv& det, std::size_t line, long column, const std::string& text, std::int8_t fallback) {
+  if (column < 0) return fallback;
+  const double v = Number(det, line, static_cast<std::size_t>(column), text);
+  if (v != std::floor(v) || v < -128 || v > 127) {
+    throw InputError(det.file.string() + ":" + std::to_string(line) + ": column '" + det.header[column] + "': " + text +
+                     " is not an integer in [-128, 127]");
+  }
+  return static_cast<std::int8_t>(v);
+}
+
+// A polar detection in Cartesian form, its radial speed ego-motion compensated: the object's
+// radial speed = the measured (relative) one plus the sensor's own speed along the line of sight,
+// the sensor's velocity from the poses ±20 ms.
+void ReadPolarDetection(const Csv& det, std::size_t line, const std::vector<std::string>& f, const DetectionColumns& c,
+                        const EgoPoses& ego, const Eigen::Isometry3d& mount, const Eigen::Isometry3d& world_from_ego,
+                        std::int64_t t, RadarDetection& d) {
+  const double range = Number(det, line, c.range, f[c.range]);
+  const double az = Number(det, line, c.az, f[c.az]) * M_PI / 180.0;
+  const double el = Number(det, line, c.el, f[c.el]) * M_PI / 180.0;
+  const double vr = Number(det, line, c.vr, f[c.vr]);
+  const double rcs_m2 = Number(det, line, c.rcs_m2, f[c.rcs_m2]);
+  if (!(range >= 0.0)) {
+    throw InputError(det.file.string() + ":" + std::to_string(line) + ": column 'range_m': " + f[c.range] +
+                     " is negative");
+  }
+  if (!(rcs_m2 > 0.0)) {
+    throw InputError(det.file.string() + ":" + std::to_string(line) + ": column 'rcs_m2': " + f[c.rcs_m2] +
+                     " must be positive (linear m², converted to dBsm)");
+  }
+  const Eigen::Vector3d u(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  d.x_m = static_cast<float>(range * u.x());
+  d.y_m = static_cast<float>(range * u.y());
+  d.z_m = static_cast<float>(range * u.z());
+  d.rcs_dbsm = static_cast<float>(10.0 * std::log10(rcs_m2));
+  const std::int64_t t0 = std::max(ego.first, t - 20000), t1 = std::min(ego.last, t + 20000);
+  Eigen::Vector3d v_sensor = Eigen::Vector3d::Zero();
+  if (t1 > t0) {
+    v_sensor = ((ego.At(t1) * mount).translation() - (ego.At(t0) * mount).translation()) /
+               (static_cast<double>(t1 - t0) * 1e-6);
+  }
+  const Eigen::Isometry3d world_from_sensor = world_from_ego * mount;
+  const double v_comp = vr + v_sensor.dot(world_from_sensor.linear() * u);
+  d.vx_mps = static_cast<float>(vr * u.x());
+  d.vy_mps = static_cast<float>(vr * u.y());
+  d.vx_comp_mps = static_cast<float>(v_comp * u.x());
+  d.vy_comp_mps = static_cast<float>(v_comp * u.y());
+}
+
+// A Cartesian detection as it stands in the file.
+void ReadCartesianDetection(const Csv& det, std::size_t line, const std::vector<std::string>& f,
+                            const DetectionColumns& c, RadarDetection& d) {
+  d.x_m = static_cast<float>(Number(det, line, c.x, f[c.x]));
+  d.y_m = static_cast<float>(Number(det, line, c.y, f[c.y]));
+  d.z_m = static_cast<float>(Number(det, line, c.z, f[c.z]));
+  d.rcs_dbsm = static_cast<float>(Number(det, line, c.rcs, f[c.rcs]));
+  d.vx_comp_mps = static_cast<float>(Number(det, line, c.vx, f[c.vx]));
+  d.vy_comp_mps = static_cast<float>(Number(det, line, c.vy, f[c.vy]));
+}
+
+// The optional quality fields and id of a detection (the ARS 408 defaults where absent).
+void ReadQualityFields(const Csv& det, std::size_t line, const std::vector<std::string>& f, const DetectionColumns& c,
+                       RadarDetection& d) {
+  d.dyn_prop = Int8Field(det, line, c.dyn, c.dyn < 0 ? "" : f[c.dyn], 1);
+  d.ambig_state = Int8Field(det, line, c.amb, c.amb < 0 ? "" : f[c.amb], 3);
+  d.invalid_state = Int8Field(det, line, c.inv, c.inv < 0 ? "" : f[c.inv], 0);
+  d.pdh0 = Int8Field(det, line, c.pdh0, c.pdh0 < 0 ? "" : f[c.pdh0], 1);
+  if (c.id >= 0) d.id = static_cast<std::int16_t>(Number(det, line, static_cast<std::size_t>(c.id), f[c.id]));
+}
+
+// The index of the sensor named on a detection's line (throws naming the closest one if unknown).
+std::size_t SensorOf(const Csv& det, std::size_t line, const std::string& name,
+                     const std::map<std::string, std::size_t>& sensor_index, const Sequence& seq) {
+  const auto s = sensor_index.find(name);
+  if (s == sensor_index.end()) {
+    std::vector<std::string> names;
+    for (const SequenceSensor& x : seq.sensors) names.push_back(x.name);
+    throw InputError(det.file.string() + ":" + std::to_string(line) + ": sensor '" + name +
+                     "' is not in sequence.yaml (closest: '" + ClosestKey(name, names) + "')");
+  }
+  return s->second;
+}
+
+}  // namespace
+
+Sequence LoadSequenceDir(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir.string() + ": not a directory");
+  Sequence seq;
+  seq.sensors = ReadSequenceYaml(dir / "sequence.yaml", seq.name);
+  const EgoPoses ego = ReadEgoPoses(dir / "ego_poses.csv");
+
+  // Detections: one cycle per (timestamp_us, sensor).
+  const Csv det = ReadCsv(dir / "detections.csv");
+  const DetectionColumns c = FindDetectionColumns(det);
+  seq.extra_columns = ExtraColumns(det);
   std::map<std::string, std::size_t> sensor_index;
   for (std::size_t i = 0; i < seq.sensors.size(); ++i) sensor_index[seq.sensors[i].name] = i;
   std::map<std::pair<std::int64_t, std::size_t>, std::size_t> cycle_of;  // (stamp, sensor) -> scan index
-  auto int8_field = [&](std::size_t line, long column, const std::string& text, std::int8_t fallback) {
-    if (column < 0) return fallback;
-    const double v = Number(det, line, static_cast<std::size_t>(column), text);
-    if (v != std::floor(v) || v < -128 || v > 127) {
-      throw InputError(det.file.string() + ":" + std::to_string(line) + ": column '" + det.header[column] +
-                       "': " + text + " is not an integer in [-128, 127]");
-    }
-    return static_cast<std::int8_t>(v);
-  };
   for (const auto& [line, f] : det.rows) {
-    const std::int64_t t = Stamp(det, line, c_t, f[c_t]);
-    const auto s = sensor_index.find(f[c_s]);
-    if (s == sensor_index.end()) {
-      std::vector<std::string> names;
-      for (const SequenceSensor& x : seq.sensors) names.push_back(x.name);
-      throw InputError(det.file.string() + ":" + std::to_string(line) + ": sensor '" + f[c_s] +
-                       "' is not in sequence.yaml (closest: '" + ClosestKey(f[c_s], names) + "')");
-    }
-    auto [it, inserted] = cycle_of.emplace(std::make_pair(t, s->second), seq.scans.size());
+    const std::int64_t t = Stamp(det, line, c.t, f[c.t]);
+    const std::size_t sensor = SensorOf(det, line, f[c.sensor], sensor_index, seq);
+    auto [it, inserted] = cycle_of.emplace(std::make_pair(t, sensor), seq.scans.size());
     if (inserted) {
-      if (t < first || t > last) {
+      if (t < ego.first || t > ego.last) {
         throw InputError(det.file.string() + ":" + std::to_string(line) + ": cycle at " + std::to_string(t) +
-                         " us is outside the ego poses [" + std::to_string(first) + ", " + std::to_string(last) +
-                         "] us (no extrapolation)");
+                         " us is outside the ego poses [" + std::to_string(ego.first) + ", " +
+                         std::to_string(ego.last) + "] us (no extrapolation)");
       }
       SequenceScan scan;
-      scan.scan.sensor = f[c_s];
+      scan.scan.sensor = f[c.sensor];
       scan.scan.stamp_us = t;
-      scan.world_from_ego = ego_at(t);  // t is within the pose range (checked above)
+      scan.world_from_ego = ego.At(t);  // t is within the pose range (checked above)
       seq.scans.push_back(std::move(scan));
     }
     RadarDetection d;
-    if (polar) {
-      const double range = Number(det, line, c_range, f[c_range]);
-      const double az = Number(det, line, c_az, f[c_az]) * M_PI / 180.0;
-      const double el = Number(det, line, c_el, f[c_el]) * M_PI / 180.0;
-      const double vr = Number(det, line, c_vr, f[c_vr]);
-      const double rcs_m2 = Number(det, line, c_rcs_m2, f[c_rcs_m2]);
-      if (!(range >= 0.0)) {
-        throw InputError(det.file.string() + ":" + std::to_string(line) + ": column 'range_m': " + f[c_range] +
-                         " is negative");
-      }
-      if (!(rcs_m2 > 0.0)) {
-        throw InputError(det.file.string() + ":" + std::to_string(line) + ": column 'rcs_m2': " + f[c_rcs_m2] +
-                         " must be positive (linear m², converted to dBsm)");
-      }
-      const Eigen::Vector3d u(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-      d.x_m = static_cast<float>(range * u.x());
-      d.y_m = static_cast<float>(range * u.y());
-      d.z_m = static_cast<float>(range * u.z());
-      d.rcs_dbsm = static_cast<float>(10.0 * std::log10(rcs_m2));
-      // Ego-motion compensation: the object's radial speed = the measured (relative) one plus the
-      // sensor's own speed along the line of sight, the sensor's velocity from the poses ±20 ms.
-      const Eigen::Isometry3d& mount = seq.sensors[s->second].ego_from_sensor;
-      const std::int64_t t0 = std::max(first, t - 20000), t1 = std::min(last, t + 20000);
-      Eigen::Vector3d v_sensor = Eigen::Vector3d::Zero();
-      if (t1 > t0) {
-        v_sensor = ((ego_at(t1) * mount).translation() - (ego_at(t0) * mount).translation()) /
-                   (static_cast<double>(t1 - t0) * 1e-6);
-      }
-      const Eigen::Isometry3d world_from_sensor = seq.scans[it->second].world_from_ego * mount;
-      const double v_comp = vr + v_sensor.dot(world_from_sensor.linear() * u);
-      d.vx_mps = static_cast<float>(vr * u.x());
-      d.vy_mps = static_cast<float>(vr * u.y());
-      d.vx_comp_mps = static_cast<float>(v_comp * u.x());
-      d.vy_comp_mps = static_cast<float>(v_comp * u.y());
+    if (c.polar) {
+      ReadPolarDetection(det, line, f, c, ego, seq.sensors[sensor].ego_from_sensor,
+                         seq.scans[it->second].world_from_ego, t, d);
     } else {
-      d.x_m = static_cast<float>(Number(det, line, c_x, f[c_x]));
-      d.y_m = static_cast<float>(Number(det, line, c_y, f[c_y]));
-      d.z_m = static_cast<float>(Number(det, line, c_z, f[c_z]));
-      d.rcs_dbsm = static_cast<float>(Number(det, line, c_rcs, f[c_rcs]));
-      d.vx_comp_mps = static_cast<float>(Number(det, line, c_vx, f[c_vx]));
-      d.vy_comp_mps = static_cast<float>(Number(det, line, c_vy, f[c_vy]));
+      ReadCartesianDetection(det, line, f, c, d);
     }
-    d.dyn_prop = int8_field(line, c_dyn, c_dyn < 0 ? "" : f[c_dyn], 1);
-    d.ambig_state = int8_field(line, c_amb, c_amb < 0 ? "" : f[c_amb], 3);
-    d.invalid_state = int8_field(line, c_inv, c_inv < 0 ? "" : f[c_inv], 0);
-    d.pdh0 = int8_field(line, c_pdh0, c_pdh0 < 0 ? "" : f[c_pdh0], 1);
-    if (c_id >= 0) d.id = static_cast<std::int16_t>(Number(det, line, static_cast<std::size_t>(c_id), f[c_id]));
+    ReadQualityFields(det, line, f, c, d);
     seq.scans[it->second].scan.detections.push_back(d);
   }
   std::stable_sort(seq.scans.begin(), seq.scans.end(), [&](const SequenceScan& a, const SequenceScan& b) {
