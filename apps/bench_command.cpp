@@ -105,48 +105,196 @@ Json RunEngineProcess(const std::string& config, const std::vector<std::string>&
   return Json::parse(text);
 }
 
+struct BenchOptions {
+  bool json = false;
+  double resolution_m = 0.0;
+  double edge_m = 100.0;
+  int frames = 100;
+  bool no_peers = false;
+  std::vector<std::string> configs;
+  std::uint32_t seed = 1;
+  bool quality = false;
+  QualityOptions q;
+};
+
+// The options and flags of parmg bench; returns --resolution (whether it was given matters).
+CLI::Option* AddBenchOptions(CLI::App* sub, BenchOptions& opt) {
+  sub->add_flag("--json", opt.json, "Print the results as JSON (schema in docs/bench-json.md)");
+  CLI::Option* resolution =
+      sub->add_option("--resolution", opt.resolution_m,
+                      "Cell edge in metres; default: the sweep 101, 201, 401, 601, 801, 1601 cells per side");
+  sub->add_option("--edge", opt.edge_m, "Ego-view edge in metres")->capture_default_str();
+  sub->add_option("--frames", opt.frames, "Fused frames (five scans each) per size")->capture_default_str();
+  sub->add_option("--config", opt.configs,
+                  "Config with the sensor model and radar mounts (default nuscenes); with --quality, the "
+                  "configurations to compare (repeatable; default thesis, line_of_sight, nuscenes)");
+  sub->add_flag("--quality", opt.quality,
+                "Compare configurations on simulated scenes against their visible ground truth instead of timing");
+  sub->add_option("--seeds", opt.q.seeds, "With --quality: simulator seeds, e.g. 101-108 or 1,4,7-9")
+      ->capture_default_str();
+  sub->add_option("--duration", opt.q.duration_s, "With --quality: seconds per simulated scene")->capture_default_str();
+  sub->add_option("--set", opt.q.sets,
+                  "Override a config key: --set filter.max_range_m=40 (repeatable; keys in docs/config.md); with "
+                  "--quality in every configuration");
+  sub->add_option("--jobs", opt.q.jobs, "With --quality: scenes mapped in parallel")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
+  sub->add_option("--seed", opt.seed, "Seed of the synthetic load")->capture_default_str();
+  sub->add_flag("--no-peers", opt.no_peers, "Skip OctoMap and MRPT");
+  return resolution;
+}
+
+// Checks the timing bench's options; returns the config's path.
+std::string CheckTimingOptions(const BenchOptions& opt, bool one_resolution) {
+  if (opt.configs.size() > 1) throw InputError("--config: one config for the timing bench (several: --quality)");
+  const std::string config_path = opt.configs.empty() ? DefaultConfig() : ResolveConfig(opt.configs.front());
+  if (opt.frames < 1) throw InputError("--frames: must be at least 1, got " + std::to_string(opt.frames));
+  if (!(opt.edge_m > 0.0) || !std::isfinite(opt.edge_m)) throw InputError("--edge: must be a positive number");
+  if (one_resolution && !(opt.resolution_m > 0.0 && std::isfinite(opt.resolution_m))) {
+    throw InputError("--resolution: must be a positive number, got " + std::to_string(opt.resolution_m));
+  }
+  // The timing bench sets the grid itself (--resolution, --edge): a --set of it would be ignored.
+  for (const std::string& set : opt.q.sets) {
+    for (const char* key : {"grid.resolution_m", "grid.edge_m"}) {
+      if (set.rfind(std::string(key) + "=", 0) == 0)
+        throw InputError("--set " + set + ": the timing bench sets " + key + " with --resolution and --edge");
+    }
+  }
+  return config_path;
+}
+
+// The engine's figures for one resolution, as the results list holds them.
+Json EngineResult(const Json& run, double res, double edge_m, Summary& integrate) {
+  const auto cells = static_cast<std::int64_t>(std::llround(edge_m / res)) + 1;
+  integrate = Summarize(run["integrate_s"].get<std::vector<double>>(), 1e3);
+  Json r;
+  r["cells_per_side"] = cells;
+  r["resolution_m"] = res;
+  r["window_cells_per_side"] = run["window_cells_per_side"];
+  r["integrate_ms"] = SummaryJson(integrate);
+  r["ego_view_ms"] = SummaryJson(Summarize(run["ego_view_s"].get<std::vector<double>>(), 1e3));
+  const Summary touched = Summarize(run["cells_touched"].get<std::vector<double>>(), 1.0);
+  r["cells_touched_per_frame"] = {{"median", touched.median}, {"max", touched.max}};
+  r["ns_per_cell_touched"] = touched.median > 0 ? integrate.median * 1e6 / touched.median : 0.0;
+  r["peak_rss_mb"] = run["peak_rss_mb"];
+  r["final_view"] = {{"occupied_fraction", run["occupied_fraction"]}, {"empty_fraction", run["empty_fraction"]}};
+  return r;
+}
+
+// OctoMap and MRPT on the same load at one resolution (null with --no-peers), against PARMG's median.
+void AddPeerResults(Json& r, bool no_peers, const std::vector<bench::LoadFrame>& load, double res, double max_range_m,
+                    const Summary& integrate) {
+  if (no_peers) {
+    r["octomap_ms"] = nullptr;
+    r["mrpt_ms"] = nullptr;
+    r["octomap_over_parmg"] = nullptr;
+    r["mrpt_over_parmg"] = nullptr;
+    return;
+  }
+  std::cerr << fmt::format("bench: octomap and mrpt at {:.4g} m ...\n", res);
+  const bench::PeerTimes octo = bench::RunOctoMap(load, res, max_range_m);
+  const bench::PeerTimes mrpt = bench::RunMrpt(load, res, max_range_m);
+  const Summary o = Summarize(octo.frame_s, 1e3), m = Summarize(mrpt.frame_s, 1e3);
+  r["octomap_ms"] = SummaryJson(o);
+  r["mrpt_ms"] = SummaryJson(m);
+  r["octomap_over_parmg"] = o.median / integrate.median;
+  r["octomap_leaf_nodes"] = octo.cells;
+  r["mrpt_known_cells"] = mrpt.known_cells;
+  r["mrpt_scans_inserted"] = mrpt.inserted;
+  r["mrpt_over_parmg"] = m.median / integrate.median;
+}
+
+// The human-readable table of a bench document.
+void PrintBenchTable(const Json& doc, const bench::LoadSpec& spec, std::size_t radars, double baseline_rss) {
+  fmt::print("PARMG bench: {} fused frames of {} radars, {} detections per frame out to {:g} m, one core ({})\n",
+             spec.frames, radars, spec.detections_per_frame, spec.max_range_m, doc["cpu"].get<std::string>());
+  fmt::print("times in ms per fused frame: median / p90 / max; RSS: peak of the engine's own process\n\n");
+  fmt::print("{:>6} {:>8} | {:>22} | {:>22} | {:>9} {:>7} | {:>9} {:>6} | {:>9} {:>6}\n", "cells", "res [m]",
+             "integrate", "ego view", "touched", "RSS MB", "OctoMap", "x", "MRPT", "x");
+  for (const Json& r : doc["results"]) {
+    auto triple = [](const Json& j) {
+      return fmt::format("{:.3f} / {:.3f} / {:.3f}", j["median"].get<double>(), j["p90"].get<double>(),
+                         j["max"].get<double>());
+    };
+    const bool peers = !r["octomap_ms"].is_null();
+    fmt::print("{:>6} {:>8.4f} | {:>22} | {:>22} | {:>9.0f} {:>7.1f} | {:>9} {:>6} | {:>9} {:>6}\n",
+               r["cells_per_side"].get<std::int64_t>(), r["resolution_m"].get<double>(), triple(r["integrate_ms"]),
+               triple(r["ego_view_ms"]), r["cells_touched_per_frame"]["median"].get<double>(),
+               r["peak_rss_mb"].get<double>(),
+               peers ? fmt::format("{:.3f}", r["octomap_ms"]["median"].get<double>()) : "-",
+               peers ? fmt::format("{:.1f}", r["octomap_over_parmg"].get<double>()) : "-",
+               peers ? fmt::format("{:.3f}", r["mrpt_ms"]["median"].get<double>()) : "-",
+               peers ? fmt::format("{:.1f}", r["mrpt_over_parmg"].get<double>()) : "-");
+  }
+  fmt::print(
+      "\nx: the peer's median integration time over PARMG's. Engine process RSS before mapping: {:.1f} MB.\n"
+      "For scale, the thesis reports 166.5 s per 801 x 801 map on one process (table 5.1).\n",
+      baseline_rss);
+}
+
+// The timing bench: the engine in its own process at each resolution, the peers in this one; JSON or a table.
+int RunTimingBench(const BenchOptions& opt, bool one_resolution) {
+  const std::string config_path = CheckTimingOptions(opt, one_resolution);
+  const ConfigFile config = LoadConfigFile(config_path, opt.q.sets);
+  if (config.sensors.empty()) throw InputError(config_path + ": sensors: the bench needs radar mounts");
+  bench::LoadSpec spec;
+  spec.frames = opt.frames;
+  spec.seed = opt.seed;
+  spec.max_range_m = config.mapper.filter.max_range_m;
+  const std::vector<bench::LoadFrame> load = bench::MakeLoad(config.sensors, spec);
+
+  std::vector<double> resolutions;
+  if (one_resolution) {
+    resolutions.push_back(opt.resolution_m);
+  } else {
+    for (const int cells : {101, 201, 401, 601, 801, 1601}) resolutions.push_back(opt.edge_m / (cells - 1));
+  }
+  std::cerr << fmt::format("bench: parmg ({} size(s), {} frames) in a process of its own ...\n", resolutions.size(),
+                           spec.frames);
+  const Json engine = RunEngineProcess(config_path, opt.q.sets, opt.edge_m, spec.frames, spec.seed, resolutions);
+  const double baseline_rss = engine["baseline_rss_mb"].get<double>();
+  Json results = Json::array();
+  for (std::size_t k = 0; k < resolutions.size(); ++k) {
+    Summary integrate;
+    Json r = EngineResult(engine["runs"][k], resolutions[k], opt.edge_m, integrate);
+    AddPeerResults(r, opt.no_peers, load, resolutions[k], spec.max_range_m, integrate);
+    results.push_back(r);
+  }
+
+  Json doc;
+  doc["schema"] = "parmg.bench/1";
+  doc["cpu"] = CpuName();
+  doc["threads"] = 1;
+  doc["load"] = {{"frames", spec.frames},
+                 {"radars", config.sensors.size()},
+                 {"detections_per_frame", spec.detections_per_frame},
+                 {"max_range_m", spec.max_range_m},
+                 {"speed_mps", spec.speed_mps},
+                 {"yaw_rate_radps", spec.yaw_rate_radps},
+                 {"seed", spec.seed},
+                 {"config", config_path}};
+  doc["edge_m"] = opt.edge_m;
+  doc["baseline_rss_mb"] = baseline_rss;
+  doc["results"] = results;
+  doc["thesis_seconds_per_801_map"] = 166.54;
+
+  if (opt.json) {
+    std::cout << doc.dump(2) << "\n";
+    return 0;
+  }
+  PrintBenchTable(doc, spec, config.sensors.size(), baseline_rss);
+  return 0;
+}
+
 }  // namespace
 
 Action RegisterBench(CLI::App& app) {
-  struct Options {
-    bool json = false;
-    double resolution_m = 0.0;
-    double edge_m = 100.0;
-    int frames = 100;
-    bool no_peers = false;
-    std::vector<std::string> configs;
-    std::uint32_t seed = 1;
-    bool quality = false;
-    QualityOptions q;
-  };
-  auto opt = std::make_shared<Options>();
+  auto opt = std::make_shared<BenchOptions>();
   CLI::App* sub = app.add_subcommand(
       "bench",
       "Time the engine on a synthetic five-radar load (integration and ego view), with OctoMap and MRPT "
       "on the same detections; one core");
-  sub->add_flag("--json", opt->json, "Print the results as JSON (schema in docs/bench-json.md)");
-  CLI::Option* resolution =
-      sub->add_option("--resolution", opt->resolution_m,
-                      "Cell edge in metres; default: the sweep 101, 201, 401, 601, 801, 1601 cells per side");
-  sub->add_option("--edge", opt->edge_m, "Ego-view edge in metres")->capture_default_str();
-  sub->add_option("--frames", opt->frames, "Fused frames (five scans each) per size")->capture_default_str();
-  sub->add_option("--config", opt->configs,
-                  "Config with the sensor model and radar mounts (default nuscenes); with --quality, the "
-                  "configurations to compare (repeatable; default thesis, line_of_sight, nuscenes)");
-  sub->add_flag("--quality", opt->quality,
-                "Compare configurations on simulated scenes against their visible ground truth instead of timing");
-  sub->add_option("--seeds", opt->q.seeds, "With --quality: simulator seeds, e.g. 101-108 or 1,4,7-9")
-      ->capture_default_str();
-  sub->add_option("--duration", opt->q.duration_s, "With --quality: seconds per simulated scene")
-      ->capture_default_str();
-  sub->add_option("--set", opt->q.sets,
-                  "Override a config key: --set filter.max_range_m=40 (repeatable; keys in docs/config.md); with "
-                  "--quality in every configuration");
-  sub->add_option("--jobs", opt->q.jobs, "With --quality: scenes mapped in parallel")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 256));
-  sub->add_option("--seed", opt->seed, "Seed of the synthetic load")->capture_default_str();
-  sub->add_flag("--no-peers", opt->no_peers, "Skip OctoMap and MRPT");
+  CLI::Option* resolution = AddBenchOptions(sub, *opt);
 
   return [opt, resolution]() {
     if (opt->quality) {
@@ -155,124 +303,8 @@ Action RegisterBench(CLI::App& app) {
       if (resolution->count() > 0) opt->q.resolution_m = opt->resolution_m;
       return RunQualityBench(opt->q);
     }
-    if (opt->configs.size() > 1) throw InputError("--config: one config for the timing bench (several: --quality)");
-    const std::string config_path = opt->configs.empty() ? DefaultConfig() : ResolveConfig(opt->configs.front());
-    if (opt->frames < 1) throw InputError("--frames: must be at least 1, got " + std::to_string(opt->frames));
-    if (!(opt->edge_m > 0.0) || !std::isfinite(opt->edge_m)) throw InputError("--edge: must be a positive number");
     const bool one_resolution = resolution->count() > 0;  // given, even as 0: then it must be valid
-    if (one_resolution && !(opt->resolution_m > 0.0 && std::isfinite(opt->resolution_m))) {
-      throw InputError("--resolution: must be a positive number, got " + std::to_string(opt->resolution_m));
-    }
-    // The timing bench sets the grid itself (--resolution, --edge): a --set of it would be ignored.
-    for (const std::string& set : opt->q.sets) {
-      for (const char* key : {"grid.resolution_m", "grid.edge_m"}) {
-        if (set.rfind(std::string(key) + "=", 0) == 0)
-          throw InputError("--set " + set + ": the timing bench sets " + key + " with --resolution and --edge");
-      }
-    }
-    const ConfigFile config = LoadConfigFile(config_path, opt->q.sets);
-    if (config.sensors.empty()) throw InputError(config_path + ": sensors: the bench needs radar mounts");
-    bench::LoadSpec spec;
-    spec.frames = opt->frames;
-    spec.seed = opt->seed;
-    spec.max_range_m = config.mapper.filter.max_range_m;
-    const std::vector<bench::LoadFrame> load = bench::MakeLoad(config.sensors, spec);
-
-    std::vector<double> resolutions;
-    if (one_resolution) {
-      resolutions.push_back(opt->resolution_m);
-    } else {
-      for (const int cells : {101, 201, 401, 601, 801, 1601}) resolutions.push_back(opt->edge_m / (cells - 1));
-    }
-    std::cerr << fmt::format("bench: parmg ({} size(s), {} frames) in a process of its own ...\n", resolutions.size(),
-                             spec.frames);
-    const Json engine = RunEngineProcess(config_path, opt->q.sets, opt->edge_m, spec.frames, spec.seed, resolutions);
-    const double baseline_rss = engine["baseline_rss_mb"].get<double>();
-    Json results = Json::array();
-    for (std::size_t k = 0; k < resolutions.size(); ++k) {
-      const double res = resolutions[k];
-      const Json& run = engine["runs"][k];
-      const auto cells = static_cast<std::int64_t>(std::llround(opt->edge_m / res)) + 1;
-      const Summary integrate = Summarize(run["integrate_s"].get<std::vector<double>>(), 1e3);
-      Json r;
-      r["cells_per_side"] = cells;
-      r["resolution_m"] = res;
-      r["window_cells_per_side"] = run["window_cells_per_side"];
-      r["integrate_ms"] = SummaryJson(integrate);
-      r["ego_view_ms"] = SummaryJson(Summarize(run["ego_view_s"].get<std::vector<double>>(), 1e3));
-      const Summary touched = Summarize(run["cells_touched"].get<std::vector<double>>(), 1.0);
-      r["cells_touched_per_frame"] = {{"median", touched.median}, {"max", touched.max}};
-      r["ns_per_cell_touched"] = touched.median > 0 ? integrate.median * 1e6 / touched.median : 0.0;
-      r["peak_rss_mb"] = run["peak_rss_mb"];
-      r["final_view"] = {{"occupied_fraction", run["occupied_fraction"]}, {"empty_fraction", run["empty_fraction"]}};
-      if (opt->no_peers) {
-        r["octomap_ms"] = nullptr;
-        r["mrpt_ms"] = nullptr;
-        r["octomap_over_parmg"] = nullptr;
-        r["mrpt_over_parmg"] = nullptr;
-      } else {
-        std::cerr << fmt::format("bench: octomap and mrpt at {:.4g} m ...\n", res);
-        const bench::PeerTimes octo = bench::RunOctoMap(load, res, spec.max_range_m);
-        const bench::PeerTimes mrpt = bench::RunMrpt(load, res, spec.max_range_m);
-        const Summary o = Summarize(octo.frame_s, 1e3), m = Summarize(mrpt.frame_s, 1e3);
-        r["octomap_ms"] = SummaryJson(o);
-        r["mrpt_ms"] = SummaryJson(m);
-        r["octomap_over_parmg"] = o.median / integrate.median;
-        r["octomap_leaf_nodes"] = octo.cells;
-        r["mrpt_known_cells"] = mrpt.known_cells;
-        r["mrpt_scans_inserted"] = mrpt.inserted;
-        r["mrpt_over_parmg"] = m.median / integrate.median;
-      }
-      results.push_back(r);
-    }
-
-    Json doc;
-    doc["schema"] = "parmg.bench/1";
-    doc["cpu"] = CpuName();
-    doc["threads"] = 1;
-    doc["load"] = {{"frames", spec.frames},
-                   {"radars", config.sensors.size()},
-                   {"detections_per_frame", spec.detections_per_frame},
-                   {"max_range_m", spec.max_range_m},
-                   {"speed_mps", spec.speed_mps},
-                   {"yaw_rate_radps", spec.yaw_rate_radps},
-                   {"seed", spec.seed},
-                   {"config", config_path}};
-    doc["edge_m"] = opt->edge_m;
-    doc["baseline_rss_mb"] = baseline_rss;
-    doc["results"] = results;
-    doc["thesis_seconds_per_801_map"] = 166.54;
-
-    if (opt->json) {
-      std::cout << doc.dump(2) << "\n";
-      return 0;
-    }
-    fmt::print("PARMG bench: {} fused frames of {} radars, {} detections per frame out to {:g} m, one core ({})\n",
-               spec.frames, config.sensors.size(), spec.detections_per_frame, spec.max_range_m,
-               doc["cpu"].get<std::string>());
-    fmt::print("times in ms per fused frame: median / p90 / max; RSS: peak of the engine's own process\n\n");
-    fmt::print("{:>6} {:>8} | {:>22} | {:>22} | {:>9} {:>7} | {:>9} {:>6} | {:>9} {:>6}\n", "cells", "res [m]",
-               "integrate", "ego view", "touched", "RSS MB", "OctoMap", "x", "MRPT", "x");
-    for (const Json& r : results) {
-      auto triple = [](const Json& j) {
-        return fmt::format("{:.3f} / {:.3f} / {:.3f}", j["median"].get<double>(), j["p90"].get<double>(),
-                           j["max"].get<double>());
-      };
-      const bool peers = !r["octomap_ms"].is_null();
-      fmt::print("{:>6} {:>8.4f} | {:>22} | {:>22} | {:>9.0f} {:>7.1f} | {:>9} {:>6} | {:>9} {:>6}\n",
-                 r["cells_per_side"].get<std::int64_t>(), r["resolution_m"].get<double>(), triple(r["integrate_ms"]),
-                 triple(r["ego_view_ms"]), r["cells_touched_per_frame"]["median"].get<double>(),
-                 r["peak_rss_mb"].get<double>(),
-                 peers ? fmt::format("{:.3f}", r["octomap_ms"]["median"].get<double>()) : "-",
-                 peers ? fmt::format("{:.1f}", r["octomap_over_parmg"].get<double>()) : "-",
-                 peers ? fmt::format("{:.3f}", r["mrpt_ms"]["median"].get<double>()) : "-",
-                 peers ? fmt::format("{:.1f}", r["mrpt_over_parmg"].get<double>()) : "-");
-    }
-    fmt::print(
-        "\nx: the peer's median integration time over PARMG's. Engine process RSS before mapping: {:.1f} MB.\n"
-        "For scale, the thesis reports 166.5 s per 801 x 801 map on one process (table 5.1).\n",
-        baseline_rss);
-    return 0;
+    return RunTimingBench(*opt, one_resolution);
   };
 }
 
