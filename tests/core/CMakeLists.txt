@@ -17,8 +17,9 @@ target_link_libraries(parmg_core_tests PRIVATE parmg::core GTest::gtest_main)
 # Under a cross build, CMAKE_CROSSCOMPILING_EMULATOR (qemu-aarch64) runs discovery and the tests.
 gtest_discover_tests(parmg_core_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 120)
 
-# The vector kernel files share nothing with the baseline code and run nothing before main.
-if(PARMG_SIMD)
+# The vector kernel files share nothing with the baseline code and run nothing before main (not
+# checked under the sanitizers, whose instrumentation adds a constructor to every object).
+if(PARMG_SIMD AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   add_test(NAME kernel_isa_isolation
            COMMAND "${PROJECT_SOURCE_DIR}/tools/check-kernel-isolation" $<TARGET_OBJECTS:parmg_core>
            COMMAND_EXPAND_LISTS)
