@@ -157,30 +157,5 @@ TEST_P(EgoViewAtLevel, VectorAndScalarRowsGiveTheSameBits) {
   }
 }
 
-TEST(TwoSlices, OccupiedUpFreeOnTheGroundUnknownLeftOut) {
-  EgoGrid view;
-  view.size_cells = 3;
-  view.resolution_m = 0.5;
-  view.probability = {0.5F, 0.9F, 0.5F,  //
-                      0.2F, 0.5F, 0.5F,  //
-                      0.5F, 0.5F, 0.56F};
-  std::vector<SlicePoint> cells;
-  TwoSliceCells(view, 1.56F, CellStateThresholds{}, cells);
-  ASSERT_EQ(cells.size(), 3U);
-  // (row 0, col 1): 0.5 m ahead, centred; occupied: at the reference height.
-  EXPECT_FLOAT_EQ(cells[0].x_m, 0.5F);
-  EXPECT_FLOAT_EQ(cells[0].y_m, 0.0F);
-  EXPECT_FLOAT_EQ(cells[0].z_m, 1.56F);
-  EXPECT_FLOAT_EQ(cells[0].probability, 0.9F);
-  // (row 1, col 0): 0.5 m to the left; empty: on the road.
-  EXPECT_FLOAT_EQ(cells[1].x_m, 0.0F);
-  EXPECT_FLOAT_EQ(cells[1].y_m, 0.5F);
-  EXPECT_FLOAT_EQ(cells[1].z_m, 0.0F);
-  // (row 2, col 2): behind and to the right, just over the occupied threshold.
-  EXPECT_FLOAT_EQ(cells[2].x_m, -0.5F);
-  EXPECT_FLOAT_EQ(cells[2].y_m, -0.5F);
-  EXPECT_FLOAT_EQ(cells[2].z_m, 1.56F);
-}
-
 }  // namespace
 }  // namespace parmg

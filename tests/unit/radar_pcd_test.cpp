@@ -21,6 +21,7 @@
 
 #include "parmg/core/error.hpp"
 #include "parmg/core/radar_filter.hpp"
+#include "parmg/io/radar_pcd_fields.hpp"
 #include "radar_pcd_fixture.hpp"
 
 namespace parmg::test {
@@ -39,7 +40,7 @@ TEST(RadarPcdReal, HeaderFacts) {
     EXPECT_EQ(pcd.header.header_bytes, 370U);
     EXPECT_EQ(pcd.header.point_step_bytes, 43U);
     ASSERT_EQ(pcd.header.fields.size(), 18U);
-    for (std::size_t i = 0; i < 18; ++i) EXPECT_EQ(pcd.header.fields[i].name, NuScenesRadarFieldNames()[i]);
+    for (std::size_t i = 0; i < 18; ++i) EXPECT_EQ(pcd.header.fields[i].name, kNuScenesRadarFields[i].name);
     EXPECT_EQ(pcd.header.fields[4].name, "id");
     EXPECT_EQ(pcd.header.fields[4].size_bytes, 2);
     EXPECT_EQ(pcd.header.fields[4].type, 'I');

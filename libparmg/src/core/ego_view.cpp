@@ -86,26 +86,6 @@ void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double r
 
 namespace parmg {
 
-void TwoSliceCells(const EgoGrid& view, float occupied_z_m, const CellStateThresholds& thresholds,
-                   std::vector<SlicePoint>& out) {
-  out.clear();
-  const double centre = static_cast<double>(view.size_cells - 1) / 2.0;
-  for (std::int64_t row = 0; row < view.size_cells; ++row) {
-    for (std::int64_t col = 0; col < view.size_cells; ++col) {
-      const float p = view.at(row, col);
-      const bool occupied = p > thresholds.occupied_above;
-      if (!occupied && !(p < thresholds.empty_below)) continue;
-      out.push_back(SlicePoint{static_cast<float>((centre - static_cast<double>(row)) * view.resolution_m),
-                               static_cast<float>((centre - static_cast<double>(col)) * view.resolution_m),
-                               occupied ? occupied_z_m : 0.0F, p});
-    }
-  }
-}
-
-}  // namespace parmg
-
-namespace parmg {
-
 void TwoSliceWorldCells(const ScrollingLayers& layers, float occupied_z_m, const CellStateThresholds& thresholds,
                         std::vector<SlicePoint>& out) {
   out.clear();

@@ -325,15 +325,6 @@ std::string NuScenesHeader(std::size_t points) {
 
 }  // namespace
 
-const std::vector<std::string>& NuScenesRadarFieldNames() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> out;
-    for (const RadarPcdFieldSpec& spec : kNuScenesRadarFields) out.emplace_back(spec.name);
-    return out;
-  }();
-  return names;
-}
-
 RadarPcd ReadRadarPcd(const fs::path& path) {
   RadarPcd result;
   result.file_bytes = pcd_detail::CheckedFileBytes(path);

@@ -59,19 +59,11 @@ struct CellStateThresholds {
   float empty_below = 0.45F;
 };
 
-/// Adaptive height augmentation (thesis 4.3.1): occupied cells at z = occupied_z_m (the reference
-/// view's height above ground), empty cells at z = 0 (the road); unknown cells are left out.
-/// Clears 'out' and fills it in row-major order of the view.
-void TwoSliceCells(const EgoGrid& view, float occupied_z_m, const CellStateThresholds& thresholds,
-                   std::vector<SlicePoint>& out);
-
-}  // namespace parmg
-
-namespace parmg {
-
-/// The same two slices from the accumulated world-aligned layers, without any re-sampling: one
-/// point per known window cell at its world centre ((g + 0.5)·res), which is also the centre of
-/// an OctoMap voxel of the same resolution.
+/// Adaptive height augmentation (thesis 4.3.1) of the accumulated world-aligned layers: occupied
+/// cells at z = occupied_z_m (the reference view's height above ground), empty cells at z = 0
+/// (the road); unknown cells are left out. No re-sampling: one point per known window cell at its
+/// world centre ((g + 0.5)·res), which is also the centre of an OctoMap voxel of the same
+/// resolution. Clears 'out'.
 void TwoSliceWorldCells(const ScrollingLayers& layers, float occupied_z_m, const CellStateThresholds& thresholds,
                         std::vector<SlicePoint>& out);
 

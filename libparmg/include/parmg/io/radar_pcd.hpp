@@ -62,10 +62,6 @@ struct NuScenesFileName {
   std::int64_t stamp_us = 0;
 };
 
-/// The 18 fields every nuScenes radar PCD carries, in file order (the names of
-/// kNuScenesRadarFields, radar_pcd_fields.hpp).
-const std::vector<std::string>& NuScenesRadarFieldNames();
-
 /// Reads and validates the header of a PCD file.
 /// Throws InputError "<path>: <what is wrong>" for a missing file, a directory, a truncated or
 /// inconsistent header (FIELDS/SIZE/TYPE/COUNT disagree, WIDTH·HEIGHT != POINTS, bad DATA).
