@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // parmg: the command line. Thin: parse, call the library, report.
+#include <csignal>
 #include <exception>
 #include <filesystem>
 #include <iostream>
@@ -49,6 +50,9 @@ ConfigFile LoadConfig(const std::string& name_or_path, const std::vector<std::st
 }  // namespace parmg::cli
 
 int main(int argc, char** argv) {
+  // A file-size limit (ulimit -f) is a write error to report with the file's name, not a signal
+  // that ends the process with half a file.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"PARMG: dense probabilistic occupancy grid maps from sparse automotive radar point clouds", "parmg"};
   app.set_version_flag("--version", std::string("parmg ") + PARMG_VERSION);
   app.require_subcommand(1);

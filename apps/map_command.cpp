@@ -18,7 +18,9 @@
 #include "commands.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
+#include "parmg/io/map_writers.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
+#include "parmg/pipeline/fingerprint.hpp"
 #include "parmg/pipeline/scene_run.hpp"
 #include "progress.hpp"
 
@@ -27,7 +29,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using pipeline::SceneExtras;
+using pipeline::SceneFingerprint;
 using pipeline::SceneInput;
+using pipeline::WhyOutdated;
 
 struct MapOptions {
   std::string input;
@@ -42,13 +46,23 @@ struct MapOptions {
   bool frames_3d = false;
 };
 
-bool AlreadyComplete(const fs::path& summary) {
-  std::ifstream in(summary);
-  if (!in) return false;
+std::string Replaced(std::string text, const std::string& from, const std::string& to) {
+  for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  return text;
+}
+
+// Runs 'map' into a staging folder beside 'dir' and moves it into place when it returns. An error
+// names the file where it would have been (in 'dir'), and leaves 'dir' as it was.
+pipeline::SceneSummary RunStaged(const fs::path& dir,
+                                 const std::function<pipeline::SceneSummary(const fs::path&)>& map) {
+  StagedFolder staged(dir);
   try {
-    return nlohmann::json::parse(in).value("complete", false);
-  } catch (const nlohmann::json::exception&) {
-    return false;
+    pipeline::SceneSummary s = map(staged.staging());
+    staged.Commit();
+    return s;
+  } catch (const InputError& e) {
+    throw InputError(Replaced(e.what(), staged.staging().string(), dir.string()));
   }
 }
 
@@ -69,7 +83,9 @@ Action RegisterMap(CLI::App& app) {
   sub->add_option("--scene", opt->scenes, "nuScenes scene name(s) to map; default: all");
   sub->add_option("--version", opt->version, "nuScenes version folder")->capture_default_str();
   sub->add_option("--jobs", opt->jobs, "Scenes mapped in parallel")->capture_default_str()->check(CLI::Range(1, 256));
-  sub->add_flag("--force", opt->force, "Redo scenes whose summary.json is complete");
+  sub->add_flag("--force", opt->force,
+                "Redo scenes whose summary.json has this run's fingerprint (config, input files, options, "
+                "plugins, parmg version); without it they are skipped");
   sub->add_option("--cadence", opt->cadence_hz,
                   "Ego-view maps per second for sequence directories (nuScenes: every "
                   "key frame)")
@@ -124,23 +140,32 @@ Action RegisterMap(CLI::App& app) {
       for (std::size_t k = next++; k < jobs.size(); k = next++) {
         const std::string& label = jobs[k].first;
         try {
-          if (!opt->force && AlreadyComplete(fs::path(opt->out) / label / "summary.json")) {
+          const SceneInput in = jobs[k].second();
+          SceneExtras extras;
+          extras.sensor_models = sensor_models;
+          if (in.format == "nuscenes") {
+            const fs::path gt = input / "parmg_ground_truth" / in.name;
+            if (fs::is_regular_file(gt / "static.yaml")) extras.ground_truth_path = gt.string();
+          }
+          // Skipped only when its outputs were made by what this run would make them from.
+          const fs::path dir = fs::path(opt->out) / in.name;
+          const std::string why =
+              opt->force ? "--force"
+                         : WhyOutdated(dir / "summary.json", SceneFingerprint(in, config, run, extras), config);
+          if (why.empty()) {
             ++skipped;
-            progress.Line(fmt::format("scene {}: complete already, skipped (--force redoes it)", label));
+            progress.Line(
+                fmt::format("scene {}: done already with this fingerprint, skipped (--force redoes it)", in.name));
           } else {
-            const SceneInput in = jobs[k].second();
-            SceneExtras extras;
-            extras.sensor_models = sensor_models;
-            if (in.format == "nuscenes") {
-              const fs::path gt = input / "parmg_ground_truth" / in.name;
-              if (fs::is_regular_file(gt / "static.yaml")) {
-                extras.ground_truth = std::make_shared<const GroundTruth>(gt);
-                extras.ground_truth_path = gt.string();
-              }
-            }
+            if (fs::exists(dir)) progress.Line(fmt::format("scene {}: recomputing: {}", in.name, why));
             extras.on_progress = progress.For(in.name);
-            const pipeline::SceneSummary s =
-                pipeline::RunScene(in, config, config_model, fs::path(opt->out) / in.name, run, extras);
+            if (!extras.ground_truth_path.empty())
+              extras.ground_truth = std::make_shared<const GroundTruth>(extras.ground_truth_path);
+            // Written beside its final folder and moved into place whole: a kill, a full disk or a
+            // bad scene leaves the previous outputs (or none), never a mix.
+            const pipeline::SceneSummary s = RunStaged(dir, [&](const fs::path& staging) {
+              return pipeline::RunScene(in, config, config_model, staging, run, extras);
+            });
             progress.Line(fmt::format(
                 "scene {}: {} scans, {} frames, sparsity {:.3f} (raw {:.3f}), entropy {:.4f} (raw "
                 "{:.4f}), {:.1f} s",

@@ -109,7 +109,8 @@ TEST_F(CliMap, RerunSkipsCompleteScenesAndForceRedoesThem) {
   const std::string first = Slurp(out_ / "scene-fixture/final.npy");
   const CommandResult again = RunParmg(args);
   EXPECT_EQ(again.exit_code, 0);
-  EXPECT_NE(again.err.find("scene scene-fixture: complete already, skipped"), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("scene scene-fixture: done already with this fingerprint, skipped"), std::string::npos)
+      << again.err;
   const CommandResult forced = RunParmg(args + " --force");
   EXPECT_EQ(forced.exit_code, 0);
   EXPECT_EQ(forced.err.find("skipped"), std::string::npos) << forced.err;

@@ -25,13 +25,17 @@ std::string ShellQuote(const std::string& arg) {
 }
 
 CommandResult RunParmg(const std::string& args) {
+  return RunParmgAfter("", args);
+}
+
+CommandResult RunParmgAfter(const std::string& before, const std::string& args) {
   static std::atomic<int> counter{0};
   const auto base = std::filesystem::temp_directory_path() /
                     ("parmg_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   const std::string out_path = base.string() + ".out";
   const std::string err_path = base.string() + ".err";
-  const std::string command =
-      ShellQuote(PARMG_EXE) + " " + args + " >" + ShellQuote(out_path) + " 2>" + ShellQuote(err_path) + " </dev/null";
+  const std::string command = before + ShellQuote(PARMG_EXE) + " " + args + " >" + ShellQuote(out_path) + " 2>" +
+                              ShellQuote(err_path) + " </dev/null";
   const int status = std::system(command.c_str());
   CommandResult result;
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

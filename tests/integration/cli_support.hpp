@@ -15,6 +15,9 @@ struct CommandResult {
 /// Runs `parmg <args>` through the shell (args are passed as written) and captures its output.
 CommandResult RunParmg(const std::string& args);
 
+/// The same after the shell commands 'before' ("ulimit -f 512;"), in the same shell.
+CommandResult RunParmgAfter(const std::string& before, const std::string& args);
+
 /// Quotes one argument for the shell.
 std::string ShellQuote(const std::string& arg);
 

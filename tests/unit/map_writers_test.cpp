@@ -2,6 +2,10 @@
 // NPY, ROS map_server PGM + YAML and the PNG for people, read back with independent readers.
 #include "parmg/io/map_writers.hpp"
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -105,6 +109,56 @@ TEST_F(MapWriters, AtomicWritesLeaveNothingBehindOnFailure) {
   EXPECT_EQ(files, 1U);  // no temporary left
   WriteFileAtomically(dir_ / "keep.txt", [](std::ostream& out) { out << "new"; });
   EXPECT_EQ(Slurp(dir_ / "keep.txt"), "new");
+}
+
+std::vector<std::string> Names(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+TEST_F(MapWriters, AStagedFolderReplacesTheOldOneWholeOrNotAtAll) {
+  fs::create_directories(dir_ / "scene/frames");
+  std::ofstream(dir_ / "scene/old.txt") << "old";
+  {
+    StagedFolder staged(dir_ / "scene");
+    EXPECT_EQ(staged.staging().parent_path(), dir_);
+    EXPECT_EQ(staged.staging().filename().string().rfind(".scene.partial.", 0), 0U) << staged.staging();
+    std::ofstream(staged.staging() / "new.txt") << "new";
+  }  // not committed: gone, the old folder as it was
+  EXPECT_EQ(Names(dir_), std::vector<std::string>{"scene"});
+  EXPECT_EQ(Names(dir_ / "scene"), (std::vector<std::string>{"frames", "old.txt"}));
+  {
+    StagedFolder staged(dir_ / "scene");
+    std::ofstream(staged.staging() / "new.txt") << "new";
+    staged.Commit();
+  }
+  EXPECT_EQ(Names(dir_), std::vector<std::string>{"scene"});
+  EXPECT_EQ(Names(dir_ / "scene"), std::vector<std::string>{"new.txt"});  // nothing of the old one
+  StagedFolder first(dir_ / "fresh");
+  first.Commit();
+  EXPECT_TRUE(fs::is_directory(dir_ / "fresh"));
+}
+
+TEST_F(MapWriters, AStagedFolderRemovesWhatDeadProcessesLeftAndOnlyThat) {
+  // A child that exits at once: its pid is one no process has (until the system reuses it).
+  const pid_t dead = fork();
+  if (dead == 0) _exit(0);
+  ASSERT_GT(dead, 0);
+  waitpid(dead, nullptr, 0);
+  const std::string d = std::to_string(dead);
+  for (const std::string& name :
+       std::vector<std::string>{".scene.partial." + d + ".0", ".scene.old." + d + ".3", ".scene.partial.1.0",
+                                ".other.partial." + d + ".0", ".scene.partial.x.0"}) {
+    fs::create_directories(dir_ / name / "frames");
+  }
+  StagedFolder staged(dir_ / "scene");
+  // pid 1 runs; another scene's folders and names not of this form are not ours to remove.
+  std::vector<std::string> expected = {".other.partial." + d + ".0", ".scene.partial.1.0", ".scene.partial.x.0",
+                                       staged.staging().filename().string()};
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(Names(dir_), expected);
 }
 
 }  // namespace

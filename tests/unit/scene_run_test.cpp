@@ -3,6 +3,7 @@
 // implies, and summary.json as that summary.
 #include "parmg/pipeline/scene_run.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -16,7 +17,9 @@
 #include <nlohmann/json.hpp>
 
 #include "files.hpp"
+#include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
+#include "parmg/pipeline/fingerprint.hpp"
 #include "parmg/sim/simulate.hpp"
 #include "temp_dir.hpp"
 
@@ -137,6 +140,80 @@ TEST_F(SceneRunStreet, SummaryCountsWhatTheSequenceHolds) {
   const nlohmann::json j = nlohmann::json::parse(test::Slurp(out / "summary.json"));
   EXPECT_EQ(j["counts"]["scans"].get<std::size_t>(), s.counts.scans);
   EXPECT_TRUE(j["accuracy"].is_null());
+}
+
+TEST_F(SceneRunStreet, TheFingerprintChangesWithEachThingThatMadeTheOutputs) {
+  const test::TempDir tmp("fingerprint");
+  fs::copy(kStreet, tmp / "street", fs::copy_options::recursive);
+  SceneInput in = FromSequence(tmp / "street");
+  const SceneRunOptions options;
+  const Fingerprint base = SceneFingerprint(in, config_, options, {});
+  EXPECT_EQ(base.parmg_version, ParmgVersion());
+  EXPECT_EQ(base.input.files, 3U);
+  EXPECT_EQ(base.input.bytes, fs::file_size(kStreet / "sequence.yaml") + fs::file_size(kStreet / "ego_poses.csv") +
+                                  fs::file_size(kStreet / "detections.csv"));
+  EXPECT_EQ(base.models.files, 1U);  // radar_ism's library
+  EXPECT_EQ(base.digest.size(), 32U);
+  EXPECT_EQ(SceneFingerprint(in, config_, options, {}).digest, base.digest);  // a function of its inputs
+
+  // Each part alone changes it, and only its own part.
+  const ConfigFile other = LoadConfigFile(kPreset, {"grid.resolution_m=0.25", "sensor_model.params.penetration=0.5"});
+  const Fingerprint by_config = SceneFingerprint(in, other, options, {});
+  EXPECT_NE(by_config.config_md5, base.config_md5);
+  EXPECT_EQ(by_config.input.md5, base.input.md5);
+  EXPECT_NE(by_config.digest, base.digest);
+  SceneRunOptions cadence;
+  cadence.cadence_hz = 4;
+  EXPECT_NE(SceneFingerprint(in, config_, cadence, {}).digest, base.digest);
+  SceneRunOptions frames_3d;
+  frames_3d.frames_3d = true;
+  EXPECT_NE(SceneFingerprint(in, config_, frames_3d, {}).digest, base.digest);
+  fs::last_write_time(tmp / "street/ego_poses.csv",
+                      fs::last_write_time(tmp / "street/ego_poses.csv") + std::chrono::seconds(1));
+  const Fingerprint by_time = SceneFingerprint(in, config_, options, {});
+  EXPECT_NE(by_time.input.md5, base.input.md5);
+  EXPECT_EQ(by_time.config_md5, base.config_md5);
+  // The names are the input's own, not where it lies: a copy elsewhere with the same times matches.
+  fs::copy(tmp / "street", tmp / "moved", fs::copy_options::recursive);
+  for (const char* f : {"sequence.yaml", "ego_poses.csv", "detections.csv"})
+    fs::last_write_time(tmp / "moved" / f, fs::last_write_time(tmp / "street" / f));
+  EXPECT_EQ(SceneFingerprint(FromSequence(tmp / "moved"), config_, options, {}).input.md5, by_time.input.md5);
+  fs::remove(tmp / "street/ego_poses.csv");
+  EXPECT_THROW(SceneFingerprint(in, config_, options, {}), InputError);
+}
+
+TEST_F(SceneRunStreet, WhyOutdatedNamesThePartThatDiffers) {
+  const test::TempDir out("outdated");
+  const Fingerprint now = SceneFingerprint(input_, config_, {}, {});
+  EXPECT_EQ(WhyOutdated(out / "summary.json", now, config_), "no summary.json");
+  RunScene(input_, config_, model_, out.path(), {});
+  EXPECT_EQ(WhyOutdated(out / "summary.json", now, config_), "");
+  const ConfigFile other = LoadConfigFile(kPreset, {"grid.resolution_m=0.5", "filter.max_range_m=40"});
+  EXPECT_EQ(WhyOutdated(out / "summary.json", SceneFingerprint(input_, other, {}, {}), other),
+            "the configuration changed (filter.max_range_m, grid.resolution_m)");
+  SceneRunOptions cadence;
+  cadence.cadence_hz = 4;
+  EXPECT_EQ(WhyOutdated(out / "summary.json", SceneFingerprint(input_, config_, cadence, {}), config_)
+                .rfind("the options changed (", 0),
+            0U);
+  nlohmann::json s = nlohmann::json::parse(test::Slurp(out / "summary.json"));
+  s["fingerprint"]["digest"] = "0";  // the digest is what decides; the parts say why
+  s["fingerprint"]["input"]["md5"] = "0";
+  std::ofstream(out / "summary.json") << s.dump();
+  EXPECT_EQ(WhyOutdated(out / "summary.json", now, config_), "the input changed (files, sizes or modification times)");
+  s["fingerprint"]["parmg_version"] = "0.0.1";
+  std::ofstream(out / "summary.json") << s.dump();
+  EXPECT_EQ(WhyOutdated(out / "summary.json", now, config_),
+            std::string("parmg's version changed (0.0.1 -> ") + ParmgVersion() + ")");
+  s["complete"] = false;
+  std::ofstream(out / "summary.json") << s.dump();
+  EXPECT_EQ(WhyOutdated(out / "summary.json", now, config_), "its summary.json is not complete");
+  s["complete"] = true;
+  s.erase("fingerprint");
+  std::ofstream(out / "summary.json") << s.dump();
+  EXPECT_EQ(WhyOutdated(out / "summary.json", now, config_), "its summary.json has no fingerprint (an older parmg)");
+  std::ofstream(out / "summary.json") << "{ not json";
+  EXPECT_EQ(WhyOutdated(out / "summary.json", now, config_), "its summary.json is not valid JSON");
 }
 
 TEST_F(SceneRunStreet, CadenceSetsTheFrames) {

@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "parmg/io/map_writers.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -35,23 +38,59 @@ void EncodeAtomically(const fs::path& path, const std::string& extension, const 
 
 }  // namespace
 
+namespace {
+
+// A name no other writer of this process or of another one uses at the same time.
+std::string UniqueSuffix() {
+  static std::atomic<unsigned long> counter{0};
+  return std::to_string(::getpid()) + "." + std::to_string(counter++);
+}
+
+// What errno says, or 'otherwise' when it says nothing.
+std::string Reason(int err, const std::string& otherwise) {
+  return err != 0 ? std::strerror(err) : otherwise;
+}
+
+// The pid in a staging name `.<name>.<kind>.<pid>.<n>`, or 0.
+pid_t PidIn(const std::string& file, const std::string& prefix) {
+  if (file.compare(0, prefix.size(), prefix) != 0) return 0;
+  const std::string rest = file.substr(prefix.size());
+  const std::size_t dot = rest.find('.');
+  if (dot == 0 || dot == std::string::npos || rest.find_first_not_of("0123456789") != dot) return 0;
+  return static_cast<pid_t>(std::stol(rest.substr(0, dot)));
+}
+
+// Whether process 'pid' still runs: it exists and is not a zombie (killed, not yet reaped).
+bool Runs(pid_t pid) {
+  if (pid == ::getpid()) return true;
+  if (::kill(pid, 0) != 0 && errno == ESRCH) return false;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (!std::getline(stat, line)) return true;  // no /proc: trust kill()
+  const std::size_t paren = line.rfind(')');
+  return paren == std::string::npos || paren + 2 >= line.size() || line[paren + 2] != 'Z';
+}
+
+}  // namespace
+
 void WriteFileAtomicallyAt(const fs::path& path, const std::function<bool(const fs::path&)>& write) {
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) Fail(path, "cannot write: folder " + dir.string() + " does not exist");
   // Same folder (so the rename is atomic), same extension (some writers go by it).
-  const fs::path tmp =
-      dir / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()) + path.extension().string());
+  const fs::path tmp = dir / ("." + path.filename().string() + ".tmp." + UniqueSuffix() + path.extension().string());
   bool ok = false;
+  errno = 0;
   try {
     ok = write(tmp);
   } catch (...) {
     fs::remove(tmp, ec);
     throw;
   }
+  const int err = errno;
   if (!ok) {
     fs::remove(tmp, ec);
-    Fail(path, "cannot write: the writer failed or the disk refused the data");
+    Fail(path, "cannot write: " + Reason(err, "the writer failed"));
   }
   fs::rename(tmp, path, ec);
   if (ec) {
@@ -66,8 +105,51 @@ void WriteFileAtomically(const fs::path& path, const std::function<void(std::ost
     if (!out) Fail(path, std::string("cannot write: ") + std::strerror(errno));
     write(out);
     out.flush();
-    return static_cast<bool>(out);
+    if (out) out.close();
+    if (!out) Fail(path, "cannot write: " + Reason(errno, "the disk refused the data"));
+    return true;
   });
+}
+
+StagedFolder::StagedFolder(fs::path path) : path_(std::move(path)) {
+  const fs::path parent = path_.has_parent_path() ? path_.parent_path() : fs::path(".");
+  const std::string name = path_.filename().string();
+  std::error_code ec;
+  // What killed runs left: their staging folders, and old folders a replacement was cut short in.
+  for (const char* kind : {".partial.", ".old."}) {
+    const std::string prefix = "." + name + kind;
+    for (const auto& e : fs::directory_iterator(parent, ec)) {
+      const pid_t pid = PidIn(e.path().filename().string(), prefix);
+      if (pid > 0 && !Runs(pid)) fs::remove_all(e.path(), ec);
+    }
+  }
+  staging_ = parent / ("." + name + ".partial." + UniqueSuffix());
+  fs::create_directories(staging_, ec);
+  if (ec) Fail(staging_, "cannot create: " + ec.message());
+}
+
+StagedFolder::~StagedFolder() {
+  if (committed_) return;
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
+}
+
+void StagedFolder::Commit() {
+  std::error_code ec;
+  const fs::path old = path_.parent_path() / ("." + path_.filename().string() + ".old." + UniqueSuffix());
+  const bool had_old = fs::exists(path_, ec);
+  if (had_old) {
+    fs::rename(path_, old, ec);
+    if (ec) Fail(path_, "cannot replace: " + ec.message());
+  }
+  fs::rename(staging_, path_, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    if (had_old) fs::rename(old, path_, ec);
+    Fail(path_, "cannot replace: " + why);
+  }
+  committed_ = true;
+  if (had_old) fs::remove_all(old, ec);
 }
 
 void WriteNpy(const fs::path& path, const EgoGrid& view) {
@@ -204,7 +286,7 @@ MapVideo::MapVideo(const fs::path& path, double fps, const PngStyle& style) : im
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) Fail(path, "cannot write: folder " + dir.string() + " does not exist");
   impl_->path = path;
-  impl_->tmp = dir / ("." + path.stem().string() + ".tmp" + std::to_string(::getpid()) + path.extension().string());
+  impl_->tmp = dir / ("." + path.stem().string() + ".tmp." + UniqueSuffix() + path.extension().string());
   impl_->fps = fps;
   impl_->style = style;
 }

@@ -118,6 +118,16 @@ NuScenesDataset::NuScenesDataset(const fs::path& dataroot, const std::string& ve
   t.log = LoadTable(dir, "log");
 }
 
+std::vector<fs::path> NuScenesDataset::TableFiles() const {
+  const Tables& t = *tables_;
+  return {t.scene.file,  t.sample.file, t.sample_data.file, t.ego_pose.file, t.calibrated_sensor.file,
+          t.sensor.file, t.log.file};
+}
+
+const fs::path& NuScenesDataset::Dataroot() const {
+  return tables_->dataroot;
+}
+
 NuScenesDataset::~NuScenesDataset() = default;
 NuScenesDataset::NuScenesDataset(NuScenesDataset&&) noexcept = default;
 NuScenesDataset& NuScenesDataset::operator=(NuScenesDataset&&) noexcept = default;

@@ -18,8 +18,11 @@ SceneInput FromNuScenes(const NuScenesDataset& data, const std::string& name) {
   in.name = name;
   in.format = "nuscenes";
   in.key_frames = true;
+  in.root = data.Dataroot();
+  in.sources = data.TableFiles();
   std::map<std::string, Eigen::Isometry3d> mounts;
   for (const NuScenesSweep& s : scene.sweeps) {
+    in.sources.push_back(s.file);
     const auto [it, first] = mounts.emplace(s.channel, s.ego_from_sensor);
     if (!first && !it->second.isApprox(s.ego_from_sensor, 1e-9)) {
       throw InputError("scene " + name + ": calibration of " + s.channel + " changes within the scene (sample_data '" +
@@ -48,6 +51,8 @@ SceneInput FromSequence(const fs::path& dir) {
   SceneInput in;
   in.name = seq.name;
   in.format = "sequence";
+  in.root = dir;
+  in.sources = {dir / "sequence.yaml", dir / "ego_poses.csv", dir / "detections.csv"};
   for (const SequenceSensor& s : seq.sensors) {
     SensorMount m;
     m.name = s.name;

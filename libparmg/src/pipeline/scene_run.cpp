@@ -17,6 +17,7 @@
 #include "parmg/io/map_writers.hpp"
 #include "parmg/io/radar_pcd.hpp"
 #include "parmg/mapping/mapper.hpp"
+#include "parmg/pipeline/fingerprint.hpp"
 #include "parmg/sim/radar_sim.hpp"
 
 namespace parmg::pipeline {
@@ -291,6 +292,7 @@ class SceneRun {
     s.input_path = opt_.input_path;
     s.version = in_.format == "nuscenes" ? opt_.version : "";
     s.config = config_;
+    if (full_) s.fingerprint = FingerprintJson(SceneFingerprint(in_, config_, opt_, extras_));
     s.resolution_m = view_.resolution_m;
     s.size_cells = view_.size_cells;
     s.counts.scans = in_.cycles.size();

@@ -50,6 +50,7 @@ Json SummaryJson(const SceneSummary& s) {
   summary["schema"] = "parmg.map-summary/1";
   summary["scene"] = s.scene;
   summary["input"] = {{"format", s.format}, {"path", s.input_path}, {"version", s.version}};
+  summary["fingerprint"] = s.fingerprint;
   summary["config"] = EffectiveConfigJson(s.config);  // every key of the table (config_file.hpp)
   Json sensors = Json::array();
   for (const SensorUse& u : s.sensors) sensors.push_back({{"name", u.name}, {"model", u.model}, {"from", u.from}});

@@ -21,6 +21,29 @@ void WriteFileAtomically(const std::filesystem::path& path, const std::function<
 void WriteFileAtomicallyAt(const std::filesystem::path& path,
                            const std::function<bool(const std::filesystem::path& temporary)>& write);
 
+/// A folder written under a hidden name beside its final one and moved into place whole by
+/// Commit(), so that a reader (or a rerun) sees either the old folder or the new one, never a
+/// half-written one. The staging folder is `.<name>.partial.<pid>.<n>` in the same parent; one a
+/// killed process left behind (its pid no longer runs) is removed when the next StagedFolder of
+/// the same name is made. Destroyed uncommitted, it removes what it wrote and leaves 'path' as it was.
+class StagedFolder {
+ public:
+  /// Creates the staging folder; InputError naming it if it cannot be made.
+  explicit StagedFolder(std::filesystem::path path);
+  ~StagedFolder();
+  StagedFolder(const StagedFolder&) = delete;
+  StagedFolder& operator=(const StagedFolder&) = delete;
+
+  /// Where to write.
+  [[nodiscard]] const std::filesystem::path& staging() const { return staging_; }
+  /// Replaces 'path' (and whatever it held) with the staging folder; InputError if it cannot.
+  void Commit();
+
+ private:
+  std::filesystem::path path_, staging_;
+  bool committed_ = false;
+};
+
 /// The probabilities as a NumPy .npy file: float32, shape (size, size), C order, row 0 = the
 /// farthest ahead, column 0 = the farthest left (numpy.load reads it).
 void WriteNpy(const std::filesystem::path& path, const EgoGrid& view);

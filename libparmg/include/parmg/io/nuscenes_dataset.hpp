@@ -50,6 +50,12 @@ class NuScenesDataset {
   /// file is missing is an InputError naming it.
   [[nodiscard]] NuScenesScene Scene(const std::string& name) const;
 
+  /// The table files read (scene.json, sample.json, ...), in the order read: with the sweeps'
+  /// files, what a scene's outputs depend on (its fingerprint, docs/map-outputs.md).
+  [[nodiscard]] std::vector<std::filesystem::path> TableFiles() const;
+  /// The dataroot, absolute.
+  [[nodiscard]] const std::filesystem::path& Dataroot() const;
+
  private:
   struct Tables;
   std::unique_ptr<Tables> tables_;

@@ -47,6 +47,10 @@ struct SceneInput {
   std::map<std::string, std::string> models;  ///< per-sensor model names (sequence.yaml), if any
   std::vector<Cycle> cycles;
   bool key_frames = false;  ///< emit at key frames (nuScenes) or at the cadence (sequences)
+  /// The files the scene is read from (nuScenes: the tables and the scene's radar files; a
+  /// sequence: its three files) and the folder they are named relative to in the fingerprint.
+  std::filesystem::path root;
+  std::vector<std::filesystem::path> sources;
 };
 
 /// A scene of a nuScenes dataroot; InputError for a calibration that changes or no sweeps.
@@ -117,6 +121,8 @@ struct SceneSummary {
     AccuracyMetrics mean_over_frames;
   };
   std::optional<Accuracy> accuracy;  ///< without ground truth: none
+  /// What made the outputs (fingerprint.hpp): summary.json's "fingerprint".
+  nlohmann::ordered_json fingerprint;
   bool complete = true;
   /// Every file written (frames, final.*, metrics.csv, summary.json), in the order written.
   std::vector<std::filesystem::path> written;
