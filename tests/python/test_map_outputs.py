@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Reads the outputs of `parmg map` with the tools people use: NumPy (.npy), Pillow (.png/.pgm),
-Open3D (.pcd) and octomap-python (.bt), and checks what they hold against each other.
+Open3D (.pcd) and octomap-python (.bt, .ot), and checks what they hold against each other: the
+.ot's probabilities are final.pcd's to 1e-6, converged cells at the map's +-7 log-odds included.
 
 Usage: test_map_outputs.py PARMG_EXE FIXTURES_DIR
 """
@@ -13,6 +14,48 @@ import numpy as np
 import octomap
 import open3d as o3d
 from PIL import Image
+
+
+LIMIT = 7.0  # layers.log_odds_limit of the default config
+
+
+def ot_against_pcd(scene):
+    """Every final.pcd point's probability, as octomap-python reads it from final.ot; returns the
+    pcd's probabilities and the .ot's."""
+    cloud = o3d.t.io.read_point_cloud(os.path.join(scene, "final.pcd"))
+    xyz = cloud.point.positions.numpy().astype(np.float64)
+    prob = cloud.point["probability"].numpy().ravel().astype(np.float64)
+    tree = octomap.OcTree.read(os.path.join(scene, "final.ot"))
+    assert isinstance(tree, octomap.OcTree), type(tree)
+    read = np.empty_like(prob)
+    for i, point in enumerate(xyz):
+        node = tree.search(point)
+        assert node is not None, point
+        read[i] = node.getOccupancy()
+    return prob, read
+
+
+def converged_cells(exe, out):
+    """A short simulated scene, mapped with stronger free evidence so that free cells reach the
+    limit too: the .ot holds the cells at -7 and +7 as final.pcd does (OctoMap's default clamping
+    would read them back at 0.1192 and 0.971)."""
+    data = os.path.join(out, "sim")
+    subprocess.run([exe, "simulate", "--out", data, "--duration", "4", "--no-lidar"], check=True,
+                   capture_output=True)
+    subprocess.run([exe, "map", data, "--out", os.path.join(out, "sim_map"),
+                    "--set", "sensor_model.params.p_free_near=0.3",
+                    "--set", "sensor_model.params.free_range_scale_m=1000"], check=True, capture_output=True)
+    prob, read = ot_against_pcd(os.path.join(out, "sim_map", "scene-0001"))
+    logit = np.log(prob / (1 - prob))
+    # At the limit: within the float logistic's error of +-7 (1e-6 relative in p).
+    at_max, at_min = logit > LIMIT - 2e-3, logit < -LIMIT + 2e-3
+    assert at_max.sum() >= 10 and at_min.sum() >= 10, (at_max.sum(), at_min.sum())
+    assert np.abs(logit).max() < LIMIT + 2e-3, np.abs(logit).max()
+    worst = np.abs(read - prob).max()
+    assert worst < 1e-6, worst
+    for cells, limit in ((at_max, LIMIT), (at_min, -LIMIT)):
+        assert np.abs(read[cells] - 1 / (1 + np.exp(-limit))).max() < 2e-6, limit
+    return len(prob), int(at_max.sum()), int(at_min.sum()), worst
 
 
 def main():
@@ -52,8 +95,14 @@ def main():
             agree += int(tree.isNodeOccupied(node) == bool(occ))
         checked = len(xyz[::50])
         assert agree == checked, (agree, checked)
+        pcd_p, ot_p = ot_against_pcd(scene)
+        assert np.abs(ot_p - pcd_p).max() < 1e-6, np.abs(ot_p - pcd_p).max()
         print(f"map outputs: npy {p.shape}, pgm, png {png.size}, pcd {len(xyz)} points "
-              f"({int(occupied.sum())} occupied), bt {tree.getNumLeafNodes()} leaves; {checked} voxels agree")
+              f"({int(occupied.sum())} occupied), bt {tree.getNumLeafNodes()} leaves; {checked} voxels agree; "
+              f"ot = pcd to {np.abs(ot_p - pcd_p).max():.1e}")
+        n, hi, lo, worst = converged_cells(exe, out)
+        print(f"simulated scene: ot = pcd to {worst:.1e} over {n} cells, {hi} at +{LIMIT:g} and {lo} at "
+              f"-{LIMIT:g} log-odds")
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <stdexcept>
 
 #include <octomap/OcTree.h>
 #include <pcl/PCLPointCloud2.h>
@@ -41,8 +42,16 @@ void WriteSlicesPcd(const fs::path& path, const std::vector<SlicePoint>& cells) 
   });
 }
 
-void WriteOctoMap(const fs::path& path, const std::vector<SlicePoint>& cells, double resolution_m) {
+void WriteOctoMap(const fs::path& path, const std::vector<SlicePoint>& cells, double resolution_m,
+                  float log_odds_limit) {
+  if (!(log_odds_limit > 0.0F) || !std::isfinite(log_odds_limit))
+    throw std::invalid_argument("WriteOctoMap: the log-odds limit must be positive and finite");
   octomap::OcTree tree(resolution_m);
+  // setNodeValue clamps to the tree's thresholds, by default OctoMap's sensor-model ones
+  // (p 0.1192 and 0.971, log-odds -2.0 and 3.5), which would clip every converged cell: the
+  // map's own limit instead, so the voxels hold what the map holds.
+  tree.setClampingThresMin(Probability(-static_cast<double>(log_odds_limit)));
+  tree.setClampingThresMax(Probability(static_cast<double>(log_odds_limit)));
   for (const SlicePoint& c : cells) {
     const double p = std::min(std::max(static_cast<double>(c.probability), 1e-6), 1.0 - 1e-6);
     tree.setNodeValue(octomap::point3d(c.x_m, c.y_m, c.z_m), static_cast<float>(Logit(p)), true);

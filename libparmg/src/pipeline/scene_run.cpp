@@ -76,7 +76,7 @@ RadarFieldOfView SimulatedRadarFov(double range_gate_m) {
 
 // Writes the ego-view outputs of one emitted frame; appends the files to 'written'.
 void WriteFrame(const fs::path& dir, const std::string& stem, const EgoGrid& view, float occupied_z, bool with_3d,
-                const ScrollingLayers& layers, std::vector<fs::path>& written) {
+                const ScrollingLayers& layers, float log_odds_limit, std::vector<fs::path>& written) {
   WritePng(dir / (stem + ".png"), view);
   WriteNpy(dir / (stem + ".npy"), view);
   WriteRosMap(dir / (stem + ".pgm"), view);
@@ -85,8 +85,8 @@ void WriteFrame(const fs::path& dir, const std::string& stem, const EgoGrid& vie
     std::vector<SlicePoint> cells;
     TwoSliceWorldCells(layers, occupied_z, CellStateThresholds{}, cells);
     WriteSlicesPcd(dir / (stem + ".pcd"), cells);
-    WriteOctoMap(dir / (stem + ".bt"), cells, view.resolution_m);
-    WriteOctoMap(dir / (stem + ".ot"), cells, view.resolution_m);
+    WriteOctoMap(dir / (stem + ".bt"), cells, view.resolution_m, log_odds_limit);
+    WriteOctoMap(dir / (stem + ".ot"), cells, view.resolution_m, log_odds_limit);
     for (const char* ext : {".pcd", ".bt", ".ot"}) written.push_back(dir / (stem + ext));
   }
 }
@@ -140,7 +140,8 @@ class SceneRun {
     }
     // Once per scene: the final view and the 3D exports of the accumulated map.
     if (full_) {
-      WriteFrame(dir_, "final", view_, OccupiedZ(), true, mapper_->layers(), summary_.written);
+      WriteFrame(dir_, "final", view_, OccupiedZ(), true, mapper_->layers(), config_.mapper.log_odds_limit,
+                 summary_.written);
       WriteFileAtomically(dir_ / "metrics.csv", [&](std::ostream& o) { o << csv_.str(); });
       summary_.written.push_back(dir_ / "metrics.csv");
     }
@@ -234,7 +235,7 @@ class SceneRun {
     if (full_) RawBaseline(c, scan, *mount);
     if (step.emit && full_) {
       WriteFrame(dir_ / "frames", std::to_string(c.stamp_us), view_, OccupiedZ(), opt_.frames_3d, mapper_->layers(),
-                 summary_.written);
+                 config_.mapper.log_odds_limit, summary_.written);
       ++summary_.counts.frames;
     }
     step.scored = step.emit && visible_;
