@@ -112,8 +112,8 @@ void PrintResults(const DemoRun& run, const SceneSummary& s, const SceneSummary&
       per_scan, per_frame, sim_s, total_s);
   fmt::print(
       "wrote {}: frames/ ({} key frames as PNG, NPY, PGM + YAML), demo.mp4 ({} frames), metrics.csv,\n"
-      "summary.json, final.png, final.pcd, final.bt, final.ot, compare.png (the three final maps), thesis/,\n"
-      "line_of_sight/; the simulated nuScenes dataset in {}\n",
+      "summary.json, final.png, final.pcd, final.bt, final.ot, final.gridmap.gz, compare.png (the three final maps),\n"
+      "thesis/, line_of_sight/; the simulated nuScenes dataset in {}\n",
       run.out.string(), s.counts.frames, video_frames, run.dataset.string());
 }
 

@@ -82,7 +82,7 @@ add_library(parmg_io
 )
 add_library(parmg::io ALIAS parmg_io)
 parmg_target_defaults(parmg_io)
-target_link_libraries(parmg_io PUBLIC parmg_mapping PRIVATE fmt::fmt yaml-cpp nlohmann_json::nlohmann_json pcl_common pcl_io mrpt::poses opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio octomap)
+target_link_libraries(parmg_io PUBLIC parmg_mapping PRIVATE fmt::fmt yaml-cpp nlohmann_json::nlohmann_json pcl_common pcl_io mrpt::poses mrpt::maps opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio octomap)
 target_include_directories(parmg_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 # OctoMap prints debug lines from its header templates unless told not to.
 target_compile_definitions(parmg_io PRIVATE OCTOMAP_NODEBUGOUT)

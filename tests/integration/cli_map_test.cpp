@@ -92,7 +92,8 @@ TEST_F(CliMap, SequenceDirectoryToMapsMetricsAndExports) {
   EXPECT_GT(wall, 0.55F);
   EXPECT_LT(at(5.0, 3.0), 0.45F);
   EXPECT_EQ(at(-40.0, 0.0), 0.5F);
-  for (const char* file : {"final.png", "final.pgm", "final.yaml", "final.pcd", "final.bt", "final.ot"}) {
+  for (const char* file :
+       {"final.png", "final.pgm", "final.yaml", "final.pcd", "final.bt", "final.ot", "final.gridmap.gz"}) {
     EXPECT_GT(fs::file_size(scene / file), 0U) << file;
   }
   EXPECT_TRUE(fs::exists(scene / "frames/0.png"));
@@ -154,7 +155,8 @@ TEST_F(CliMap, TheSameBytesWhateverTheJobs) {
     return out;
   };
   for (const char* scene : {"scene-fixture", "scene-fixture-turn"}) {
-    for (const char* file : {"final.npy", "final.pgm", "final.png", "final.pcd", "final.bt", "final.ot"}) {
+    for (const char* file :
+         {"final.npy", "final.pgm", "final.png", "final.pcd", "final.bt", "final.ot", "final.gridmap.gz"}) {
       EXPECT_EQ(Slurp(out_ / "one" / scene / file), Slurp(out_ / "two" / scene / file)) << scene << "/" << file;
     }
     EXPECT_EQ(without_timing(Slurp(out_ / "one" / scene / "metrics.csv")),

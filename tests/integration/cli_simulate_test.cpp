@@ -158,9 +158,9 @@ TEST_F(CliSimulate, DemoWritesMapsAnimationMetricsAndExports) {
     EXPECT_NE(r.out.find(row), std::string::npos) << row << "\n" << r.out;
   }
   const fs::path d = dir_ / "demo";
-  for (const char* f : {"metrics.csv", "summary.json", "final.png", "final.pcd", "final.bt", "final.ot", "demo.mp4",
-                        "line_of_sight/summary.json", "thesis/summary.json", "compare.png", "final_visible_truth.png",
-                        "dataset/v1.0-mini/scene.json"}) {
+  for (const char* f : {"metrics.csv", "summary.json", "final.png", "final.pcd", "final.bt", "final.ot",
+                        "final.gridmap.gz", "demo.mp4", "line_of_sight/summary.json", "thesis/summary.json",
+                        "compare.png", "final_visible_truth.png", "dataset/v1.0-mini/scene.json"}) {
     EXPECT_TRUE(fs::is_regular_file(d / f)) << f;
   }
   std::size_t pngs = 0;

@@ -1,14 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// PCD and OctoMap exports of the two-slice cells, read back with PCL's and OctoMap's own readers.
+// PCD, OctoMap and MRPT exports of the accumulated map, read back with PCL's, OctoMap's and MRPT's
+// own readers.
 #include "parmg/io/map_exports.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
+#include <mrpt/io/CFileGZInputStream.h>
+#include <mrpt/maps/COccupancyGridMap2D.h>
+#include <mrpt/serialization/CArchive.h>
 #include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
 #include <pcl/PCLPointCloud2.h>
@@ -17,6 +23,8 @@
 #include "files.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/core/rules.hpp"
+#include "parmg/io/config_file.hpp"
+#include "parmg/pipeline/scene_run.hpp"
 #include "temp_dir.hpp"
 
 namespace parmg {
@@ -97,6 +105,7 @@ TEST_F(MapExports, OctoMapReadsBackWithOctoMap) {
 TEST_F(MapExports, UnwritableFolderIsAnError) {
   EXPECT_THROW(WriteSlicesPcd(dir_ / "no" / "cells.pcd", cells_), InputError);
   EXPECT_THROW(WriteOctoMap(dir_ / "no" / "map.bt", cells_, 0.25, 7.0F), InputError);
+  EXPECT_THROW(WriteMrptGridMap(dir_ / "no" / "map.gridmap.gz", *layers_), InputError);
   EXPECT_THROW(WriteOctoMap(dir_ / "map.ot", cells_, 0.25, 0.0F), std::invalid_argument);
   EXPECT_FALSE(fs::exists(dir_ / "map.ot"));
 }
@@ -156,6 +165,108 @@ TEST_F(OtValues, TheLimitIsTheOneGiven) {
   const std::vector<double> p = ReadBack(4.0F);
   const double expected[] = {-4.0, -4.0, -2.0, 2.0, 4.0, 4.0};
   for (std::size_t i = 0; i < p.size(); ++i) EXPECT_NEAR(p[i], Probability(expected[i]), 1e-6) << i;
+}
+
+// The world-frame map as MRPT's COccupancyGridMap2D, read back by MRPT: same origin, resolution
+// and size, every cell within MRPT's quantisation of our shown log-odds.
+TEST(MrptGridMap, LoadsInMrptWithOurCellsAndValues) {
+  const test::TempDir tmp{"mrpt_grid"};
+  ScrollingLayers layers(0.125, 40);
+  layers.CenterOnCell(1234, -567);
+  const std::int64_t ox = layers.origin_x(), oy = layers.origin_y();
+  // Log-odds from -9 to 9 in steps of about 0.011 over the 1600 cells of the window, a few
+  // unknown, one dynamic cell that shows and one that does not.
+  for (std::int64_t i = 0; i < 1600; ++i) {
+    const float l = i % 97 == 0 ? 0.0F : -9.0F + 18.0F * static_cast<float>(i) / 1599.0F;
+    layers.static_layer()[layers.Slot(ox + i % 40, oy + i / 40)] = l;
+  }
+  const std::size_t shows = layers.Slot(ox + 3, oy + 5), hidden = layers.Slot(ox + 4, oy + 5);
+  layers.static_layer()[shows] = -1.0F;
+  layers.static_layer()[hidden] = 5.0F;
+  for (const std::size_t s : {shows, hidden}) {
+    layers.SetDynamic(s, 2.0F);
+    layers.ActivateDynamic(s);
+  }
+  WriteMrptGridMap(tmp.path() / "map.gridmap.gz", layers);
+
+  using Grid = mrpt::maps::COccupancyGridMap2D;
+  Grid grid;
+  mrpt::io::CFileGZInputStream in((tmp.path() / "map.gridmap.gz").string());
+  mrpt::serialization::archiveFrom(in) >> grid;
+  EXPECT_FLOAT_EQ(grid.getResolution(), 0.125F);
+  ASSERT_EQ(grid.getSizeX(), 40U);
+  ASSERT_EQ(grid.getSizeY(), 40U);
+  EXPECT_FLOAT_EQ(grid.getXMin(), static_cast<float>(ox) * 0.125F);
+  EXPECT_FLOAT_EQ(grid.getYMin(), static_cast<float>(oy) * 0.125F);
+  // MRPT's quantisation, from its own table: cell k holds log-odds k·step; half a step either way,
+  // plus the float rounding of the probability MRPT hands out.
+  const double step = Logit(Grid::l2p(1)) - Logit(Grid::l2p(0));
+  const double l_max = Logit(Grid::l2p(Grid::OCCGRID_CELLTYPE_MAX));
+  EXPECT_NEAR(step, 1.0 / 16.0, 1e-5);
+  EXPECT_GT(l_max, 7.0);  // the map's ±7 fits
+  int unknown = 0;
+  for (std::int64_t cy = 0; cy < 40; ++cy) {
+    for (std::int64_t cx = 0; cx < 40; ++cx) {
+      const std::size_t slot = layers.Slot(ox + cx, oy + cy);
+      const double ours = ShownLogOdds(layers.static_layer()[slot], layers.dynamic_layer()[slot]);
+      // The cell's centre in the world frame is the same cell in MRPT.
+      const double x = (static_cast<double>(ox + cx) + 0.5) * 0.125, y = (static_cast<double>(oy + cy) + 0.5) * 0.125;
+      ASSERT_EQ(grid.x2idx(x), cx);
+      ASSERT_EQ(grid.y2idx(y), cy);
+      EXPECT_NEAR(grid.idx2x(static_cast<std::size_t>(cx)), x, 1e-4);
+      const double p = grid.getPos(static_cast<float>(x), static_cast<float>(y));
+      if (ours == 0.0) {
+        EXPECT_EQ(p, 0.5) << cx << "," << cy;
+        ++unknown;
+        continue;
+      }
+      const double slack = std::numeric_limits<float>::epsilon() / (p * (1.0 - p));
+      EXPECT_NEAR(Logit(p), std::min(std::max(ours, -l_max), l_max), step / 2 + slack)
+          << "cell " << cx << "," << cy << " log-odds " << ours;
+    }
+  }
+  EXPECT_EQ(unknown, 17);                                 // i % 97 == 0
+  EXPECT_NEAR(Logit(grid.getCell(3, 5)), 2.0, step / 2);  // the dynamic value shows
+  EXPECT_NEAR(Logit(grid.getCell(4, 5)), 5.0, step / 2);  // the static one does
+}
+
+// A whole run at a resolution that is not a power of two: every final.pcd point finds its
+// probability in MRPT's grid at its world position, within MRPT's quantisation.
+TEST(MrptGridMap, ARunsGridMapHoldsWhatItsPcdHolds) {
+  const test::TempDir out{"mrpt_run"};
+  const fs::path street = fs::path(PARMG_FIXTURES_DIR) / "sequence_street";
+  const ConfigFile config =
+      LoadConfigFile(fs::path(PARMG_FIXTURES_DIR) / "../../config/nuscenes.yaml", {"grid.resolution_m=0.1"});
+  const pipeline::SceneInput input = pipeline::FromSequence(street);
+  pipeline::SceneRunOptions options;
+  options.input_path = street.string();
+  pipeline::RunScene(input, config, MakeSensorModel(config.model), out.path(), options, {});
+
+  pcl::PCLPointCloud2 cloud;
+  ASSERT_EQ(pcl::io::loadPCDFile((out.path() / "final.pcd").string(), cloud), 0);
+  std::vector<SlicePoint> points(cloud.width * cloud.height);
+  ASSERT_EQ(cloud.data.size(), points.size() * sizeof(SlicePoint));
+  std::memcpy(points.data(), cloud.data.data(), cloud.data.size());
+  ASSERT_GT(points.size(), 1000U);
+
+  using Grid = mrpt::maps::COccupancyGridMap2D;
+  Grid grid;
+  mrpt::io::CFileGZInputStream in((out.path() / "final.gridmap.gz").string());
+  mrpt::serialization::archiveFrom(in) >> grid;
+  EXPECT_FLOAT_EQ(grid.getResolution(), 0.1F);
+  const double step = Logit(Grid::l2p(1)) - Logit(Grid::l2p(0));
+  std::size_t known = 0;
+  for (const auto cell : grid.getRawMap()) known += cell != 0 ? 1 : 0;
+  EXPECT_GE(known, points.size());  // every exported point is known (|log-odds| >= 0.2), and more
+  for (const SlicePoint& c : points) {
+    // The point is the cell's centre: MRPT's cell there has it as its centre too.
+    const int cx = grid.x2idx(c.x_m), cy = grid.y2idx(c.y_m);
+    ASSERT_NEAR(grid.idx2x(static_cast<std::size_t>(cx)), c.x_m, 1e-4);
+    ASSERT_NEAR(grid.idx2y(static_cast<std::size_t>(cy)), c.y_m, 1e-4);
+    const double p = grid.getCell(cx, cy);
+    const double slack = std::numeric_limits<float>::epsilon() / (p * (1.0 - p)) + 2e-3;  // + the float logistic
+    ASSERT_NEAR(Logit(p), Logit(c.probability), step / 2 + slack) << c.x_m << ", " << c.y_m;
+  }
 }
 
 }  // namespace

@@ -142,6 +142,8 @@ class SceneRun {
     if (full_) {
       WriteFrame(dir_, "final", view_, OccupiedZ(), true, mapper_->layers(), config_.mapper.log_odds_limit,
                  summary_.written);
+      WriteMrptGridMap(dir_ / "final.gridmap.gz", mapper_->layers());
+      summary_.written.push_back(dir_ / "final.gridmap.gz");
       WriteFileAtomically(dir_ / "metrics.csv", [&](std::ostream& o) { o << csv_.str(); });
       summary_.written.push_back(dir_ / "metrics.csv");
     }

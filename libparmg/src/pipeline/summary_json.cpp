@@ -62,7 +62,7 @@ Json SummaryJson(const SceneSummary& s) {
                      {"world_exports",
                       "final.pcd, final.bt and final.ot are in the world frame, one point or voxel "
                       "per known cell at its centre; occupied at z = the reference view's height, "
-                      "empty at z = 0"}};
+                      "empty at z = 0; final.gridmap.gz (MRPT) is the world window, every cell"}};
   summary["counts"] = {{"scans", s.counts.scans},
                        {"frames", s.counts.frames},
                        {"points_in", s.counts.points_in},

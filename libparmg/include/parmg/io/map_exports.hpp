@@ -21,4 +21,14 @@ void WriteSlicesPcd(const std::filesystem::path& path, const std::vector<SlicePo
 void WriteOctoMap(const std::filesystem::path& path, const std::vector<SlicePoint>& cells, double resolution_m,
                   float log_odds_limit);
 
+/// The accumulated world-frame map as MRPT's own occupancy grid: a gzip-compressed
+/// mrpt::maps::COccupancyGridMap2D in MRPT's serialization (`archiveFrom(CFileGZInputStream) >>
+/// grid` reads it). The whole window of 'layers': same resolution, x_min/y_min = the window's
+/// corner (origin·res), so MRPT's cell (cx, cy) is world cell (origin_x + cx, origin_y + cy) and
+/// the cells coincide with final.pcd's and the OctoMap's. Each cell holds the shown log-odds
+/// (static, or dynamic where it shows; what TwoSliceWorldCells and the ego view turn into p),
+/// rounded to MRPT's int8 step (1/16 log-odds) and saturated at MRPT's ±127/16; unknown cells
+/// are 0 (p = 0.5). Written atomically.
+void WriteMrptGridMap(const std::filesystem::path& path, const ScrollingLayers& layers);
+
 }  // namespace parmg
