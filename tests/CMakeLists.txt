@@ -4,9 +4,13 @@ set(PARMG_FIXTURES_DIR "${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 
 # Plugins that misbehave, for the loader's tests; kept off the default search path.
 set(PARMG_TEST_PLUGIN_DIR "${CMAKE_BINARY_DIR}/lib/parmg/test-plugins")
-foreach(name bad_abi no_entry throwing nan_evidence)
+foreach(name bad_abi no_entry throwing nan_evidence segfault_evidence hang_evidence)
   parmg_add_sensor_model(${name} SOURCES plugins/${name}_plugin.cpp OUTPUT_DIRECTORY "${PARMG_TEST_PLUGIN_DIR}")
 endforeach()
+# One that crashes inside dlopen, in a folder of its own: listing the folder above must not crash.
+set(PARMG_CRASH_ON_LOAD_PLUGIN_DIR "${CMAKE_BINARY_DIR}/lib/parmg/test-plugins-crash-on-load")
+parmg_add_sensor_model(crash_on_load SOURCES plugins/crash_on_load_plugin.cpp
+                       OUTPUT_DIRECTORY "${PARMG_CRASH_ON_LOAD_PLUGIN_DIR}")
 
 # What the tests share: a scratch folder per test, reading files back (tests/support/*.hpp).
 add_library(parmg_test_support STATIC support/files.cpp support/temp_dir.cpp)
@@ -56,8 +60,10 @@ if(PARMG_BUILD_APPS)
   target_compile_definitions(parmg_cli_tests PRIVATE
     PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
     PARMG_EXE="$<TARGET_FILE:parmg>"
-    PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}")
-  add_dependencies(parmg_cli_tests parmg parmg_plugin_bad_abi parmg_plugin_no_entry parmg_plugin_throwing parmg_plugin_nan_evidence)
+    PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}"
+    PARMG_CRASH_ON_LOAD_PLUGIN_DIR="${PARMG_CRASH_ON_LOAD_PLUGIN_DIR}")
+  add_dependencies(parmg_cli_tests parmg parmg_plugin_bad_abi parmg_plugin_no_entry parmg_plugin_throwing parmg_plugin_nan_evidence
+                   parmg_plugin_segfault_evidence parmg_plugin_hang_evidence parmg_plugin_crash_on_load)
   gtest_discover_tests(parmg_cli_tests PROPERTIES LABELS integration DISCOVERY_TIMEOUT 60)
 
   # Cross-check against the official nuScenes devkit (PyPI, in the venv tools/setup.sh --test makes).

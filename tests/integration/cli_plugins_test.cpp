@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// `parmg plugins`, and one vehicle mixing sensor models (sequence.yaml names, config per sensor).
+// `parmg plugins` and `parmg plugins --check`, and one vehicle mixing sensor models (sequence.yaml
+// names, config per sensor).
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -51,7 +54,130 @@ TEST(CliPlugins, BadLibrariesOnTheSearchPathAreListedAndFailTheCommand) {
     }
   }
   EXPECT_EQ(errors, 2);  // bad ABI, no entry symbol
-  EXPECT_EQ(loaded, 4);  // the throwing and NaN test models and the two in-tree ones
+  // The throwing, NaN, segfaulting and hanging test models and the two in-tree ones: listing only
+  // loads a library, so one whose code crashes or hangs when called is listed like any other.
+  EXPECT_EQ(loaded, 6);
+  std::set<std::string> names;
+  for (const auto& p : j["plugins"])
+    if (p["name"].is_string()) names.insert(p["name"].get<std::string>());
+  EXPECT_TRUE(names.count("segfault_evidence") && names.count("hang_evidence")) << r.out;
+}
+
+// `parmg plugins --check`: each library's contract kit in a process of its own, with a timeout.
+class CliPluginsCheck : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const fs::path in_tree = fs::path(PARMG_EXE).parent_path().parent_path() / "lib" / "parmg" / "plugins";
+    fs::copy_file(in_tree / "libparmg_radar_ism.so", dir_ / "libparmg_radar_ism.so");  // a good one
+    for (const char* bad : {"segfault_evidence", "hang_evidence", "nan_evidence", "bad_abi"}) {
+      const std::string file = std::string("libparmg_") + bad + ".so";
+      fs::copy_file(fs::path(PARMG_TEST_PLUGIN_DIR) / file, dir_ / file);
+    }
+    fs::copy_file(fs::path(PARMG_CRASH_ON_LOAD_PLUGIN_DIR) / "libparmg_crash_on_load.so",
+                  dir_ / "libparmg_crash_on_load.so");
+  }
+  CommandResult Check(const std::string& options, double* seconds = nullptr) {
+    ::setenv("PARMG_PLUGIN_PATH", dir_.c_str(), 1);
+    const auto t0 = std::chrono::steady_clock::now();
+    CommandResult r = RunParmg("plugins --check --timeout 2 " + options);
+    if (seconds) *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ::unsetenv("PARMG_PLUGIN_PATH");
+    return r;
+  }
+  const TempDir tmp_{"plugins_check"};
+  const fs::path dir_ = tmp_.path();
+};
+
+TEST_F(CliPluginsCheck, CrashingAndHangingPluginsAreNamedTheGoodOnesPass) {
+  double seconds = 0.0;
+  const CommandResult r = Check("--json", &seconds);
+  EXPECT_EQ(r.exit_code, 1) << r.err;  // not a crash of parmg itself (139 or 3)
+  EXPECT_LT(seconds, 20.0);            // the hung child was killed after 2 s, not left to run
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["schema"], "parmg.plugins/1");
+  EXPECT_EQ(j["check"]["timeout_s"], 2.0);
+  std::map<std::string, nlohmann::json> by_path;
+  for (const auto& p : j["plugins"]) by_path[p["path"].get<std::string>()] = p;
+  const auto in_dir = [&](const std::string& model) {
+    return by_path.at((dir_ / ("libparmg_" + model + ".so")).string());
+  };
+  ASSERT_EQ(by_path.size(), 8U) << r.out;  // the six above and the two in-tree ones next to the executable
+
+  const auto good = in_dir("radar_ism");
+  EXPECT_EQ(good["name"], "radar_ism");
+  EXPECT_EQ(good["check"]["status"], "passed") << good;
+  EXPECT_TRUE(good["check"]["findings"].empty());
+  EXPECT_GT(good["check"]["scans"].get<int>(), 200);
+  for (const auto& [path, p] : by_path) {
+    if (p["origin"] == "next to the executable") {
+      EXPECT_EQ(p["check"]["status"], "passed") << path;
+    }
+  }
+
+  const auto segv = in_dir("segfault_evidence");
+  EXPECT_EQ(segv["name"], "segfault_evidence");
+  EXPECT_EQ(segv["check"]["status"], "crashed") << segv;
+  EXPECT_EQ(segv["check"]["stage"], "contract");
+#ifndef __SANITIZE_ADDRESS__  // AddressSanitizer turns the signal into its report and exit code 1
+  EXPECT_EQ(segv["check"]["signal"], "SIGSEGV") << segv;
+#endif
+
+  const auto hang = in_dir("hang_evidence");
+  EXPECT_EQ(hang["name"], "hang_evidence");
+  EXPECT_EQ(hang["check"]["status"], "hung") << hang;
+  EXPECT_EQ(hang["check"]["stage"], "contract");
+  EXPECT_EQ(hang["check"]["killed_after_s"], 2.0);
+
+  const auto nan = in_dir("nan_evidence");
+  EXPECT_EQ(nan["check"]["status"], "failed") << nan;
+  ASSERT_FALSE(nan["check"]["findings"].empty());
+  EXPECT_EQ(nan["check"]["findings"][0].get<std::string>().rfind("finite: ", 0), 0U) << nan;
+
+  // Crashing while it is loaded, before it has a name: named by its file.
+  const auto on_load = in_dir("crash_on_load");
+  EXPECT_TRUE(on_load["name"].is_null());
+  EXPECT_EQ(on_load["check"]["status"], "crashed") << on_load;
+  EXPECT_EQ(on_load["check"]["stage"], "load");
+
+  const auto abi = in_dir("bad_abi");
+  EXPECT_EQ(abi["check"]["status"], "failed");
+  EXPECT_EQ(abi["check"]["stage"], "load");
+  EXPECT_NE(abi["error"].get<std::string>().find("plugin ABI version 999"), std::string::npos) << abi;
+
+  EXPECT_EQ(j["check"]["passed"], 3);
+  EXPECT_EQ(j["check"]["failed"], 5);
+}
+
+TEST_F(CliPluginsCheck, TheTextNamesEveryFailure) {
+  const CommandResult r = Check("");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+#ifndef __SANITIZE_ADDRESS__
+  EXPECT_NE(r.out.find("CRASHED: SIGSEGV (Segmentation fault) in the contract kit"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("CRASHED: SIGSEGV (Segmentation fault) while loading the library"), std::string::npos) << r.out;
+#endif
+  EXPECT_NE(r.out.find("HUNG: killed after 2 s in the contract kit"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("contract check: 3 passed, 5 failed"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("parmg: error: 5 of 8 plugin libraries failed the check: libparmg_bad_abi.so (failed), "
+                       "libparmg_crash_on_load.so (crashed), hang_evidence (hung), nan_evidence (failed), "
+                       "segfault_evidence (crashed)"),
+            std::string::npos)
+      << r.err;
+}
+
+TEST_F(CliPluginsCheck, AllGoodIsExitZero) {
+  for (const auto& e : fs::directory_iterator(dir_))
+    if (e.path().filename() != "libparmg_radar_ism.so") fs::remove(e.path());
+  const CommandResult r = Check("--json");
+  EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["check"]["failed"], 0);
+  // The copy on the path comes first; the one next to the executable is shadowed by it.
+  for (const auto& p : j["plugins"]) {
+    EXPECT_EQ(p["check"]["status"], "passed") << p;
+    if (p["origin"] == "next to the executable" && p["name"] == "radar_ism") {
+      EXPECT_EQ(p["shadowed_by"], (dir_ / "libparmg_radar_ism.so").string());
+    }
+  }
 }
 
 class CliMix : public ::testing::Test {

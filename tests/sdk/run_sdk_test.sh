@@ -30,6 +30,15 @@ j = json.load(open(sys.argv[1]))
 v = [p for p in j["plugins"] if p["name"] == "vendor_box"]
 assert v and v[0]["origin"] == "$PARMG_PLUGIN_PATH" and v[0]["abi_version"] == 1 and v[0]["path"] == sys.argv[2], j
 PY
+# The installed parmg runs the contract kit on it, in a child process of its own.
+PARMG_PLUGIN_PATH="$tmp/vendor/plugins" "$parmg" plugins --check --json > "$tmp/check.json" 2> "$tmp/check.log" \
+  || { cat "$tmp/check.log"; fail "plugins --check"; }
+python3 - "$tmp/check.json" "$lib" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+v = [p for p in j["plugins"] if p["path"] == sys.argv[2]]
+assert v and v[0]["check"]["status"] == "passed" and j["check"]["failed"] == 0, j
+PY
 
 summary() { python3 -c "import json,sys; m=json.load(open(sys.argv[1]))['final_metrics']; print(m['occupied'], m['empty'])" "$1"; }
 # 1. By path in the config.

@@ -114,9 +114,8 @@ const LoadedPlugin& LoadPluginByName(const std::string& name) {
                    looked + "; set PARMG_PLUGIN_PATH)");
 }
 
-std::vector<PluginListing> ListPlugins() {
-  std::vector<PluginListing> out;
-  std::map<std::string, fs::path> first_of_name;
+std::vector<PluginLibrary> FindPluginLibraries() {
+  std::vector<PluginLibrary> out;
   for (const auto& [dir, origin] : SearchPathWithOrigins()) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;
@@ -126,19 +125,26 @@ std::vector<PluginListing> ListPlugins() {
       if (file.rfind("libparmg_", 0) == 0 && entry.path().extension() == ".so") files.push_back(entry.path());
     }
     std::sort(files.begin(), files.end());
-    for (const fs::path& file : files) {
-      PluginListing item;
-      item.path = file;
-      item.origin = origin;
-      try {
-        item.plugin = &LoadPlugin(file);
-        const auto [it, first] = first_of_name.emplace(item.plugin->entry->name, file);
-        if (!first) item.shadowed_by = it->second.string();
-      } catch (const InputError& e) {
-        item.error = e.what();
-      }
-      out.push_back(std::move(item));
+    for (const fs::path& file : files) out.push_back({file, origin});
+  }
+  return out;
+}
+
+std::vector<PluginListing> ListPlugins() {
+  std::vector<PluginListing> out;
+  std::map<std::string, fs::path> first_of_name;
+  for (const PluginLibrary& library : FindPluginLibraries()) {
+    PluginListing item;
+    item.path = library.path;
+    item.origin = library.origin;
+    try {
+      item.plugin = &LoadPlugin(library.path);
+      const auto [it, first] = first_of_name.emplace(item.plugin->entry->name, library.path);
+      if (!first) item.shadowed_by = it->second.string();
+    } catch (const InputError& e) {
+      item.error = e.what();
     }
+    out.push_back(std::move(item));
   }
   return out;
 }

@@ -27,6 +27,16 @@ const LoadedPlugin& LoadPlugin(const std::filesystem::path& path);
 /// Finds the library of model 'name' (file `libparmg_<name>.so`) on the search path and loads it.
 const LoadedPlugin& LoadPluginByName(const std::string& name);
 
+/// One `libparmg_*.so` on the search path, not loaded: the file and the folder's origin.
+struct PluginLibrary {
+  std::filesystem::path path;
+  std::string origin;  ///< "$PARMG_PLUGIN_PATH" or "next to the executable"
+};
+
+/// Every candidate library (`libparmg_*.so`) on the search path in search order, none loaded
+/// (`parmg plugins --check` loads each in a process of its own).
+std::vector<PluginLibrary> FindPluginLibraries();
+
 /// One `libparmg_*.so` on the search path, for `parmg plugins`: loaded, or why not.
 struct PluginListing {
   std::filesystem::path path;
