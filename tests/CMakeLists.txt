@@ -54,14 +54,16 @@ gtest_discover_tests(parmg_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 6
 # Integration tests: the parmg command line, run as a user would.
 if(PARMG_BUILD_APPS)
   add_executable(parmg_cli_tests integration/cli_bench_test.cpp integration/cli_inspect_test.cpp integration/cli_map_test.cpp integration/cli_simulate_test.cpp integration/cli_plugins_test.cpp integration/cli_config_test.cpp
-                                 integration/cli_support.cpp)
+                                 integration/cli_determinism_test.cpp integration/cli_support.cpp)
   parmg_target_defaults(parmg_cli_tests)
-  target_link_libraries(parmg_cli_tests PRIVATE parmg_test_support GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
+  # parmg::core: which SIMD levels this build and CPU have (the determinism test runs each).
+  target_link_libraries(parmg_cli_tests PRIVATE parmg_test_support parmg::core GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
   target_compile_definitions(parmg_cli_tests PRIVATE
     PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
     PARMG_EXE="$<TARGET_FILE:parmg>"
     PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}"
-    PARMG_CRASH_ON_LOAD_PLUGIN_DIR="${PARMG_CRASH_ON_LOAD_PLUGIN_DIR}")
+    PARMG_CRASH_ON_LOAD_PLUGIN_DIR="${PARMG_CRASH_ON_LOAD_PLUGIN_DIR}"
+    PARMG_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
   add_dependencies(parmg_cli_tests parmg parmg_plugin_bad_abi parmg_plugin_no_entry parmg_plugin_throwing parmg_plugin_nan_evidence
                    parmg_plugin_segfault_evidence parmg_plugin_hang_evidence parmg_plugin_crash_on_load)
   gtest_discover_tests(parmg_cli_tests PROPERTIES LABELS integration DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,108 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Determinism in one place: a simulated dataroot of two scenes (the first is the demo's scene),
+// mapped with --jobs 1 and --jobs 2, twice each, at every SIMD level this build and CPU have, gives
+// the same bytes in every output file, the timing fields aside (what tools/compare-outputs, the
+// comparison CI uses, ignores: summary.json "timings", metrics.csv "update_ms").
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "cli_support.hpp"
+#include "files.hpp"
+#include "parmg/core/simd.hpp"
+#include "temp_dir.hpp"
+
+namespace parmg::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// tools/compare-outputs A B: its exit code and what it printed.
+CommandResult CompareOutputs(const fs::path& a, const fs::path& b, const fs::path& scratch) {
+  const fs::path log = scratch / "compare.log";
+  const std::string command = ShellQuote(PARMG_TOOLS_DIR "/compare-outputs") + " " + ShellQuote(a.string()) + " " +
+                              ShellQuote(b.string()) + " >" + ShellQuote(log.string()) + " 2>&1";
+  const int status = std::system(command.c_str());
+  CommandResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = Slurp(log);
+  fs::remove(log);
+  return r;
+}
+
+std::size_t FilesUnder(const fs::path& dir) {
+  std::size_t n = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) n += e.is_regular_file() ? 1 : 0;
+  return n;
+}
+
+TEST(CliDeterminism, EveryJobsCountRunAndSimdLevelWritesTheSameBytes) {
+  const TempDir tmp{"determinism"};
+  const fs::path data = tmp / "data";
+  // Seed 1, scene 1 with the LiDAR (the simulator's random stream includes it) is what
+  // `parmg demo --seed 1 --duration 2` simulates; scene 2 is another street.
+  const CommandResult sim =
+      RunParmg("simulate --out " + ShellQuote(data.string()) + " --scenes 2 --seed 1 --duration 2");
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+
+  std::vector<SimdLevel> levels;
+  for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
+    if (CpuHas(level)) levels.push_back(level);
+  }
+  std::vector<fs::path> runs;
+  for (const SimdLevel level : levels) {
+    ::setenv("PARMG_SIMD_LEVEL", SimdName(level), 1);
+    for (const int jobs : {1, 2}) {
+      for (const int run : {1, 2}) {
+        const fs::path out =
+            tmp / (std::string(SimdName(level)) + "-jobs" + std::to_string(jobs) + "-" + std::to_string(run));
+        const CommandResult r = RunParmg("map " + ShellQuote(data.string()) + " --out " + ShellQuote(out.string()) +
+                                         " --jobs " + std::to_string(jobs) + " --frames-3d");
+        EXPECT_EQ(r.exit_code, 0) << out << "\n" << r.err;
+        runs.push_back(out);
+      }
+    }
+  }
+  ::unsetenv("PARMG_SIMD_LEVEL");
+  ASSERT_GE(runs.size(), 4U);
+
+  // Both scenes are complete and every kind of output is there.
+  const fs::path& reference = runs.front();
+  for (const char* scene : {"scene-0001", "scene-0002"}) {
+    for (const char* file : {"summary.json", "metrics.csv", "final.npy", "final.png", "final.pgm", "final.yaml",
+                             "final.pcd", "final.bt", "final.ot", "final.gridmap.gz", "final_visible_truth.npy"}) {
+      EXPECT_TRUE(fs::is_regular_file(reference / scene / file)) << scene << "/" << file;
+    }
+  }
+  const std::size_t files = FilesUnder(reference);
+  EXPECT_GT(files, 60U);
+  for (std::size_t i = 1; i < runs.size(); ++i) {
+    const CommandResult c = CompareOutputs(reference, runs[i], tmp.path());
+    EXPECT_EQ(c.exit_code, 0) << runs[i].filename() << " differs from " << reference.filename() << ":\n" << c.out;
+    EXPECT_NE(c.out.find("compare-outputs: " + std::to_string(files) + " files, 0 differ"), std::string::npos) << c.out;
+  }
+  std::cout << runs.size() << " runs (" << levels.size() << " SIMD levels × --jobs 1, 2 × twice), " << files
+            << " files each, the same bytes\n";
+
+  // The comparison sees a difference: one byte of one file of a copy.
+  const fs::path tampered = tmp / "tampered";
+  fs::copy(reference, tampered, fs::copy_options::recursive);
+  const fs::path victim = tampered / "scene-0002" / "final.ot";
+  std::string bytes = Slurp(victim);
+  ASSERT_GT(bytes.size(), 100U);
+  bytes[bytes.size() - 7] = static_cast<char>(bytes[bytes.size() - 7] ^ 1);
+  std::ofstream(victim, std::ios::binary | std::ios::trunc) << bytes;
+  const CommandResult c = CompareOutputs(reference, tampered, tmp.path());
+  EXPECT_EQ(c.exit_code, 1) << c.out;
+  EXPECT_NE(c.out.find("differs: scene-0002/final.ot"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find(std::to_string(files) + " files, 1 differ"), std::string::npos) << c.out;
+}
+
+}  // namespace
+}  // namespace parmg::test
