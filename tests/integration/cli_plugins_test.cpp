@@ -63,6 +63,14 @@ TEST(CliPlugins, BadLibrariesOnTheSearchPathAreListedAndFailTheCommand) {
   EXPECT_TRUE(names.count("segfault_evidence") && names.count("hang_evidence")) << r.out;
 }
 
+// The --timeout of the checks: short, but a good plugin's check (about 0.3 s here, mostly the
+// process's start-up) must fit in it also under the sanitizers.
+#ifdef __SANITIZE_ADDRESS__
+constexpr int kTimeoutS = 10;
+#else
+constexpr int kTimeoutS = 2;
+#endif
+
 // `parmg plugins --check`: each library's contract kit in a process of its own, with a timeout.
 class CliPluginsCheck : public ::testing::Test {
  protected:
@@ -79,7 +87,7 @@ class CliPluginsCheck : public ::testing::Test {
   CommandResult Check(const std::string& options, double* seconds = nullptr) {
     ::setenv("PARMG_PLUGIN_PATH", dir_.c_str(), 1);
     const auto t0 = std::chrono::steady_clock::now();
-    CommandResult r = RunParmg("plugins --check --timeout 2 " + options);
+    CommandResult r = RunParmg("plugins --check --timeout " + std::to_string(kTimeoutS) + " " + options);
     if (seconds) *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ::unsetenv("PARMG_PLUGIN_PATH");
     return r;
@@ -91,11 +99,11 @@ class CliPluginsCheck : public ::testing::Test {
 TEST_F(CliPluginsCheck, CrashingAndHangingPluginsAreNamedTheGoodOnesPass) {
   double seconds = 0.0;
   const CommandResult r = Check("--json", &seconds);
-  EXPECT_EQ(r.exit_code, 1) << r.err;  // not a crash of parmg itself (139 or 3)
-  EXPECT_LT(seconds, 20.0);            // the hung child was killed after 2 s, not left to run
+  EXPECT_EQ(r.exit_code, 1) << r.err;    // not a crash of parmg itself (139 or 3)
+  EXPECT_LT(seconds, 10.0 * kTimeoutS);  // the hung child was killed after the timeout, not left to run
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["schema"], "parmg.plugins/1");
-  EXPECT_EQ(j["check"]["timeout_s"], 2.0);
+  EXPECT_EQ(j["check"]["timeout_s"], kTimeoutS);
   std::map<std::string, nlohmann::json> by_path;
   for (const auto& p : j["plugins"]) by_path[p["path"].get<std::string>()] = p;
   const auto in_dir = [&](const std::string& model) {
@@ -126,7 +134,7 @@ TEST_F(CliPluginsCheck, CrashingAndHangingPluginsAreNamedTheGoodOnesPass) {
   EXPECT_EQ(hang["name"], "hang_evidence");
   EXPECT_EQ(hang["check"]["status"], "hung") << hang;
   EXPECT_EQ(hang["check"]["stage"], "contract");
-  EXPECT_EQ(hang["check"]["killed_after_s"], 2.0);
+  EXPECT_EQ(hang["check"]["killed_after_s"], kTimeoutS);
 
   const auto nan = in_dir("nan_evidence");
   EXPECT_EQ(nan["check"]["status"], "failed") << nan;
@@ -155,7 +163,8 @@ TEST_F(CliPluginsCheck, TheTextNamesEveryFailure) {
   EXPECT_NE(r.out.find("CRASHED: SIGSEGV (Segmentation fault) in the contract kit"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("CRASHED: SIGSEGV (Segmentation fault) while loading the library"), std::string::npos) << r.out;
 #endif
-  EXPECT_NE(r.out.find("HUNG: killed after 2 s in the contract kit"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("HUNG: killed after " + std::to_string(kTimeoutS) + " s in the contract kit"), std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("contract check: 3 passed, 5 failed"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("parmg: error: 5 of 8 plugin libraries failed the check: libparmg_bad_abi.so (failed), "
                        "libparmg_crash_on_load.so (crashed), hang_evidence (hung), nan_evidence (failed), "
