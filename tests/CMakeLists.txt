@@ -4,9 +4,13 @@ set(PARMG_FIXTURES_DIR "${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 
 # Plugins that misbehave, for the loader's tests; kept off the default search path.
 set(PARMG_TEST_PLUGIN_DIR "${CMAKE_BINARY_DIR}/lib/parmg/test-plugins")
-foreach(name bad_abi no_entry throwing nan_evidence)
+foreach(name bad_abi no_entry throwing nan_evidence segfault_evidence hang_evidence)
   parmg_add_sensor_model(${name} SOURCES plugins/${name}_plugin.cpp OUTPUT_DIRECTORY "${PARMG_TEST_PLUGIN_DIR}")
 endforeach()
+# One that crashes inside dlopen, in a folder of its own: listing the folder above must not crash.
+set(PARMG_CRASH_ON_LOAD_PLUGIN_DIR "${CMAKE_BINARY_DIR}/lib/parmg/test-plugins-crash-on-load")
+parmg_add_sensor_model(crash_on_load SOURCES plugins/crash_on_load_plugin.cpp
+                       OUTPUT_DIRECTORY "${PARMG_CRASH_ON_LOAD_PLUGIN_DIR}")
 
 # What the tests share: a scratch folder per test, reading files back (tests/support/*.hpp).
 add_library(parmg_test_support STATIC support/files.cpp support/temp_dir.cpp)
@@ -39,7 +43,7 @@ add_executable(parmg_unit_tests
 parmg_target_defaults(parmg_unit_tests)
 # Hand-computed expectations mix int and float freely; -Wconversion guards the library, not these.
 target_compile_options(parmg_unit_tests PRIVATE -Wno-conversion)
-target_link_libraries(parmg_unit_tests PRIVATE parmg_test_support parmg::io parmg::sim parmg::pipeline GTest::gtest_main fmt::fmt nlohmann_json::nlohmann_json pcl_common pcl_io opencv_core opencv_imgcodecs opencv_videoio octomap)
+target_link_libraries(parmg_unit_tests PRIVATE parmg_test_support parmg::io parmg::sim parmg::pipeline GTest::gtest_main fmt::fmt nlohmann_json::nlohmann_json pcl_common pcl_io opencv_core opencv_imgcodecs opencv_videoio octomap mrpt::maps)
 target_include_directories(parmg_unit_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(parmg_unit_tests PRIVATE PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
                                                     PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}")
@@ -49,16 +53,19 @@ gtest_discover_tests(parmg_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 6
 
 # Integration tests: the parmg command line, run as a user would.
 if(PARMG_BUILD_APPS)
-  add_executable(parmg_cli_tests integration/cli_bench_test.cpp integration/cli_inspect_test.cpp integration/cli_map_test.cpp integration/cli_simulate_test.cpp integration/cli_plugins_test.cpp integration/cli_config_test.cpp integration/cli_rerun_test.cpp
-                                 integration/cli_support.cpp)
+  add_executable(parmg_cli_tests integration/cli_bench_test.cpp integration/cli_inspect_test.cpp integration/cli_map_test.cpp integration/cli_simulate_test.cpp integration/cli_plugins_test.cpp integration/cli_config_test.cpp
+                                 integration/cli_determinism_test.cpp integration/cli_rerun_test.cpp integration/cli_support.cpp)
   parmg_target_defaults(parmg_cli_tests)
-  target_link_libraries(parmg_cli_tests PRIVATE parmg_test_support GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
+  # parmg::core: which SIMD levels this build and CPU have (the determinism test runs each).
+  target_link_libraries(parmg_cli_tests PRIVATE parmg_test_support parmg::core GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
   target_compile_definitions(parmg_cli_tests PRIVATE
     PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
     PARMG_EXE="$<TARGET_FILE:parmg>"
-    PARMG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}")
-  add_dependencies(parmg_cli_tests parmg parmg_plugin_bad_abi parmg_plugin_no_entry parmg_plugin_throwing parmg_plugin_nan_evidence)
+    PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}"
+    PARMG_CRASH_ON_LOAD_PLUGIN_DIR="${PARMG_CRASH_ON_LOAD_PLUGIN_DIR}"
+    PARMG_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
+  add_dependencies(parmg_cli_tests parmg parmg_plugin_bad_abi parmg_plugin_no_entry parmg_plugin_throwing parmg_plugin_nan_evidence
+                   parmg_plugin_segfault_evidence parmg_plugin_hang_evidence parmg_plugin_crash_on_load)
   gtest_discover_tests(parmg_cli_tests PROPERTIES LABELS integration DISCOVERY_TIMEOUT 60)
 
   # Cross-check against the official nuScenes devkit (PyPI, in the venv tools/setup.sh --test makes).

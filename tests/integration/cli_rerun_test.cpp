@@ -176,7 +176,7 @@ TEST_F(CliRerun, AKilledRunResumesToTheBytesOfAnUninterruptedOne) {
   ASSERT_EQ(rerun.exit_code, 0) << rerun.err;
   EXPECT_EQ(Lines(rerun.err, "done already with this fingerprint, skipped"), done) << rerun.err;
   EXPECT_TRUE(Hidden(out).empty());
-  const int same = std::system(("python3 " + ShellQuote(PARMG_SOURCE_DIR "/tools/compare-outputs") + " " +
+  const int same = std::system(("python3 " + ShellQuote(PARMG_TOOLS_DIR "/compare-outputs") + " " +
                                 ShellQuote((tmp_ / "clean").string()) + " " + ShellQuote(out.string()) + " >&2")
                                    .c_str());
   EXPECT_EQ(same, 0) << "tools/compare-outputs found a difference (listed above)";
