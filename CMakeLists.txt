@@ -22,6 +22,14 @@ endif()
 option(PARMG_SDK_ONLY "Build only the plugin SDK, the plugins and core's tests" OFF)
 # GoogleTest from Debian's sources (/usr/src/googletest), for a cross build without target packages.
 option(PARMG_GTEST_FROM_SOURCE "Build GoogleTest from /usr/src/googletest" OFF)
+# The libFuzzer targets of tests/fuzz (clang; the `fuzz` preset builds them and nothing else).
+option(PARMG_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(PARMG_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "PARMG_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}; use the fuzz preset")
+endif()
+if(PARMG_FUZZ AND PARMG_SDK_ONLY)
+  message(FATAL_ERROR "PARMG_FUZZ fuzzes the readers of parmg_io, which PARMG_SDK_ONLY leaves out")
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
@@ -84,6 +92,9 @@ install(FILES "${CMAKE_CURRENT_BINARY_DIR}/parmgConfig.cmake" "${CMAKE_CURRENT_B
               cmake/ParmgSensorModel.cmake
         DESTINATION "${PARMG_INSTALL_CMAKE_DIR}")
 
+if(PARMG_FUZZ)
+  add_subdirectory(tests/fuzz "${CMAKE_BINARY_DIR}/tests/fuzz")
+endif()
 if(PARMG_BUILD_TESTS)
   enable_testing()
   include(ParmgGTest)

@@ -47,6 +47,11 @@ add_dependencies(parmg_unit_tests parmg_plugin_radar_ism parmg_plugin_umrr_ism p
                  parmg_plugin_throwing)
 gtest_discover_tests(parmg_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
+# Every stored fuzz input replayed (tests/fuzz; the fuzz build makes libFuzzer targets of them instead).
+if(NOT PARMG_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
 # Integration tests: the parmg command line, run as a user would.
 if(PARMG_BUILD_APPS)
   add_executable(parmg_cli_tests integration/cli_bench_test.cpp integration/cli_inspect_test.cpp integration/cli_map_test.cpp integration/cli_simulate_test.cpp integration/cli_plugins_test.cpp integration/cli_config_test.cpp
