@@ -71,6 +71,41 @@ TEST(ConfigFile, UnknownKeysNameTheClosestValidKey) {
   }
 }
 
+TEST(ConfigFile, KeysAndTextThatAreNoTextAreNamed) {
+  // Found by tests/fuzz (config_file): a list or a map as a key escaped as yaml-cpp's exception,
+  // and text that is not UTF-8 went on into summary.json, whose JSON writer threw.
+  ExpectError("? [grid, layers]\n: 1\n", "(top level): a key must be text, got [grid, layers]");
+  ExpectError("sensor_model:\n  params:\n    {a: 1}: 2\n", "sensor_model.params: a key must be text, got {a: 1}");
+  ExpectError("sensor_model:\n  params:\n    accuracy: dat\xffsheet\n",
+              "sensor_model.params.accuracy: is not UTF-8 text");
+  ExpectError("sensor_model:\n  params:\n    p_\xc3hit: 0.7\n", "sensor_model.params: a key is not UTF-8 text");
+  ExpectError("sensors:\n  - {name: \"RADAR_\xed\xa0\x80\"}\n", "sensors[0].name: is not UTF-8 text");  // a surrogate
+  // YAML's escapes are code points, which yaml-cpp writes as UTF-8: fine.
+  EXPECT_EQ(LoadConfigFile(WriteConfig("escapes.yaml", "sensor_model: {name: \"\\xe9t\\u00e9\"}\n")).model.name,
+            "\xc3\xa9t\xc3\xa9");
+  // A value quoted in the message stays on one line.
+  ExpectError("grid: {resolution_m: \"0.5\\n0.25\"}\n", "(expected a number, got 0.5\\n0.25)");
+}
+
+TEST(ConfigFile, SetOverridesThatCannotBeAppliedAreNamed) {
+  const fs::path path = WriteConfig("set.yaml", "sensors:\n  - {name: A}\n");
+  const auto expect_error = [&](const std::string& item, const std::string& phrase) {
+    try {
+      LoadConfigFile(path, {item});
+      ADD_FAILURE() << item;
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("--set " + item + ": ", 0), 0U) << e.what();
+      EXPECT_NE(std::string(e.what()).find(phrase), std::string::npos) << e.what();
+    }
+  };
+  // std::stoul threw std::out_of_range for this one (tests/fuzz).
+  expect_error("sensors[99999999999999999999].yaw_deg=1",
+               "'sensors[99999999999999999999]': no list has that many items");
+  expect_error("sensors[1].yaw_deg=1", "'sensors' has 1 items");
+  expect_error("sensor_model.name=radar_\xe2\x82", "sensor_model.name: is not UTF-8 text");
+  fs::remove(path);
+}
+
 TEST(ConfigFile, UnknownModelParamsAreRefusedByTheModel) {
   const fs::path path = WriteConfig("params.yaml", "sensor_model:\n  params:\n    sigma_range_nera_m: 0.1\n");
   const ConfigFile c = LoadConfigFile(path);

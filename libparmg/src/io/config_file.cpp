@@ -80,7 +80,12 @@ void ReadKeys(const Source& source, const YAML::Node& node, const std::string& w
   for (const auto& k : keys) add(k.path);
   for (const std::string& p : passthrough) add(p);
   for (const auto& kv : node) {
-    const std::string name = kv.first.as<std::string>();
+    std::string name;
+    try {
+      name = YamlString(kv.first);
+    } catch (const InputError& e) {
+      source.Fail(where.empty() && rel.empty() ? "(top level)" : Join(where, rel), std::string("a key ") + e.what());
+    }
     const std::string path = Join(rel, name);
     if (std::find(known.begin(), known.end(), name) == known.end()) {
       source.Fail(Join(where, path),
@@ -104,7 +109,13 @@ void ReadKeys(const Source& source, const YAML::Node& node, const std::string& w
 void FlattenParams(const Source& source, const YAML::Node& node, const std::string& at, const std::string& prefix,
                    ModelParams& out) {
   for (const auto& kv : node) {
-    const std::string key = prefix.empty() ? kv.first.as<std::string>() : prefix + "." + kv.first.as<std::string>();
+    std::string name;
+    try {
+      name = YamlString(kv.first);
+    } catch (const InputError& e) {
+      source.Fail(prefix.empty() ? at : at + "." + prefix, std::string("a key ") + e.what());
+    }
+    const std::string key = prefix.empty() ? name : prefix + "." + name;
     const YAML::Node& v = kv.second;
     if (v.IsMap()) {
       FlattenParams(source, v, at, key, out);
@@ -121,7 +132,11 @@ void FlattenParams(const Source& source, const YAML::Node& node, const std::stri
       if (YAML::convert<double>::decode(v, number)) {
         out.SetNumbers(key, {number});
       } else {
-        out.SetString(key, v.as<std::string>());
+        try {
+          out.SetString(key, YamlString(v));
+        } catch (const InputError& e) {
+          source.Fail(at + "." + key, e.what());
+        }
       }
     }
   }
@@ -154,13 +169,18 @@ std::string ClosestKey(const std::string& key, const std::vector<std::string>& c
 
 namespace {
 
-// 'over' merged onto a copy of 'base': maps key by key, anything else replaced.
-YAML::Node Merge(const YAML::Node& base, const YAML::Node& over) {
+// 'over' (from 'file') merged onto a copy of 'base': maps key by key, anything else replaced.
+YAML::Node Merge(const YAML::Node& base, const YAML::Node& over, const fs::path& file) {
   if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
   YAML::Node out = YAML::Clone(base);
   for (const auto& kv : over) {
-    const std::string key = kv.first.as<std::string>();
-    out[key] = out[key] ? Merge(out[key], kv.second) : YAML::Clone(kv.second);
+    std::string key;
+    try {
+      key = YamlString(kv.first);
+    } catch (const InputError& e) {
+      throw InputError(file.string() + ": a key " + e.what());
+    }
+    out[key] = out[key] ? Merge(out[key], kv.second, file) : YAML::Clone(kv.second);
   }
   return out;
 }
@@ -173,8 +193,8 @@ YAML::Node LoadWithBase(const fs::path& path, int depth) {
   if (depth >= 8) throw InputError(path.string() + ": key 'extends': more than 8 files deep (a cycle?)");
   std::string name;
   try {
-    name = root["extends"].as<std::string>();
-  } catch (const YAML::Exception&) {
+    name = YamlString(root["extends"]);
+  } catch (const InputError&) {
     throw InputError(path.string() + ": key 'extends' must name a config file");
   }
   fs::path base = path.parent_path() / name;
@@ -183,7 +203,7 @@ YAML::Node LoadWithBase(const fs::path& path, int depth) {
   if (!fs::is_regular_file(base, ec))
     throw InputError(path.string() + ": key 'extends': " + base.string() + ": no such config file");
   root.remove("extends");
-  return Merge(LoadWithBase(base, depth + 1), root);
+  return Merge(LoadWithBase(base, depth + 1), root, path);
 }
 
 }  // namespace
@@ -220,6 +240,8 @@ std::string ApplySet(YAML::Node& root, const std::string& item) {
       const std::string digits = part.substr(open + 1, part.size() - open - 2);
       if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos)
         throw InputError("--set " + item + ": '" + part + "': a list index is a whole number");
+      // No list is that long: more digits would only overflow (std::stoul would throw).
+      if (digits.size() > 9) throw InputError("--set " + item + ": '" + part + "': no list has that many items");
       index = std::stoul(digits);
       part.resize(open);
     }

@@ -100,6 +100,14 @@ T Decode(const YAML::Node& node) {
   }
 }
 template <>
+std::string Decode<std::string>(const YAML::Node& node) {
+  if (!node.IsScalar() && !node.IsNull()) {
+    throw InputError(std::string("has the wrong type (expected a ") + Kind<std::string>::kName + ", got " +
+                     YamlText(node) + ")");
+  }
+  return YamlString(node);  // and UTF-8
+}
+template <>
 Eigen::Vector3d Decode<Eigen::Vector3d>(const YAML::Node& node) {
   std::vector<double> v;
   try {

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <system_error>
 
 #include <yaml-cpp/yaml.h>
@@ -33,6 +34,49 @@ inline std::string YamlText(const YAML::Node& node) {
   e.SetMapFormat(YAML::Flow);
   e << node;
   return e.c_str();
+}
+
+/// True when 'text' is UTF-8: no stray or missing continuation bytes, no overlong forms, no
+/// surrogates, nothing above U+10FFFF.
+inline bool IsUtf8(std::string_view text) {
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto lead = static_cast<unsigned char>(text[i]);
+    std::size_t length = 0;
+    char32_t code = 0, least = 0;
+    if (lead < 0x80) {
+      ++i;
+      continue;
+    } else if (lead >= 0xc2 && lead <= 0xdf) {
+      length = 2, code = lead & 0x1fU, least = 0x80;
+    } else if (lead >= 0xe0 && lead <= 0xef) {
+      length = 3, code = lead & 0x0fU, least = 0x800;
+    } else if (lead >= 0xf0 && lead <= 0xf4) {
+      length = 4, code = lead & 0x07U, least = 0x10000;
+    } else {
+      return false;
+    }
+    if (text.size() - i < length) return false;
+    for (std::size_t k = 1; k < length; ++k) {
+      const auto c = static_cast<unsigned char>(text[i + k]);
+      if ((c & 0xc0U) != 0x80) return false;
+      code = (code << 6) | (c & 0x3fU);
+    }
+    if (code < least || code > 0x10ffff || (code >= 0xd800 && code <= 0xdfff)) return false;
+    i += length;
+  }
+  return true;
+}
+
+/// A YAML value used as text (a name, a key, a string value): its scalar ("null" for an empty
+/// value, as yaml-cpp has it). InputError saying what is wrong (the caller says where) for a list
+/// or a map, and for text that is not UTF-8: YAML's encoding, and summary.json, which echoes
+/// names and values, must be UTF-8 to be JSON.
+inline std::string YamlString(const YAML::Node& node) {
+  if (!node.IsScalar() && !node.IsNull()) throw InputError("must be text, got " + YamlText(node));
+  std::string text = node.as<std::string>();
+  if (!IsUtf8(text)) throw InputError("is not UTF-8 text");
+  return text;
 }
 
 }  // namespace parmg

@@ -1,0 +1,3 @@
+extends: nuscenes.yaml
+? [grid]
+: {resolution_m: 1}
