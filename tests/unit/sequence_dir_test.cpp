@@ -135,6 +135,36 @@ TEST_F(SequenceDir, PolarDetectionsWithRcsInSquareMetresAndEgoCompensation) {
   EXPECT_NEAR(d[1].vx_comp_mps, 10.0, 1e-4);
 }
 
+TEST_F(SequenceDir, ValuesBeyondTheirTypesAreNamed) {
+  // Found by tests/fuzz (sequence_dir) or with it: each was read before, some undefined (UBSan).
+  const std::string header = "timestamp_us,sensor,x,y,z,rcs,vx_comp,vy_comp,id\n";
+  Write("detections.csv", header + "500000,F,1,0,0,0,0,0,1e10\n");  // cast to int16
+  ExpectError("detections.csv:2: column 'id': 1e10 is not an integer in [-32768, 32767]");
+  Write("detections.csv", header + "500000,F,1,0,0,0,0,0,7.5\n");
+  ExpectError("detections.csv:2: column 'id': 7.5 is not an integer in [-32768, 32767]");
+  Write("detections.csv", header + "500000,F,1e300,0,0,0,0,0,7\n");  // an infinite float
+  ExpectError("detections.csv:2: column 'x': '1e300' does not fit a 32-bit float");
+  Write("detections.csv", header + "500000,F,1\r2,0,0,0,0,0,7\n");  // one line in the message
+  ExpectError("column 'x': '1\\r2' is not a finite number");
+  SetUp();
+  // MRPT's clock counts 100 ns in 64 bits (the conversion overflowed).
+  Write("ego_poses.csv", "timestamp_us,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n9223372036854775807,1,0,0,1,0,0,0\n");
+  ExpectError("ego_poses.csv:3: column 'timestamp_us': 9223372036854775807 us is beyond the +-922337203685477580 us");
+  // Finite poses whose interpolation is not.
+  Write("ego_poses.csv", "timestamp_us,x,y,z,qw,qx,qy,qz\n0,1e308,0,0,1,0,0,0\n1000000,-1e308,0,0,1,0,0,0\n");
+  ExpectError("ego_poses.csv: the pose interpolated at 500000 us is not finite");
+  SetUp();
+  // Keys and names that are no text (yaml-cpp's exception escaped), or not UTF-8.
+  Write("sequence.yaml", "name: lab\n? [sensors]\n: 1\n");
+  ExpectError("sequence.yaml: a key must be text, got [sensors]");
+  Write("sequence.yaml", "name: {a: 1}\nsensors:\n  - {name: F}\n");
+  ExpectError("sequence.yaml: name: must be text, got {a: 1}");
+  Write("sequence.yaml", "sensors:\n  - {name: F, {x: 1}: 2}\n");
+  ExpectError("sequence.yaml: sensors[0]: a key must be text, got {x: 1}");
+  Write("sequence.yaml", "sensors:\n  - {name: F\xf8}\n");
+  ExpectError("sequence.yaml: sensors[0].name: is not UTF-8 text");
+}
+
 TEST_F(SequenceDir, PolarBadValuesNameTheColumn) {
   Write("detections.csv",
         "timestamp_us,sensor,range_m,azimuth_deg,elevation_deg,radial_speed_mps,rcs_m2\n"

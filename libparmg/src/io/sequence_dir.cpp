@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 
 #include <mrpt/poses/CPose3D.h>
@@ -85,12 +86,29 @@ double Number(const Csv& csv, std::size_t line, std::size_t column, const std::s
   return v;
 }
 
+// A finite number that a float (a detection's fields) holds.
+float FloatNumber(const Csv& csv, std::size_t line, std::size_t column, const std::string& text) {
+  const double v = Number(csv, line, column, text);
+  if (std::abs(v) > std::numeric_limits<float>::max()) {
+    throw InputError(csv.file.string() + ":" + std::to_string(line) + ": column '" + csv.header[column] + "': '" +
+                     text + "' does not fit a 32-bit float");
+  }
+  return static_cast<float>(v);
+}
+
+// MRPT's clock counts 100 ns ticks in 64 bits: the timestamps it can hold, in microseconds.
+constexpr std::int64_t kMaxStampUs = std::numeric_limits<std::int64_t>::max() / 10;
+
 std::int64_t Stamp(const Csv& csv, std::size_t line, std::size_t column, const std::string& text) {
   std::int64_t v = 0;
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
   if (ec != std::errc() || ptr != text.data() + text.size()) {
     throw InputError(csv.file.string() + ":" + std::to_string(line) + ": column '" + csv.header[column] + "': '" +
                      text + "' is not an integer timestamp in microseconds");
+  }
+  if (v > kMaxStampUs || v < -kMaxStampUs) {
+    throw InputError(csv.file.string() + ":" + std::to_string(line) + ": column '" + csv.header[column] + "': " + text +
+                     " us is beyond the +-" + std::to_string(kMaxStampUs) + " us that MRPT's clock holds");
   }
   return v;
 }
@@ -100,17 +118,35 @@ mrpt::Clock::time_point TimeOf(std::int64_t stamp_us) {
       std::chrono::duration_cast<mrpt::Clock::duration>(std::chrono::microseconds(stamp_us)));
 }
 
+// A value of sequence.yaml as text; InputError "<where>: <what is wrong>" (YamlString).
+std::string TextAt(const YAML::Node& node, const std::string& where) {
+  try {
+    return YamlString(node);
+  } catch (const InputError& e) {
+    throw InputError(where + ": " + e.what());
+  }
+}
+
+// A key of the mapping at 'where' as text; InputError "<where>: a key <what is wrong>".
+std::string KeyAt(const YAML::Node& key, const std::string& where) {
+  try {
+    return YamlString(key);
+  } catch (const InputError& e) {
+    throw InputError(where + ": a key " + e.what());
+  }
+}
+
 std::vector<SequenceSensor> ReadSequenceYaml(const fs::path& file, std::string& name) {
   const YAML::Node root = LoadYamlFile(file, "file not found");
   if (!root.IsMap()) throw InputError(file.string() + ": must be a mapping with 'name' and 'sensors'");
   const std::vector<std::string> known = {"name", "sensors"};
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = KeyAt(kv.first, file.string());
     if (std::find(known.begin(), known.end(), key) == known.end()) {
       throw InputError(file.string() + ": " + key + ": unknown key (did you mean '" + ClosestKey(key, known) + "'?)");
     }
   }
-  name = root["name"] ? root["name"].as<std::string>() : file.parent_path().filename().string();
+  name = root["name"] ? TextAt(root["name"], file.string() + ": name") : file.parent_path().filename().string();
   const YAML::Node list = root["sensors"];
   if (!list || !list.IsSequence() || list.size() == 0)
     throw InputError(file.string() + ": sensors: needs a list of radars");
@@ -121,14 +157,14 @@ std::vector<SequenceSensor> ReadSequenceYaml(const fs::path& file, std::string& 
     const std::vector<std::string> keys = {"name", "translation", "rotation", "model"};
     if (!s.IsMap()) throw InputError(where + ": must be a mapping");
     for (const auto& kv : s) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = KeyAt(kv.first, where);
       if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
         throw InputError(where + "." + key + ": unknown key (did you mean '" + ClosestKey(key, keys) + "'?)");
       }
     }
     SequenceSensor sensor;
     try {
-      sensor.name = s["name"].as<std::string>();
+      sensor.name = TextAt(s["name"], where + ".name");
       const auto t = s["translation"] ? s["translation"].as<std::vector<double>>() : std::vector<double>{0, 0, 0};
       const auto q = s["rotation"] ? s["rotation"].as<std::vector<double>>() : std::vector<double>{1, 0, 0, 0};
       if (t.size() != 3) throw InputError(where + ".translation: needs [x, y, z]");
@@ -137,7 +173,7 @@ std::vector<SequenceSensor> ReadSequenceYaml(const fs::path& file, std::string& 
       if (!(std::abs(quat.norm() - 1.0) < 1e-3)) throw InputError(where + ".rotation: not a unit quaternion");
       sensor.ego_from_sensor.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
       sensor.ego_from_sensor.linear() = quat.normalized().toRotationMatrix();
-      sensor.model = s["model"] ? s["model"].as<std::string>() : "";
+      sensor.model = s["model"] ? TextAt(s["model"], where + ".model") : "";
     } catch (const YAML::Exception&) {
       throw InputError(where + ": needs name (text), translation [x, y, z] and rotation [w, x, y, z]");
     }
@@ -167,6 +203,10 @@ struct EgoPoses {
       for (int b = 0; b < 3; ++b) out.linear()(a, b) = r(a, b);
     }
     out.translation() = Eigen::Vector3d(pose.x(), pose.y(), pose.z());
+    // Finite poses can interpolate to infinite ones (1e308 to -1e308 overflows).
+    if (!out.matrix().allFinite()) {
+      throw InputError(file.string() + ": the pose interpolated at " + std::to_string(t) + " us is not finite");
+    }
     return out;
   }
 };
@@ -262,15 +302,19 @@ std::vector<std::string> ExtraColumns(const Csv& det) {
   return extra;
 }
 
-// An optional integer column in [-128, 127]; 'fallback' if the column is absent.
-std::int8_t Int8Field(const Csv& det, std::size_t line, long column, const std::string& text, std::int8_t fallback) {
+// An optional integer column that T holds (int8 quality fields, the int16 id); 'fallback' if the
+// column is absent.
+template <typename T>
+T IntegerField(const Csv& det, std::size_t line, long column, const std::string& text, T fallback) {
   if (column < 0) return fallback;
   const double v = Number(det, line, static_cast<std::size_t>(column), text);
-  if (v != std::floor(v) || v < -128 || v > 127) {
+  constexpr double lo = std::numeric_limits<T>::min(), hi = std::numeric_limits<T>::max();
+  if (v != std::floor(v) || v < lo || v > hi) {
     throw InputError(det.file.string() + ":" + std::to_string(line) + ": column '" + det.header[column] + "': " + text +
-                     " is not an integer in [-128, 127]");
+                     " is not an integer in [" + std::to_string(static_cast<int>(lo)) + ", " +
+                     std::to_string(static_cast<int>(hi)) + "]");
   }
-  return static_cast<std::int8_t>(v);
+  return static_cast<T>(v);
 }
 
 // A polar detection in Cartesian form, its radial speed ego-motion compensated: the object's
@@ -279,10 +323,10 @@ std::int8_t Int8Field(const Csv& det, std::size_t line, long column, const std::
 void ReadPolarDetection(const Csv& det, std::size_t line, const std::vector<std::string>& f, const DetectionColumns& c,
                         const EgoPoses& ego, const Eigen::Isometry3d& mount, const Eigen::Isometry3d& world_from_ego,
                         std::int64_t t, RadarDetection& d) {
-  const double range = Number(det, line, c.range, f[c.range]);
+  const double range = FloatNumber(det, line, c.range, f[c.range]);
   const double az = Number(det, line, c.az, f[c.az]) * M_PI / 180.0;
   const double el = Number(det, line, c.el, f[c.el]) * M_PI / 180.0;
-  const double vr = Number(det, line, c.vr, f[c.vr]);
+  const double vr = FloatNumber(det, line, c.vr, f[c.vr]);
   const double rcs_m2 = Number(det, line, c.rcs_m2, f[c.rcs_m2]);
   if (!(range >= 0.0)) {
     throw InputError(det.file.string() + ":" + std::to_string(line) + ": column 'range_m': " + f[c.range] +
@@ -314,22 +358,22 @@ void ReadPolarDetection(const Csv& det, std::size_t line, const std::vector<std:
 // A Cartesian detection as it stands in the file.
 void ReadCartesianDetection(const Csv& det, std::size_t line, const std::vector<std::string>& f,
                             const DetectionColumns& c, RadarDetection& d) {
-  d.x_m = static_cast<float>(Number(det, line, c.x, f[c.x]));
-  d.y_m = static_cast<float>(Number(det, line, c.y, f[c.y]));
-  d.z_m = static_cast<float>(Number(det, line, c.z, f[c.z]));
-  d.rcs_dbsm = static_cast<float>(Number(det, line, c.rcs, f[c.rcs]));
-  d.vx_comp_mps = static_cast<float>(Number(det, line, c.vx, f[c.vx]));
-  d.vy_comp_mps = static_cast<float>(Number(det, line, c.vy, f[c.vy]));
+  d.x_m = FloatNumber(det, line, c.x, f[c.x]);
+  d.y_m = FloatNumber(det, line, c.y, f[c.y]);
+  d.z_m = FloatNumber(det, line, c.z, f[c.z]);
+  d.rcs_dbsm = FloatNumber(det, line, c.rcs, f[c.rcs]);
+  d.vx_comp_mps = FloatNumber(det, line, c.vx, f[c.vx]);
+  d.vy_comp_mps = FloatNumber(det, line, c.vy, f[c.vy]);
 }
 
 // The optional quality fields and id of a detection (the ARS 408 defaults where absent).
 void ReadQualityFields(const Csv& det, std::size_t line, const std::vector<std::string>& f, const DetectionColumns& c,
                        RadarDetection& d) {
-  d.dyn_prop = Int8Field(det, line, c.dyn, c.dyn < 0 ? "" : f[c.dyn], 1);
-  d.ambig_state = Int8Field(det, line, c.amb, c.amb < 0 ? "" : f[c.amb], 3);
-  d.invalid_state = Int8Field(det, line, c.inv, c.inv < 0 ? "" : f[c.inv], 0);
-  d.pdh0 = Int8Field(det, line, c.pdh0, c.pdh0 < 0 ? "" : f[c.pdh0], 1);
-  if (c.id >= 0) d.id = static_cast<std::int16_t>(Number(det, line, static_cast<std::size_t>(c.id), f[c.id]));
+  d.dyn_prop = IntegerField<std::int8_t>(det, line, c.dyn, c.dyn < 0 ? "" : f[c.dyn], 1);
+  d.ambig_state = IntegerField<std::int8_t>(det, line, c.amb, c.amb < 0 ? "" : f[c.amb], 3);
+  d.invalid_state = IntegerField<std::int8_t>(det, line, c.inv, c.inv < 0 ? "" : f[c.inv], 0);
+  d.pdh0 = IntegerField<std::int8_t>(det, line, c.pdh0, c.pdh0 < 0 ? "" : f[c.pdh0], 1);
+  d.id = IntegerField<std::int16_t>(det, line, c.id, c.id < 0 ? "" : f[c.id], d.id);
 }
 
 // The index of the sensor named on a detection's line (throws naming the closest one if unknown).
