@@ -155,6 +155,41 @@ TEST_F(NuScenesTables, BadTablesNameTheFileKeyOrToken) {
   ExpectError([&] { NuScenesDataset data(root_); }, "scene.json: not valid JSON");
   SetUp();
 
+  // Found by tests/fuzz (nuscenes_dataset) or with it: nlohmann's exceptions escaped for a
+  // description or location that is no text, and get<int64>() cast 1e300 (undefined), read
+  // 1.5 as 1 and true as 1; an all-zero rotation became the identity.
+  tables_["scene"][0]["description"] = 5;
+  WriteAll();
+  ExpectError([&] { (void)NuScenesDataset(root_).Scene("scene-0001"); },
+              "scene.json: row 'sc1' field 'description' has the wrong type");
+  SetUp();
+  tables_["log"][0]["location"] = Json::array({"boston"});
+  WriteAll();
+  ExpectError([&] { (void)NuScenesDataset(root_).Scene("scene-0001"); },
+              "log.json: row 'log1' field 'location' has the wrong type");
+  SetUp();
+  for (const Json& stamp : {Json(1e300), Json(1000000.5), Json(true), Json(18446744073709551615ULL)}) {
+    tables_["sample_data"][0]["timestamp"] = stamp;
+    WriteAll();
+    ExpectError([&] { (void)NuScenesDataset(root_).Scene("scene-0001"); },
+                "row 'sd1' field 'timestamp' has the wrong type");
+  }
+  SetUp();
+  tables_["calibrated_sensor"][0]["rotation"] = {0, 0, 0, 0};
+  WriteAll();
+  ExpectError([&] { (void)NuScenesDataset(root_).Scene("scene-0001"); },
+              "calibrated_sensor.json: row 'cs_f': rotation is not a unit quaternion");
+  SetUp();
+  tables_["calibrated_sensor"][0]["translation"] = {true, false, true};
+  WriteAll();
+  ExpectError([&] { (void)NuScenesDataset(root_).Scene("scene-0001"); },
+              "calibrated_sensor.json: row 'cs_f' field 'translation' has the wrong type");
+  SetUp();
+  tables_["scene"][0]["log_token"] = "log\n1";  // one line in the message
+  WriteAll();
+  ExpectError([&] { (void)NuScenesDataset(root_).Scene("scene-0001"); }, "no row with token 'log\\n1'");
+  SetUp();
+
   fs::remove(root_ / "sweeps/RADAR_FRONT/a__RADAR_FRONT__1076923.pcd");
   ExpectError([&] { (void)NuScenesDataset(root_).Scene("scene-0001"); },
               "a__RADAR_FRONT__1076923.pcd: radar sweep of sample_data 'sd2' not found");

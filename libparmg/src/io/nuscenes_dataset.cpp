@@ -2,8 +2,12 @@
 #include "parmg/io/nuscenes_dataset.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <type_traits>
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
@@ -60,28 +64,52 @@ Table LoadTable(const fs::path& dir, const std::string& name) {
   return t;
 }
 
+// Whether a JSON value is one nlohmann converts to T without changing it: its get<T>() also turns
+// booleans into numbers, and floating-point numbers into integers by a cast (undefined for
+// 1e300), and the timestamps are integers.
+template <typename T>
+bool HoldsExactly(const Json& v) {
+  if constexpr (std::is_same_v<T, std::int64_t>) {
+    return v.is_number_integer() &&
+           (!v.is_number_unsigned() ||
+            v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()));
+  } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+    return v.is_array() && std::all_of(v.begin(), v.end(), [](const Json& x) { return x.is_number(); });
+  } else {
+    return true;  // strings and booleans: get<T>() throws for anything else
+  }
+}
+
 template <typename T>
 T Field(const Table& table, const Json& row, const char* key) {
   const std::string token = row["token"].get<std::string>();
   if (!row.contains(key)) throw InputError(table.file.string() + ": row '" + token + "' has no field '" + key + "'");
+  const Json& value = row[key];
   try {
-    return row[key].get<T>();
+    if (HoldsExactly<T>(value)) return value.get<T>();
   } catch (const Json::exception&) {
-    throw InputError(table.file.string() + ": row '" + token + "' field '" + key + "' has the wrong type");
   }
+  throw InputError(table.file.string() + ": row '" + token + "' field '" + key + "' has the wrong type");
+}
+
+// An optional text field: "" when it is absent or null.
+std::string OptionalText(const Table& table, const Json& row, const char* key) {
+  if (!row.contains(key) || row[key].is_null()) return "";
+  return Field<std::string>(table, row, key);
 }
 
 Eigen::Isometry3d PoseOf(const Table& table, const Json& row) {
   const auto t = Field<std::vector<double>>(table, row, "translation");
   const auto q = Field<std::vector<double>>(table, row, "rotation");
-  if (t.size() != 3 || q.size() != 4) {
-    throw InputError(table.file.string() + ": row '" + row["token"].get<std::string>() +
-                     "' needs translation [x, y, z] and rotation [w, x, y, z]");
-  }
+  const std::string where = table.file.string() + ": row '" + row["token"].get<std::string>() + "'";
+  if (t.size() != 3 || q.size() != 4)
+    throw InputError(where + " needs translation [x, y, z] and rotation [w, x, y, z]");
+  // As sequence directories and config mounts have it: a rotation that is no unit quaternion
+  // (all zeros, say, which Eigen would turn into the identity) is a broken row, not a rotation.
+  const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (!(std::abs(norm - 1.0) < 1e-3)) throw InputError(where + ": rotation is not a unit quaternion");
   const Eigen::Isometry3d pose = NuScenesPose(t, q);
-  if (!pose.matrix().allFinite()) {
-    throw InputError(table.file.string() + ": row '" + row["token"].get<std::string>() + "' has a non-finite pose");
-  }
+  if (!pose.matrix().allFinite()) throw InputError(where + " has a non-finite pose");
   return pose;
 }
 
@@ -141,9 +169,9 @@ NuScenesScene NuScenesDataset::Scene(const std::string& name) const {
   NuScenesScene scene;
   scene.token = Field<std::string>(t.scene, *scene_row, "token");
   scene.name = name;
-  scene.description = scene_row->value("description", "");
+  scene.description = OptionalText(t.scene, *scene_row, "description");
   const std::string log_token = Field<std::string>(t.scene, *scene_row, "log_token");
-  scene.log_location = t.log.Row(log_token, "scene '" + name + "'").value("location", "");
+  scene.log_location = OptionalText(t.log, t.log.Row(log_token, "scene '" + name + "'"), "location");
 
   // Every sample_data row whose sample belongs to this scene and whose sensor is a radar.
   std::map<std::string, std::string> channel_of_calibration;
