@@ -4,6 +4,7 @@
 // The decoder choice and the field table on hand-made records: radar_pcd_fields_test.cpp.
 #include "parmg/io/radar_pcd.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -305,6 +306,84 @@ TEST_F(RadarPcdFiles, CorruptAsciiAndCompressedBlocks) {
   std::string bad_lzf = c;
   for (std::size_t i = data + 8; i < data + 40; ++i) bad_lzf[i] = static_cast<char>(0xff);  // corrupt LZF stream
   ExpectError(Write("c_lzf.pcd", bad_lzf), "could not be decoded");
+  // A block that claims more than LZF can unpack from it: refused before PCL allocates the claim.
+  std::string c_header = c.substr(0, data);
+  c_header =
+      Replace(Replace(Replace(c_header, "FIELDS x", "FIELDS pad x"), "SIZE 4", "SIZE 4 4"), "TYPE F", "TYPE F F");
+  c_header = Replace(Replace(Replace(c_header, "COUNT 1", "COUNT 600000000 1"), "WIDTH 125", "WIDTH 1"), "POINTS 125",
+                     "POINTS 1");
+  std::string claim = c_header + std::string(8 + 16, '\0');
+  const std::uint32_t sizes[2] = {16, 43 + 4 * 600000000U};
+  std::memcpy(claim.data() + c_header.size(), sizes, sizeof sizes);
+  ExpectError(Write("c_claim.pcd", claim),
+              "binary_compressed block of 16 bytes claims to unpack to 2400000043, more than LZF can");
+}
+
+// An ascii file of the radar record with 'extra' fields first and one point per line of 'points'
+// (POINTS counts the lines that are not empty).
+std::string AsciiPcd(const std::vector<std::string>& points, const std::string& extra_fields = "",
+                     const std::string& extra_sizes = "", const std::string& extra_types = "") {
+  const auto n = std::count_if(points.begin(), points.end(), [](const std::string& p) { return !p.empty(); });
+  return fmt::format(
+      "VERSION 0.7\nFIELDS {}x y z dyn_prop id rcs vx vy vx_comp vy_comp is_quality_valid ambig_state x_rms y_rms "
+      "invalid_state pdh0 vx_rms vy_rms\nSIZE {}4 4 4 1 2 4 4 4 4 4 1 1 1 1 1 1 1 1\n"
+      "TYPE {}F F F I I F F F F F I I I I I I I I\nWIDTH {}\nHEIGHT 1\nPOINTS {}\nDATA ascii\n{}",
+      extra_fields, extra_sizes, extra_types, n, n, fmt::join(points, "\n"));
+}
+
+TEST_F(RadarPcdFiles, AsciiValuesThatPclWouldMisreadAreRefused) {
+  // PCL's ascii decoder would wrap 300 in an I1, read 0x10 as 0 or 16, "nan" in an integer field
+  // as 0, 1.5 as 1, 1e2 as 1, and a blank line as a point of zeros: each is an error naming the
+  // point, the token and the field.
+  const std::string ok = "1 2 0 3 7 5 0 0 0.5 -0.5 1 3 19 19 0 1 16 3";
+  const auto with = [&](std::size_t field, const std::string& token) {
+    std::vector<std::string> t;
+    for (std::size_t start = 0, end = 0; end != std::string::npos; start = end + 1) {
+      end = ok.find(' ', start);
+      t.push_back(ok.substr(start, end == std::string::npos ? std::string::npos : end - start));
+    }
+    t[field] = token;
+    return fmt::format("{}", fmt::join(t, " "));
+  };
+  ExpectError(Write("int8_300.pcd", AsciiPcd({ok, with(3, "300")})),
+              "ascii point 1 holds '300', which is not an integer in [-128, 127] (field 'dyn_prop' is I1)");
+  ExpectError(Write("int8_hex.pcd", AsciiPcd({with(14, "0x10")})),
+              "holds '0x10', which is not an integer in [-128, 127] (field 'invalid_state' is I1)");
+  ExpectError(Write("float_hex.pcd", AsciiPcd({with(0, "0x10")})),
+              "holds '0x10', which is not a number (field 'x' is F4)");
+  ExpectError(Write("int_nan.pcd", AsciiPcd({with(4, "nan")})),
+              "holds 'nan', which is not an integer in [-32768, 32767] (field 'id' is I2)");
+  ExpectError(Write("int_fraction.pcd", AsciiPcd({with(4, "1.5")})), "holds '1.5', which is not an integer");
+  ExpectError(Write("int_exponent.pcd", AsciiPcd({with(3, "1e2")})), "holds '1e2', which is not an integer");
+  ExpectError(Write("float_overflow.pcd", AsciiPcd({with(1, "1e39")})),
+              "holds '1e39', which does not fit field 'y' (F4)");
+  ExpectError(Write("unsigned_minus.pcd", AsciiPcd({"-5 " + ok}, "snr ", "2 ", "U ")),
+              "holds '-5', which is not an integer in [0, 65535] (field 'snr' is U2)");
+  ExpectError(Write("blank_line.pcd", AsciiPcd({ok, "  ", ok})), "ascii point 1 has 0 values, expected 18");
+  ExpectError(Write("crlf_blank.pcd", AsciiPcd({ok + "\r", "\r", ok + "\r"})), "ascii point 1 has 0 values");
+}
+
+TEST_F(RadarPcdFiles, AsciiNumbersThatPclReadsAsWrittenPass) {
+  const RadarPcd pcd =
+      ReadRadarPcd(Write("forms.pcd", AsciiPcd({"+3 .5 5. -0 +7 -0 1e-3 INF -inf 2.5E+2 -1 -128 127 007 0 0 1 16 3\r",
+                                                "", "1 1.5 -2 0 1 -32768 0 0 0 nan 0 1 3 19 19 0 1 16 3"},
+                                               "snr ", "4 ", "U ") +
+                                          "\n"));
+  ASSERT_EQ(pcd.detections.size(), 2U);  // the empty line between the points is skipped, as PCL does
+  const RadarDetection& d = pcd.detections[0];
+  EXPECT_EQ(d.x_m, 0.5F);  // snr, an extra field, comes first
+  EXPECT_EQ(d.y_m, 5.0F);
+  EXPECT_EQ(d.dyn_prop, 7);
+  EXPECT_EQ(d.id, 0);
+  EXPECT_EQ(d.rcs_dbsm, 0.001F);
+  EXPECT_EQ(d.vx_mps, std::numeric_limits<float>::infinity());
+  EXPECT_EQ(d.vy_mps, -std::numeric_limits<float>::infinity());
+  EXPECT_EQ(d.vx_comp_mps, 250.0F);
+  EXPECT_EQ(d.is_quality_valid, -128);
+  EXPECT_EQ(d.ambig_state, 127);
+  EXPECT_EQ(d.x_rms, 7);
+  EXPECT_EQ(pcd.detections[1].id, -32768);
+  EXPECT_TRUE(std::isnan(pcd.detections[1].vx_comp_mps));  // a value, not the empty marker: not the first point
 }
 
 TEST_F(RadarPcdFiles, WriterReproducesTheRealFilesByteForByte) {

@@ -6,7 +6,7 @@
 #include "parmg/io/radar_pcd.hpp"
 
 #include <algorithm>
-#include <cerrno>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -106,10 +106,77 @@ void CheckCompressedBlock(const fs::path& path, const PcdHeader& header, const s
     Fail(path, fmt::format("binary_compressed block unpacks to {} bytes but POINTS {} x {} bytes needs {}",
                            uncompressed, header.points, header.point_step_bytes, data_bytes));
   }
+  // An LZF back reference of 3 bytes makes at most 264, so no block unpacks to more than 88 times
+  // its size: a larger claim is corrupt, and PCL would allocate it twice before finding out.
+  if (uncompressed > 88 * static_cast<std::uint64_t>(compressed) + 8) {
+    Fail(path, fmt::format("binary_compressed block of {} bytes claims to unpack to {}, more than LZF can", compressed,
+                           uncompressed));
+  }
+}
+
+// What is wrong with an ascii token of field 'f', or nullopt. PCL's decoder reads a token with
+// `>>` or, when the token before used its stream up, with atof, casts to the field's type without
+// a check and reads "nan" as 0 in integer fields, so only what both read as written passes: in an
+// integer field a decimal integer that its SIZE and TYPE hold (PCL would wrap 300 in an I1 and
+// read 1.5 as 1, 1e2 as 1), in a float field a decimal number, nan or inf, finite ones within its
+// SIZE (PCL reads 0x10 as 0 or 16, and 1e39 overflows an F4).
+std::optional<std::string> AsciiTokenProblem(const PcdField& f, std::string_view token) {
+  if (f.type != 'F') {
+    const std::int64_t lo = f.type == 'U' ? 0 : -(std::int64_t{1} << (8 * f.size_bytes - 1));
+    const std::int64_t hi = (std::int64_t{1} << (8 * f.size_bytes - (f.type == 'U' ? 0 : 1))) - 1;
+    const bool plus = !token.empty() && token.front() == '+';
+    const std::string_view digits = plus ? token.substr(1) : token;
+    std::int64_t v = 0;
+    const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+    const bool integer = !digits.empty() && !(plus && digits.front() == '-') && ec == std::errc() &&
+                         ptr == digits.data() + digits.size();
+    if (!integer || v < lo || v > hi) {
+      return fmt::format("which is not an integer in [{}, {}] (field '{}' is {}{})", lo, hi, f.name, f.type,
+                         f.size_bytes);
+    }
+    return std::nullopt;
+  }
+  std::string_view t = token;
+  if (!t.empty() && (t.front() == '+' || t.front() == '-')) t.remove_prefix(1);
+  const auto is = [&](std::string_view word) {
+    return t.size() == word.size() && std::equal(t.begin(), t.end(), word.begin(), [](char a, char b) {
+             return std::tolower(static_cast<unsigned char>(a)) == b;
+           });
+  };
+  if (is("nan") || is("inf") || is("infinity")) return std::nullopt;
+  // A decimal number: digits with at most one point, at least one digit, then an optional exponent.
+  std::size_t i = 0, mantissa_digits = 0;
+  bool point = false;
+  for (; i < t.size() && (std::isdigit(static_cast<unsigned char>(t[i])) || (t[i] == '.' && !point)); ++i) {
+    if (t[i] == '.')
+      point = true;
+    else
+      ++mantissa_digits;
+  }
+  bool decimal = mantissa_digits > 0;
+  if (decimal && i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+    ++i;
+    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+    const std::size_t exponent_start = i;
+    while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i;
+    decimal = i > exponent_start;
+  }
+  if (!decimal || i != t.size()) {
+    return fmt::format("which is not a number (field '{}' is {}{})", f.name, f.type, f.size_bytes);
+  }
+  const std::string s(token);
+  const double v = std::strtod(s.c_str(), nullptr);
+  const double max = f.size_bytes == 4 ? std::numeric_limits<float>::max() : std::numeric_limits<double>::max();
+  if (!(std::abs(v) <= max)) {
+    return fmt::format("which does not fit field '{}' ({}{})", f.name, f.type, f.size_bytes);
+  }
+  return std::nullopt;
 }
 
 // PCL's ascii decoder turns a token that is not a number into 0 without a word, so every line is
-// checked here first: one line per point, as many numbers as the fields' COUNTs add up to.
+// checked here first: one line per point, as many numbers as the fields' COUNTs add up to, each
+// one that PCL reads as written (AsciiTokenProblem). Like PCL, only an empty line is skipped: a
+// line of blanks or a lone '\r' (a blank line of a CRLF file) would be a point of zeros to it.
 void CheckAsciiBlock(const fs::path& path, const PcdHeader& header, std::string_view body) {
   std::uint64_t values_per_point = 0;
   for (const PcdField& f : header.fields) values_per_point += static_cast<std::uint64_t>(f.count);
@@ -119,20 +186,18 @@ void CheckAsciiBlock(const fs::path& path, const PcdHeader& header, std::string_
     const std::size_t eol = std::min(body.find('\n', pos), body.size());
     std::string_view line = body.substr(pos, eol - pos);
     pos = eol + 1;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.empty()) continue;
+    if (line.back() == '\r') line.remove_suffix(1);
     const std::vector<std::string_view> tokens = pcd_detail::Tokens(line);
-    if (tokens.empty()) continue;
     if (tokens.size() != values_per_point) {
       Fail(path, fmt::format("ascii point {} has {} values, expected {}", point, tokens.size(), values_per_point));
     }
-    for (const std::string_view token : tokens) {
-      const std::string s(token);
-      char* end = nullptr;
-      errno = 0;
-      (void)std::strtod(s.c_str(), &end);
-      const bool nan_word = s == "nan" || s == "NaN" || s == "-nan";
-      if (!nan_word && end != s.c_str() + s.size()) {
-        Fail(path, fmt::format("ascii point {} holds '{}', which is not a number", point, token));
+    std::size_t k = 0;  // the fields' COUNTs add up to tokens.size()
+    for (const PcdField& f : header.fields) {
+      for (int c = 0; c < f.count; ++c, ++k) {
+        if (const std::optional<std::string> problem = AsciiTokenProblem(f, tokens[k])) {
+          Fail(path, fmt::format("ascii point {} holds '{}', {}", point, tokens[k], *problem));
+        }
       }
     }
     ++point;
@@ -191,7 +256,7 @@ pcl::PCLPointCloud2 CloudFor(const fs::path& path, const PcdHeader& header) {
     field.datatype = static_cast<std::uint8_t>(pcl::getFieldType(f.size_bytes, f.type));
     field.count = static_cast<std::uint32_t>(f.count);
     cloud.fields.push_back(field);
-    offset += static_cast<std::uint32_t>(f.size_bytes * f.count);
+    offset += static_cast<std::uint32_t>(f.size_bytes) * static_cast<std::uint32_t>(f.count);  // <= point_step
   }
   cloud.width = static_cast<std::uint32_t>(header.width);
   cloud.height = static_cast<std::uint32_t>(header.height);
@@ -238,13 +303,19 @@ bool LoadAsDouble(const std::uint8_t* p, std::uint8_t datatype, double& out) {
   }
 }
 
-// Stores a decoded value in its member: floats as they come, integers only when the value is
-// one that the member's type holds (the file may declare a wider or a floating type).
+// Stores a decoded value in its member: floats as they come unless a wider field holds a finite
+// value beyond float's range, integers only when the value is one that the member's type holds
+// (the file may declare a wider or a floating type).
 void Store(const fs::path& path, const RadarPcdFieldSpec& spec, std::size_t point, double v, RadarDetection& d) {
   std::visit(
       [&](auto member) {
         using T = std::remove_reference_t<decltype(d.*member)>;
-        if constexpr (!std::is_floating_point_v<T>) {
+        if constexpr (std::is_floating_point_v<T>) {
+          if (std::isfinite(v) && std::abs(v) > std::numeric_limits<T>::max()) {
+            Fail(path, fmt::format("radar field '{}' of point {} holds {}, which does not fit its float type",
+                                   spec.name, point, v));
+          }
+        } else {
           if (v != std::floor(v) || v < std::numeric_limits<T>::min() || v > std::numeric_limits<T>::max()) {
             Fail(path, fmt::format("radar field '{}' of point {} holds {}, which does not fit its {} type", spec.name,
                                    point, v, sizeof(T) == 1 ? "int8" : "int16"));
