@@ -87,6 +87,19 @@ TEST(ConfigFile, KeysAndTextThatAreNoTextAreNamed) {
   ExpectError("grid: {resolution_m: \"0.5\\n0.25\"}\n", "(expected a number, got 0.5\\n0.25)");
 }
 
+TEST(ConfigFile, AliasesThatExpandBeyondAnyConfigAreRefused) {
+  // Seven lines of anchors, each mapping ten keys to the one before: 10^7 params once expanded,
+  // which the reader flattened for minutes into gigabytes.
+  std::string text =
+      "sensor_model:\n  params:\n    p0: &b0 {k0: 1, k1: 1, k2: 1, k3: 1, k4: 1, k5: 1, k6: 1, k7: 1, k8: 1, k9: 1}\n";
+  for (int i = 1; i < 7; ++i) {
+    text += "    p" + std::to_string(i) + ": &b" + std::to_string(i) + " {";
+    for (int k = 0; k < 10; ++k) text += (k ? ", k" : "k") + std::to_string(k) + ": *b" + std::to_string(i - 1);
+    text += "}\n";
+  }
+  ExpectError(text, "more than 100000 values once its aliases are expanded (an alias bomb?)");
+}
+
 TEST(ConfigFile, SetOverridesThatCannotBeAppliedAreNamed) {
   const fs::path path = WriteConfig("set.yaml", "sensors:\n  - {name: A}\n");
   const auto expect_error = [&](const std::string& item, const std::string& phrase) {

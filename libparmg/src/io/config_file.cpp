@@ -226,6 +226,10 @@ std::string ApplySet(YAML::Node& root, const std::string& item) {
   } catch (const YAML::Exception& e) {
     throw InputError("--set " + item + ": the value is not valid YAML");
   }
+  if (TooManyYamlValues(value)) {
+    throw InputError("--set " + item + ": the value holds more than " + std::to_string(kMaxYamlValues) +
+                     " values once its aliases are expanded");
+  }
   // yaml-cpp nodes are handles: assigning through 'at' edits 'root'. Assigning to 'at' itself
   // would copy into the node it refers to, so it moves down with reset().
   YAML::Node at;

@@ -6,6 +6,7 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
 
@@ -13,16 +14,48 @@
 
 namespace parmg {
 
+/// The most values a YAML document of ours may hold with its aliases expanded: a config or a
+/// sequence.yaml has a few hundred, while ten lines of anchors, each listing the one before ten
+/// times, expand to 10^10 (a 700-byte params block took the reader minutes and gigabytes).
+inline constexpr std::size_t kMaxYamlValues = 100000;
+
+/// Whether 'node' holds more than kMaxYamlValues values (keys, values, items) once its aliases are
+/// expanded; it stops counting there.
+inline bool TooManyYamlValues(const YAML::Node& node) {
+  std::size_t count = 0;
+  std::vector<YAML::Node> stack{node};
+  while (!stack.empty()) {
+    if (++count > kMaxYamlValues) return true;
+    const YAML::Node n = stack.back();
+    stack.pop_back();
+    if (n.IsSequence()) {
+      for (const YAML::Node& item : n) stack.push_back(item);
+    } else if (n.IsMap()) {
+      for (const auto& kv : n) {
+        stack.push_back(kv.first);
+        stack.push_back(kv.second);
+      }
+    }
+  }
+  return false;
+}
+
 /// Parses 'path'; InputError "<path>: <missing>" if it is not a file, "<path>: not valid YAML: …"
-/// if it does not parse.
+/// if it does not parse, and if its aliases expand to more than kMaxYamlValues values.
 inline YAML::Node LoadYamlFile(const std::filesystem::path& path, const std::string& missing) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path.string() + ": " + missing);
+  YAML::Node root;
   try {
-    return YAML::LoadFile(path.string());
+    root = YAML::LoadFile(path.string());
   } catch (const YAML::Exception& e) {
     throw InputError(path.string() + ": not valid YAML: " + e.what());
   }
+  if (TooManyYamlValues(root)) {
+    throw InputError(path.string() + ": more than " + std::to_string(kMaxYamlValues) +
+                     " values once its aliases are expanded (an alias bomb?)");
+  }
+  return root;
 }
 
 /// A value as it was written, for error messages: scalars verbatim, lists and maps in flow style.
