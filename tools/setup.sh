@@ -2,18 +2,21 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Installs what PARMG needs on Debian 12, idempotently: Debian packages that are missing and,
 # with --test, the Python virtual environment (.venv) for the third-party cross-checks, and
-# with --cross, the aarch64 cross compiler and qemu-user for the cross-compiled SDK build (CI).
-# Usage: tools/setup.sh [--test] [--cross]
+# with --cross, the aarch64 cross compiler and qemu-user for the cross-compiled SDK build (CI), and
+# with --fuzz, clang 14 and libFuzzer for the fuzz preset (tests/fuzz; llvm-14 symbolizes reports).
+# Usage: tools/setup.sh [--test] [--cross] [--fuzz]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 want_test_venv=0
 want_cross=0
+want_fuzz=0
 for arg in "$@"; do
   case "$arg" in
     --test) want_test_venv=1 ;;
     --cross) want_cross=1 ;;
-    -h|--help) sed -n '3,6p' "$0"; exit 0 ;;
+    --fuzz) want_fuzz=1 ;;
+    -h|--help) sed -n '3,7p' "$0"; exit 0 ;;
     *) echo "setup.sh: unknown option '$arg' (try --help)" >&2; exit 2 ;;
   esac
 done
@@ -27,6 +30,7 @@ packages=(
   python3 python3-venv
 )
 [ $want_cross -eq 0 ] || packages+=(g++-aarch64-linux-gnu qemu-user)
+[ $want_fuzz -eq 0 ] || packages+=(clang-14 libfuzzer-14-dev llvm-14)
 
 missing=()
 for p in "${packages[@]}"; do
