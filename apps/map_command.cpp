@@ -149,9 +149,9 @@ Action RegisterMap(CLI::App& app) {
           }
           // Skipped only when its outputs were made by what this run would make them from.
           const fs::path dir = fs::path(opt->out) / in.name;
-          const std::string why =
-              opt->force ? "--force"
-                         : WhyOutdated(dir / "summary.json", SceneFingerprint(in, config, run, extras), config);
+          const pipeline::Fingerprint fingerprint = SceneFingerprint(in, config, run, extras);
+          const std::string why = opt->force ? "--force" : WhyOutdated(dir / "summary.json", fingerprint, config);
+          extras.fingerprint = pipeline::FingerprintJson(fingerprint);
           if (why.empty()) {
             ++skipped;
             progress.Line(

@@ -23,19 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// tools/compare-outputs A B: its exit code and what it printed.
-CommandResult CompareOutputs(const fs::path& a, const fs::path& b, const fs::path& scratch) {
-  const fs::path log = scratch / "compare.log";
-  const std::string command = ShellQuote(PARMG_TOOLS_DIR "/compare-outputs") + " " + ShellQuote(a.string()) + " " +
-                              ShellQuote(b.string()) + " >" + ShellQuote(log.string()) + " 2>&1";
-  const int status = std::system(command.c_str());
-  CommandResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = Slurp(log);
-  fs::remove(log);
-  return r;
-}
-
 std::size_t FilesUnder(const fs::path& dir) {
   std::size_t n = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir)) n += e.is_regular_file() ? 1 : 0;

@@ -176,10 +176,8 @@ TEST_F(CliRerun, AKilledRunResumesToTheBytesOfAnUninterruptedOne) {
   ASSERT_EQ(rerun.exit_code, 0) << rerun.err;
   EXPECT_EQ(Lines(rerun.err, "done already with this fingerprint, skipped"), done) << rerun.err;
   EXPECT_TRUE(Hidden(out).empty());
-  const int same = std::system(("python3 " + ShellQuote(PARMG_TOOLS_DIR "/compare-outputs") + " " +
-                                ShellQuote((tmp_ / "clean").string()) + " " + ShellQuote(out.string()) + " >&2")
-                                   .c_str());
-  EXPECT_EQ(same, 0) << "tools/compare-outputs found a difference (listed above)";
+  const CommandResult same = CompareOutputs(tmp_ / "clean", out, tmp_.path());
+  EXPECT_EQ(same.exit_code, 0) << same.out;
   // The fingerprints too (compare-outputs leaves them aside): the same input, the same run.
   for (const auto& e : fs::directory_iterator(out)) {
     const auto fp = [](const fs::path& p) { return nlohmann::json::parse(Slurp(p / "summary.json"))["fingerprint"]; };

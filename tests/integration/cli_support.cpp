@@ -46,4 +46,17 @@ CommandResult RunParmgAfter(const std::string& before, const std::string& args) 
   return result;
 }
 
+CommandResult CompareOutputs(const std::filesystem::path& a, const std::filesystem::path& b,
+                             const std::filesystem::path& scratch) {
+  const std::filesystem::path log = scratch / "compare.log";
+  const std::string command = ShellQuote(PARMG_TOOLS_DIR "/compare-outputs") + " " + ShellQuote(a.string()) + " " +
+                              ShellQuote(b.string()) + " >" + ShellQuote(log.string()) + " 2>&1";
+  const int status = std::system(command.c_str());
+  CommandResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = Slurp(log);
+  std::filesystem::remove(log);
+  return r;
+}
+
 }  // namespace parmg::test

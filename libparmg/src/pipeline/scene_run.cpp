@@ -295,7 +295,10 @@ class SceneRun {
     s.input_path = opt_.input_path;
     s.version = in_.format == "nuscenes" ? opt_.version : "";
     s.config = config_;
-    if (full_) s.fingerprint = FingerprintJson(SceneFingerprint(in_, config_, opt_, extras_));
+    if (full_) {
+      s.fingerprint = extras_.fingerprint.is_null() ? FingerprintJson(SceneFingerprint(in_, config_, opt_, extras_))
+                                                    : extras_.fingerprint;
+    }
     s.resolution_m = view_.resolution_m;
     s.size_cells = view_.size_cells;
     s.counts.scans = in_.cycles.size();

@@ -72,34 +72,19 @@ std::string TypeName(const std::type_info& type) {
   return status == 0 && name ? name.get() : type.name();
 }
 
-// 'text' with control characters escaped, for the bug report.
-std::string Printable(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u < 0x20 || u == 0x7f) {
-      char buffer[8];
-      std::snprintf(buffer, sizeof buffer, "\\x%02x", u);
-      out += buffer;
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
 // An InputError's message as the oracle wants it: one line, starting with one of 'prefixes'.
 Outcome JudgeInputError(const std::string& message, const std::vector<std::string>& prefixes) {
   if (message.empty()) return {Outcome::Kind::kBug, "an InputError with an empty message"};
   if (message.find_first_of("\r\n") != std::string::npos) {
-    return {Outcome::Kind::kBug, "an InputError of more than one line: " + Printable(message)};
+    return {Outcome::Kind::kBug, "an InputError of more than one line: " + parmg::error_detail::OneLine(message)};
   }
   bool named = prefixes.empty();
   for (const std::string& p : prefixes) named = named || message.compare(0, p.size(), p) == 0;
   if (!named) {
     std::string expected;
     for (const std::string& p : prefixes) expected += (expected.empty() ? "'" : " or '") + p + "'";
-    return {Outcome::Kind::kBug, "an InputError that does not start with " + expected + ": " + Printable(message)};
+    return {Outcome::Kind::kBug,
+            "an InputError that does not start with " + expected + ": " + parmg::error_detail::OneLine(message)};
   }
   return {Outcome::Kind::kInputError, message};
 }
@@ -155,8 +140,8 @@ Outcome Run(TargetBody body, const std::uint8_t* data, std::size_t size) {
   } catch (const BrokenPromise& e) {
     return {Outcome::Kind::kBug, std::string("the reader accepted the input but broke a promise: ") + e.what};
   } catch (const std::exception& e) {
-    return {Outcome::Kind::kBug,
-            "an exception other than InputError escaped: " + TypeName(typeid(e)) + ": " + Printable(e.what())};
+    return {Outcome::Kind::kBug, "an exception other than InputError escaped: " + TypeName(typeid(e)) + ": " +
+                                     parmg::error_detail::OneLine(e.what())};
   } catch (...) {
     return {Outcome::Kind::kBug, "an exception that is no std::exception escaped"};
   }

@@ -80,6 +80,9 @@ struct SceneExtras {
   std::map<std::string, OwnModel> sensor_models;
   /// Called after every integrated scan with the ego view of the accumulated map.
   std::function<void(const EgoGrid& view, const Cycle& cycle)> on_view;
+  /// summary.json's "fingerprint" when the caller has it already (FingerprintJson of
+  /// SceneFingerprint, fingerprint.hpp); null: RunScene computes it.
+  nlohmann::ordered_json fingerprint;
   /// Called every 25 scans, from the first: scans integrated, of how many, at what rate.
   std::function<void(std::size_t scan, std::size_t scans, double scans_per_s)> on_progress;
 };
