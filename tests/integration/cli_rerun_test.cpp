@@ -133,10 +133,15 @@ pid_t SpawnParmg(const std::vector<std::string>& args) {
   return rc == 0 ? pid : -1;
 }
 
+// The scene folders in place. A staging folder (hidden) holds its summary.json a moment before it
+// is renamed into place, so it does not count: a kill in that moment leaves the scene undone.
 std::size_t Published(const fs::path& out) {
   std::size_t n = 0;
   std::error_code ec;
-  for (const auto& e : fs::directory_iterator(out, ec)) n += fs::exists(e.path() / "summary.json") ? 1 : 0;
+  for (const auto& e : fs::directory_iterator(out, ec)) {
+    const bool hidden = e.path().filename().string().rfind(".", 0) == 0;
+    n += !hidden && fs::exists(e.path() / "summary.json") ? 1 : 0;
+  }
   return n;
 }
 
