@@ -173,6 +173,7 @@ Json EngineResult(const Json& run, double res, double edge_m, Summary& integrate
   r["window_cells_per_side"] = run["window_cells_per_side"];
   r["integrate_ms"] = SummaryJson(integrate);
   r["ego_view_ms"] = SummaryJson(Summarize(run["ego_view_s"].get<std::vector<double>>(), 1e3));
+  r["view_metrics_ms"] = SummaryJson(Summarize(run["view_metrics_s"].get<std::vector<double>>(), 1e3));
   const Summary touched = Summarize(run["cells_touched"].get<std::vector<double>>(), 1.0);
   r["cells_touched_per_frame"] = {{"median", touched.median}, {"max", touched.max}};
   r["ns_per_cell_touched"] = touched.median > 0 ? integrate.median * 1e6 / touched.median : 0.0;
@@ -212,17 +213,17 @@ void PrintBenchTable(const Json& doc, const bench::LoadSpec& spec, std::size_t r
       spec.frames, radars, spec.detections_per_frame, spec.max_range_m, doc["cpu"].get<std::string>(),
       doc["simd"].get<std::string>());
   fmt::print("times in ms per fused frame: median / p90 / max; RSS: peak of the engine's own process\n\n");
-  fmt::print("{:>6} {:>8} | {:>22} | {:>22} | {:>9} {:>7} | {:>9} {:>6} | {:>9} {:>6}\n", "cells", "res [m]",
-             "integrate", "ego view", "touched", "RSS MB", "OctoMap", "x", "MRPT", "x");
+  fmt::print("{:>6} {:>8} | {:>22} | {:>22} | {:>22} | {:>9} {:>7} | {:>9} {:>6} | {:>9} {:>6}\n", "cells",
+             "res [m]", "integrate", "ego view", "view metrics", "touched", "RSS MB", "OctoMap", "x", "MRPT", "x");
   for (const Json& r : doc["results"]) {
     auto triple = [](const Json& j) {
       return fmt::format("{:.3f} / {:.3f} / {:.3f}", j["median"].get<double>(), j["p90"].get<double>(),
                          j["max"].get<double>());
     };
     const bool peers = !r["octomap_ms"].is_null();
-    fmt::print("{:>6} {:>8.4f} | {:>22} | {:>22} | {:>9.0f} {:>7.1f} | {:>9} {:>6} | {:>9} {:>6}\n",
+    fmt::print("{:>6} {:>8.4f} | {:>22} | {:>22} | {:>22} | {:>9.0f} {:>7.1f} | {:>9} {:>6} | {:>9} {:>6}\n",
                r["cells_per_side"].get<std::int64_t>(), r["resolution_m"].get<double>(), triple(r["integrate_ms"]),
-               triple(r["ego_view_ms"]), r["cells_touched_per_frame"]["median"].get<double>(),
+               triple(r["ego_view_ms"]), triple(r["view_metrics_ms"]), r["cells_touched_per_frame"]["median"].get<double>(),
                r["peak_rss_mb"].get<double>(),
                peers ? fmt::format("{:.3f}", r["octomap_ms"]["median"].get<double>()) : "-",
                peers ? fmt::format("{:.1f}", r["octomap_over_parmg"].get<double>()) : "-",

@@ -200,6 +200,7 @@ Action RegisterDemo(CLI::App& app) {
       video.Add(view, fmt::format("{} (simulated)  t = {:4.1f} s  {:.3g} m cells", scene.name,
                                   static_cast<double>(cycle.stamp_us - start_us) * 1e-6, view.resolution_m));
     };
+    extras.view_wanted = [&in](const Cycle& cycle) { return cycle.sensor == "RADAR_FRONT" || &cycle == &in.cycles.back(); };
     const SceneSummary s = pipeline::RunScene(in, config, model, out, run, extras);
     video.Close();
     for (Comparison& o : others) {
@@ -209,6 +210,7 @@ Action RegisterDemo(CLI::App& app) {
       other_extras.ground_truth = extras.ground_truth;
       other_extras.ground_truth_path = extras.ground_truth_path;
       other_extras.on_view = keep_final(o.final_view);
+      other_extras.view_wanted = [&in](const Cycle& cycle) { return &cycle == &in.cycles.back(); };
       other_extras.on_progress = extras.on_progress;
       fs::create_directories(out / o.preset, ec);
       o.summary = pipeline::RunScene(in, other, MakeSensorModel(other.model), out / o.preset, run, other_extras);

@@ -13,6 +13,7 @@ target_compile_features(parmg_model_api INTERFACE cxx_std_17)
 
 add_library(parmg_core
   src/core/accuracy.cpp
+  src/core/cell_stats.cpp
   src/core/ego_view.cpp
   src/core/metrics.cpp
   src/core/radar_filter.cpp

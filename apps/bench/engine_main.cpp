@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
       parmg::MapperConfig mc = config.mapper;
       mc.resolution_m = resolution_m;
       mc.edge_m = edge_m;
-      std::vector<double> integrate_s, render_s, touched;
+      std::vector<double> integrate_s, render_s, metrics_s, touched, reread;
       std::size_t occupied = 0, empty = 0, cells = 0;
       std::int64_t window = 0;
       {
@@ -86,8 +86,12 @@ int main(int argc, char** argv) {
           const auto t1 = Clock::now();
           mapper.RenderEgoView(view);
           const auto t2 = Clock::now();
+          (void)mapper.EgoViewMetrics();  // what parmg map does after every scan instead of drawing the view
+          const auto t3 = Clock::now();
           integrate_s.push_back(std::chrono::duration<double>(t1 - t0).count());
           render_s.push_back(std::chrono::duration<double>(t2 - t1).count());
+          metrics_s.push_back(std::chrono::duration<double>(t3 - t2).count());
+          reread.push_back(static_cast<double>(mapper.view_metrics_slots_read()));
           touched.push_back(static_cast<double>(n));
         }
         for (const float p : view.probability) {
@@ -100,6 +104,8 @@ int main(int argc, char** argv) {
                              {"window_cells_per_side", window},
                              {"integrate_s", integrate_s},
                              {"ego_view_s", render_s},
+                             {"view_metrics_s", metrics_s},
+                             {"view_metrics_slots_read", reread},
                              {"cells_touched", touched},
                              {"peak_rss_mb", PeakRssMb()},
                              {"occupied_fraction", static_cast<double>(occupied) / static_cast<double>(cells)},

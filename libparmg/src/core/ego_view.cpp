@@ -9,62 +9,81 @@
 #include <string>
 
 #include "kernels/kernels.hpp"
+#include "view_sampling.hpp"
 #include "parmg/core/rules.hpp"
 
 namespace parmg {
 namespace {
 
 // Positions are window-relative cell coordinates in 16.16 fixed point: an add per step and a
-// shift give the cell, exactly alike in the scalar and the vector code.
+// shift give the cell, exactly alike in the scalar and the vector code (and the metrics' pass,
+// cell_stats.cpp).
 constexpr double kOne = 65536.0;
 
 }  // namespace
 
-void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double reference_y_m, double yaw_rad,
-                   std::int64_t size_cells, EgoGrid& out) {
+namespace detail {
+
+ViewSampling SampleEgoView(const ScrollingLayers& layers, double reference_x_m, double reference_y_m, double yaw_rad,
+                           std::int64_t size_cells, std::vector<std::int32_t>& row_fx,
+                           std::vector<std::int32_t>& row_fy) {
   if (size_cells < 1 || size_cells > kMaxEgoViewCells || layers.side_cells() >= 16384) {
     throw std::invalid_argument("ego view: " + std::to_string(size_cells) + " cells in a window of " +
                                 std::to_string(layers.side_cells()) + " (at most " + std::to_string(kMaxEgoViewCells) +
                                 " in one below 16384)");
   }
   const double res = layers.resolution_m();
-  out.size_cells = size_cells;
-  out.resolution_m = res;
-  out.reference_x_m = reference_x_m;
-  out.reference_y_m = reference_y_m;
-  out.yaw_rad = yaw_rad;
-  out.probability.resize(static_cast<std::size_t>(size_cells * size_cells));
-
   const std::int64_t side = layers.side_cells();
-  const float* st = layers.static_layer();
-  const float* dy_layer = layers.dynamic_layer();
   const double c = std::cos(yaw_rad);
   const double s = std::sin(yaw_rad);
   const double centre = static_cast<double>(size_cells - 1) / 2.0;
   const double rx = reference_x_m / res - static_cast<double>(layers.origin_x());
   const double ry = reference_y_m / res - static_cast<double>(layers.origin_y());
-  kernels::ViewGeometry g{
-      static_cast<std::int32_t>(side), static_cast<std::int32_t>(PositiveMod(layers.origin_x(), side)),
-      static_cast<std::int32_t>(PositiveMod(layers.origin_y(), side)), static_cast<std::int32_t>(std::lround(s * kOne)),
-      static_cast<std::int32_t>(std::lround(-c * kOne))};
+  const ViewSampling v{
+      kernels::ViewGeometry{static_cast<std::int32_t>(side),
+                            static_cast<std::int32_t>(PositiveMod(layers.origin_x(), side)),
+                            static_cast<std::int32_t>(PositiveMod(layers.origin_y(), side)),
+                            static_cast<std::int32_t>(std::lround(s * kOne)),
+                            static_cast<std::int32_t>(std::lround(-c * kOne))},
+      kernels::OverlayGeometry{rx, ry, c, s, centre, size_cells}};
   // Fixed-point position of output cell (row, 0); far outside the window it is clamped, which
   // keeps the arithmetic in range and the cells unknown.
-  auto row_start = [&](std::int64_t row, std::int32_t& fx, std::int32_t& fy) {
-    const double fwd = centre - static_cast<double>(row);  // ego-frame forward of (row, 0)
-    const double left = centre;                            // and its left
-    const double limit = 16384.0 * kOne;
-    fx = static_cast<std::int32_t>(std::llround(std::clamp((rx + c * fwd - s * left) * kOne, -limit, limit)));
-    fy = static_cast<std::int32_t>(std::llround(std::clamp((ry + s * fwd + c * left) * kOne, -limit, limit)));
-  };
-  // 1. The static layer, the bulk of the work: one read per output cell.
-  const kernels::Table& k = kernels::Active();
-  thread_local std::vector<std::int32_t> row_fx, row_fy;  // row starts, reused by the overlay
   row_fx.resize(static_cast<std::size_t>(size_cells));
   row_fy.resize(static_cast<std::size_t>(size_cells));
+  const double limit = 16384.0 * kOne;
   for (std::int64_t row = 0; row < size_cells; ++row) {
-    std::int32_t& fx = row_fx[static_cast<std::size_t>(row)];
-    std::int32_t& fy = row_fy[static_cast<std::size_t>(row)];
-    row_start(row, fx, fy);
+    const double fwd = centre - static_cast<double>(row);  // ego-frame forward of (row, 0)
+    const double left = centre;                            // and its left
+    row_fx[static_cast<std::size_t>(row)] =
+        static_cast<std::int32_t>(std::llround(std::clamp((rx + c * fwd - s * left) * kOne, -limit, limit)));
+    row_fy[static_cast<std::size_t>(row)] =
+        static_cast<std::int32_t>(std::llround(std::clamp((ry + s * fwd + c * left) * kOne, -limit, limit)));
+  }
+  return v;
+}
+
+}  // namespace detail
+
+void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double reference_y_m, double yaw_rad,
+                   std::int64_t size_cells, EgoGrid& out) {
+  thread_local std::vector<std::int32_t> row_fx, row_fy;  // row starts, reused by the overlay
+  const detail::ViewSampling v =
+      detail::SampleEgoView(layers, reference_x_m, reference_y_m, yaw_rad, size_cells, row_fx, row_fy);
+  const kernels::ViewGeometry& g = v.g;
+  out.size_cells = size_cells;
+  out.resolution_m = layers.resolution_m();
+  out.reference_x_m = reference_x_m;
+  out.reference_y_m = reference_y_m;
+  out.yaw_rad = yaw_rad;
+  out.probability.resize(static_cast<std::size_t>(size_cells * size_cells));
+
+  const float* st = layers.static_layer();
+  const float* dy_layer = layers.dynamic_layer();
+  // 1. The static layer, the bulk of the work: one read per output cell.
+  const kernels::Table& k = kernels::Active();
+  for (std::int64_t row = 0; row < size_cells; ++row) {
+    const std::int32_t fx = row_fx[static_cast<std::size_t>(row)];
+    const std::int32_t fy = row_fy[static_cast<std::size_t>(row)];
     float* dst = out.probability.data() + row * size_cells;
     const std::int64_t done = k.view_row(st, g, fx, fy, size_cells, dst);
     if (done < size_cells) {  // the vector kernels leave the last few columns to the scalar twin
@@ -75,10 +94,9 @@ void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double r
   // 2. Dynamic marks over it: few cells, each mapped back to the output cells that sample it.
   //    A dynamic mark shows where the output rule says so; unmarked cells (0) hide nothing.
   const auto& slots = layers.active_dynamic_slots();
-  const kernels::OverlayGeometry o{rx, ry, c, s, centre, size_cells};
-  const std::size_t done = k.overlay(slots.data(), 0, slots.size(), dy_layer, st, g, o, row_fx.data(), row_fy.data(),
-                                     out.probability.data());
-  kernels::kScalar.overlay(slots.data(), done, slots.size(), dy_layer, st, g, o, row_fx.data(), row_fy.data(),
+  const std::size_t done = k.overlay(slots.data(), 0, slots.size(), dy_layer, st, g, v.o, row_fx.data(),
+                                     row_fy.data(), out.probability.data());
+  kernels::kScalar.overlay(slots.data(), done, slots.size(), dy_layer, st, g, v.o, row_fx.data(), row_fy.data(),
                            out.probability.data());
 }
 

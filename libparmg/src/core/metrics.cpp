@@ -5,13 +5,6 @@
 #include <unordered_set>
 
 namespace parmg {
-namespace {
-
-double BinaryEntropy(double p) {
-  return -p * std::log2(p) - (1.0 - p) * std::log2(1.0 - p);
-}
-
-}  // namespace
 
 GridMetrics ComputeMetrics(const std::vector<float>& probability, const CellStateThresholds& thresholds) {
   GridMetrics m;
@@ -25,7 +18,7 @@ GridMetrics ComputeMetrics(const std::vector<float>& probability, const CellStat
     } else {
       ++m.unknown;
     }
-    if (p > 0.0F && p < 1.0F) entropy_sum += BinaryEntropy(p);
+    if (p > 0.0F && p < 1.0F) entropy_sum += BinaryEntropyBits(p);
   }
   if (m.cells > 0) {
     m.sparsity = static_cast<double>(m.unknown) / static_cast<double>(m.cells);

@@ -53,6 +53,10 @@ void ScrollingLayers::Clear() {
   std::fill(dynamic_.begin(), dynamic_.end(), 0.0F);
   for (const std::uint32_t slot : active_) active_flag_[slot] = 0;
   active_.clear();
+  if (log_changes_) {
+    changed_.clear();
+    all_changed_ = true;
+  }
 }
 
 std::size_t ScrollingLayers::CenterOnCell(std::int64_t cx, std::int64_t cy) {
@@ -90,6 +94,8 @@ void ScrollingLayers::ClearColumns(std::int64_t gx_begin, std::int64_t gx_end) {
     float* s = static_.data() + row * side;
     std::fill(s + first, s + first + head, 0.0F);
     std::fill(s, s + (count - head), 0.0F);
+    NoteChanged(row * side + first, head);
+    if (count > head) NoteChanged(row * side, count - head);
   }
 }
 
@@ -98,6 +104,7 @@ void ScrollingLayers::ClearRows(std::int64_t gy_begin, std::int64_t gy_end) {
     const auto row = static_cast<std::size_t>(PositiveMod(gy, side_));
     const auto begin = static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(side_));
     std::fill(static_.begin() + begin, static_.begin() + begin + side_, 0.0F);
+    NoteChanged(static_cast<std::size_t>(begin), static_cast<std::size_t>(side_));
   }
 }
 
@@ -119,7 +126,7 @@ void ScrollingLayers::ForgetDynamic(std::int64_t first_col, std::int64_t cols, s
     if ((row + 1) * side <= slot) ++row;
     const std::uint32_t col = slot - row * side;
     if (in_ring(col, first_col, cols) || in_ring(row, first_row, rows)) {
-      dynamic_[slot] = 0.0F;
+      dynamic_[slot] = 0.0F;  // in a cleared row or column: noted there
       active_flag_[slot] = 0;
     } else {
       active_[keep++] = slot;
@@ -139,6 +146,7 @@ void ScrollingLayers::DecayDynamic(float factor, float forget_below, float limit
   for (const std::uint32_t slot : active_) {
     float& value = dynamic_[slot];
     value = DecayLogOdds(value, factor, limit, forget_below);
+    NoteChanged(slot);
     if (std::abs(value) < forget_below) {  // DecayLogOdds made it 0: no longer tracked
       active_flag_[slot] = 0;
     } else {

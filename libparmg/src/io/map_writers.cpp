@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
@@ -207,7 +208,10 @@ cv::Mat RenderMapImage(const EgoGrid& view, const CellStateThresholds& threshold
   // BGR. Empty: pale to deep blue; unknown: grey; occupied: orange to dark red.
   const cv::Vec3b empty_weak(235, 215, 190), empty_sure(150, 60, 20), unknown(150, 150, 150);
   const cv::Vec3b occupied_weak(40, 170, 250), occupied_sure(20, 20, 150);
+  // Each cell a k x k block: its colour into the block's first pixel row, which is then copied to
+  // the other k - 1 rows.
   for (int r = 0; r < n; ++r) {
+    auto* first = image.ptr<cv::Vec3b>(r * k);
     for (int c = 0; c < n; ++c) {
       const double p = view.at(r, c);
       cv::Vec3b color = unknown;
@@ -216,8 +220,9 @@ cv::Mat RenderMapImage(const EgoGrid& view, const CellStateThresholds& threshold
       } else if (p > thresholds.occupied_above) {
         color = lerp(occupied_weak, occupied_sure, (p - thresholds.occupied_above) / (1.0 - thresholds.occupied_above));
       }
-      image(cv::Rect(c * k, r * k, k, k)).setTo(color);
+      std::fill(first + c * k, first + (c + 1) * k, color);
     }
+    for (int i = 1; i < k; ++i) std::copy(first, first + n * k, image.ptr<cv::Vec3b>(r * k + i));
   }
   // The vehicle at the reference view (centre cell), forward = up.
   const double px_per_m = k / view.resolution_m;

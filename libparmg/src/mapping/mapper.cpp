@@ -351,7 +351,10 @@ void Mapper::RecordFloors(std::int64_t stamp_us) {
 
 void Mapper::EnforceFloors(std::int64_t stamp_us) {
   float* st = layers_.static_layer();
-  for (const auto& [slot, floor] : floors_) st[slot] = std::max(st[slot], floor);
+  for (const auto& [slot, floor] : floors_) {
+    st[slot] = std::max(st[slot], floor);
+    layers_.NoteChanged(slot);
+  }
   for (const std::uint32_t slot : hit_slots_) {
     if (config_.hit_priority_s > 0.0) {
       last_hit_us_[slot] = stamp_us;
@@ -374,6 +377,12 @@ void Mapper::EnforceFloors(std::int64_t stamp_us) {
     }
   }
   sure_.resize(kept);
+}
+
+GridMetrics Mapper::EgoViewMetrics() {
+  shown_stats_.Update(layers_);
+  const Eigen::Vector3d reference = last_world_from_ego_ * config_.reference_view_in_ego;
+  return shown_stats_.EgoViewMetrics(layers_, reference.x(), reference.y(), YawOf(last_world_from_ego_), ego_size_);
 }
 
 void Mapper::RenderEgoView(EgoGrid& out) const {

@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "parmg/core/cell_stats.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/core/radar_filter.hpp"
 #include "parmg/io/map_exports.hpp"
@@ -92,6 +93,19 @@ void WriteFrame(const fs::path& dir, const std::string& stem, const EgoGrid& vie
   }
 }
 
+// Adds the time since the last lap to a stage's total.
+class StageClock {
+ public:
+  void Lap(double& stage_s) {
+    const Clock::time_point now = Clock::now();
+    stage_s += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  Clock::time_point last_ = Clock::now();
+};
+
 // What one cycle's step decided and measured, for its metrics.csv row.
 struct Step {
   ScanStats stats;
@@ -135,11 +149,13 @@ class SceneRun {
     for (std::size_t i = 0; i < in_.cycles.size(); ++i) {
       const Step step = Integrate(in_.cycles[i], i + 1 == in_.cycles.size());
       if (full_) CsvRow(in_.cycles[i], step);
+      clock_.Lap(stages_.outputs);
       const double elapsed = std::chrono::duration<double>(Clock::now() - t_loop).count();
       if (i % 25 == 0 && extras_.on_progress)
         extras_.on_progress(i + 1, in_.cycles.size(), elapsed > 0 ? static_cast<double>(i + 1) / elapsed : 0.0);
     }
     // Once per scene: the final view and the 3D exports of the accumulated map.
+    clock_.Lap(stages_.other);
     if (full_) {
       WriteFrame(dir_, "final", view_, OccupiedZ(), true, mapper_->layers(), config_.mapper.log_odds_limit,
                  summary_.written);
@@ -148,8 +164,9 @@ class SceneRun {
       WriteFileAtomically(dir_ / "metrics.csv", [&](std::ostream& o) { o << csv_.str(); });
       summary_.written.push_back(dir_ / "metrics.csv");
     }
-    Summarise(t_start);
+    clock_.Lap(stages_.outputs);
     if (visible_) FinalAccuracy();
+    Summarise(t_start);
     if (full_) {
       WriteFileAtomically(dir_ / "summary.json", [&](std::ostream& o) { o << SummaryJson(summary_).dump(2) << "\n"; });
       summary_.written.push_back(dir_ / "summary.json");
@@ -215,10 +232,13 @@ class SceneRun {
     RadarScan scan;
     scan.sensor = c.sensor;
     scan.stamp_us = c.stamp_us;
+    clock_.Lap(stages_.other);
     scan.detections = c.pcd.empty() ? c.detections : ReadRadarPcd(c.pcd).detections;
+    clock_.Lap(stages_.read);
     const auto t0 = Clock::now();
     step.stats = mapper_->Integrate(scan, c.world_from_ego);
     step.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    clock_.Lap(stages_.integrate);
     update_ms_.push_back(step.ms);
     summary_.counts.points_in += step.stats.detections_in;
     summary_.counts.points_kept += step.stats.detections_kept;
@@ -227,6 +247,7 @@ class SceneRun {
       const Eigen::Isometry3d world_from_sensor = c.world_from_ego * mount->ego_from_sensor;
       visible_->AddScan(c.stamp_us, world_from_sensor.translation().x(), world_from_sensor.translation().y(),
                         YawOf(world_from_sensor));
+      clock_.Lap(stages_.truth);
     }
     if (by_key_frames_) {
       step.emit = c.key_frame && c.sensor == emit_channel_;
@@ -234,12 +255,22 @@ class SceneRun {
       step.emit = true;
       while (next_emit_ <= c.stamp_us) next_emit_ += cadence_us_;
     }
-    if (full_ || step.emit || last) mapper_->RenderEgoView(view_);
-    if (full_) RawBaseline(c, scan, *mount);
+    // An ego view is drawn only where one is written, scored or asked for.
+    const bool wanted = extras_.on_view && (!extras_.view_wanted || extras_.view_wanted(c));
+    const bool drawn = step.emit || last || wanted;
+    if (drawn) {
+      mapper_->RenderEgoView(view_);
+      clock_.Lap(stages_.views);
+    }
+    if (full_) {
+      RawBaseline(c, scan, *mount, last);
+      clock_.Lap(stages_.metrics);
+    }
     if (step.emit && full_) {
       WriteFrame(dir_ / "frames", std::to_string(c.stamp_us), view_, OccupiedZ(), opt_.frames_3d, mapper_->layers(),
                  config_.mapper.log_odds_limit, summary_.written);
       ++summary_.counts.frames;
+      clock_.Lap(stages_.outputs);
     }
     step.scored = step.emit && visible_;
     last_scored_ = step.scored;
@@ -247,29 +278,45 @@ class SceneRun {
       Score();
       ++frames_scored_;
       for (std::size_t k = 0; k < means_.size(); ++k) means_[k].Add(accuracy_.*(AccuracyScores()[k].second));
+      clock_.Lap(stages_.scoring);
     }
-    if (extras_.on_view) extras_.on_view(view_, c);
+    if (wanted) extras_.on_view(view_, c);
     return step;
   }
 
   // The raw baseline: the latest kept detections of every radar, on the same ego grid; and the
-  // cell-state figures of both.
-  void RawBaseline(const Cycle& c, const RadarScan& scan, const SensorSetup& mount) {
+  // cell-state figures of both: the map's from its records without a drawn view (Mapper::
+  // EgoViewMetrics), except the last scan's, which summary.json holds in full: of the drawn view.
+  void RawBaseline(const Cycle& c, const RadarScan& scan, const SensorSetup& mount, bool last) {
     filter_->Apply(scan.detections, kept_);
     auto& world = last_world_detections_[c.sensor];
     world.clear();
     for (const RadarDetection& d : kept_)
       world.push_back(c.world_from_ego * mount.ego_from_sensor * Eigen::Vector3d(d.x_m, d.y_m, d.z_m));
     const Eigen::Isometry3d ego_from_world = c.world_from_ego.inverse();
-    std::vector<std::pair<float, float>> raw;
+    std::vector<std::pair<float, float>>& raw = raw_xy_;
+    raw.clear();
     for (const auto& [sensor, points] : last_world_detections_) {
       for (const Eigen::Vector3d& p : points) {
         const Eigen::Vector3d e = ego_from_world * p - config_.mapper.reference_view_in_ego;
         raw.emplace_back(static_cast<float>(e.x()), static_cast<float>(e.y()));
       }
     }
-    summary_.final_metrics = ComputeMetrics(view_.probability);
-    summary_.final_raw_metrics = RawDetectionMetrics(raw, view_.size_cells, view_.resolution_m);
+    summary_.final_metrics = last ? ComputeMetrics(view_.probability) : MapMetrics();
+    summary_.final_raw_metrics =
+        RawDetectionMetrics(raw, mapper_->ego_view_cells(), config_.mapper.resolution_m);
+  }
+
+  // The map's metrics of this scan's view from the records. metrics.csv prints the entropy to six
+  // digits: where the records' entropy, give or take EntropyBound, could print otherwise than
+  // ComputeMetrics' of the drawn view, the view is drawn and counted as ComputeMetrics counts.
+  GridMetrics MapMetrics() {
+    const GridMetrics m = mapper_->EgoViewMetrics();
+    const double bound = EntropyBound(m.cells);
+    if (Csv(m.entropy - bound) == Csv(m.entropy + bound)) return m;
+    ++recounted_;
+    mapper_->RenderEgoView(view_);
+    return ComputeMetrics(view_.probability);
   }
 
   void Score() {
@@ -307,12 +354,17 @@ class SceneRun {
     s.timings.total_s = std::chrono::duration<double>(Clock::now() - t_start).count();
     s.timings.update_ms_median = update_ms_.empty() ? 0.0 : update_ms_[update_ms_.size() / 2];
     s.timings.update_ms_total = std::accumulate(update_ms_.begin(), update_ms_.end(), 0.0);
+    clock_.Lap(stages_.other);
+    s.timings.stages = stages_;
+    s.timings.metrics_recounted = recounted_;
+    s.timings.total_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   }
 
   // The scores of the last scan's view (scored already when it was emitted), their means over the
   // emitted frames, and what the map is scored against, drawn like a map.
   void FinalAccuracy() {
     if (!last_scored_) Score();
+    clock_.Lap(stages_.scoring);
     if (full_) {
       EgoGrid truth = view_;
       for (std::size_t k = 0; k < labels_.size(); ++k)
@@ -321,6 +373,7 @@ class SceneRun {
       WriteNpy(dir_ / "final_visible_truth.npy", truth);
       summary_.written.push_back(dir_ / "final_visible_truth.png");
       summary_.written.push_back(dir_ / "final_visible_truth.npy");
+      clock_.Lap(stages_.outputs);
     }
     SceneSummary::Accuracy a;
     a.ground_truth = extras_.ground_truth_path;
@@ -354,6 +407,10 @@ class SceneRun {
   std::vector<RateMean> means_ = std::vector<RateMean>(AccuracyScores().size());
   std::map<std::string, std::vector<Eigen::Vector3d>> last_world_detections_;
   std::vector<RadarDetection> kept_;
+  std::vector<std::pair<float, float>> raw_xy_;
+  StageClock clock_;
+  std::size_t recounted_ = 0;  // scans whose metrics were counted on the drawn view (MapMetrics)
+  SceneSummary::Timings::Stages stages_;
   EgoGrid view_;
   std::vector<double> update_ms_;
 };

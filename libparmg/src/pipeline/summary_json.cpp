@@ -69,9 +69,20 @@ Json SummaryJson(const SceneSummary& s) {
                        {"points_in", s.counts.points_in},
                        {"points_kept", s.counts.points_kept},
                        {"sensors", s.counts.sensors}};
+  const SceneSummary::Timings::Stages& st = s.timings.stages;
   summary["timings"] = {{"total_s", s.timings.total_s},
                         {"update_ms_median", s.timings.update_ms_median},
-                        {"update_ms_total", s.timings.update_ms_total}};
+                        {"update_ms_total", s.timings.update_ms_total},
+                        {"stages_s",
+                         {{"read", st.read},
+                          {"integrate", st.integrate},
+                          {"truth", st.truth},
+                          {"views", st.views},
+                          {"metrics", st.metrics},
+                          {"scoring", st.scoring},
+                          {"outputs", st.outputs},
+                          {"other", st.other}}},
+                        {"metrics_recounted_scans", s.timings.metrics_recounted}};
   summary["final_metrics"] = MetricsJson(s.final_metrics);
   summary["final_raw_metrics"] = MetricsJson(s.final_raw_metrics);
   summary["accuracy"] = s.accuracy ? AccuracySection(*s.accuracy) : Json(nullptr);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -18,6 +19,11 @@ struct GridMetrics {
   double entropy =
       0.0;  ///< mean binary entropy in bits over all cells, cells with p exactly 0 or 1 left out (eq. 5.4-5.5)
 };
+
+/// The binary entropy of p in bits (p in (0, 1)): a cell's term of GridMetrics::entropy.
+inline double BinaryEntropyBits(double p) {
+  return -p * std::log2(p) - (1.0 - p) * std::log2(1.0 - p);
+}
 
 /// Metrics of a probability grid.
 GridMetrics ComputeMetrics(const std::vector<float>& probability, const CellStateThresholds& thresholds = {});

@@ -86,12 +86,37 @@ class ScrollingLayers {
   /// The value of a dynamic slot.
   [[nodiscard]] float DynamicValue(std::size_t slot) const { return dynamic_[slot]; }
   /// Sets the value of a dynamic slot (call ActivateDynamic for a non-zero one).
-  void SetDynamic(std::size_t slot, float value) { dynamic_[slot] = value; }
+  void SetDynamic(std::size_t slot, float value) {
+    dynamic_[slot] = value;
+    NoteChanged(slot);
+  }
   /// The slots whose dynamic value is not 0, in no particular order.
   [[nodiscard]] const std::vector<std::uint32_t>& active_dynamic_slots() const { return active_; }
 
   /// Resets everything to unknown.
   void Clear();
+
+  /// A run of slots [slot, slot + count) that may have changed.
+  struct ChangedRun {
+    std::uint32_t slot;
+    std::uint32_t count;
+  };
+  /// The change log, for consumers that keep a value per cell derived from the layers (ShownCellStats,
+  /// parmg/core/cell_stats.hpp) and re-read only what changed. Off by default (then NoteChanged does
+  /// nothing). Whoever writes a layer other than through SetDynamic notes the slots it wrote (the
+  /// rasteriser, the mapper's floors); scrolling, decay and Clear note theirs. A run may hold slots
+  /// that kept their value; no written slot is left out.
+  void EnableChangeLog() { log_changes_ = true; }
+  void NoteChanged(std::size_t slot, std::size_t count = 1) {
+    if (log_changes_) changed_.push_back({static_cast<std::uint32_t>(slot), static_cast<std::uint32_t>(count)});
+  }
+  /// The runs noted since the last ClearChangeLog, and whether everything changed (Clear) since then.
+  [[nodiscard]] const std::vector<ChangedRun>& changed_runs() const { return changed_; }
+  [[nodiscard]] bool all_changed() const { return all_changed_; }
+  void ClearChangeLog() {
+    changed_.clear();
+    all_changed_ = false;
+  }
 
   /// Bytes a window of 'side_cells' needs (layers and bookkeeping), for memory limits.
   static std::size_t BytesFor(std::int64_t side_cells);
@@ -111,6 +136,9 @@ class ScrollingLayers {
   std::vector<float, LayerAllocator<float>> dynamic_;
   std::vector<std::uint32_t> active_;                                    // slots with a non-zero dynamic value
   std::vector<std::uint8_t, LayerAllocator<std::uint8_t>> active_flag_;  // 1 if the slot is in active_
+  bool log_changes_ = false;
+  bool all_changed_ = false;
+  std::vector<ChangedRun> changed_;
 };
 
 }  // namespace parmg

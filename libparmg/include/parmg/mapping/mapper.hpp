@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 
+#include "parmg/core/cell_stats.hpp"
 #include "parmg/core/ego_view.hpp"
 #include "parmg/core/polar_rasterizer.hpp"
 #include "parmg/core/radar_filter.hpp"
@@ -99,9 +100,19 @@ class Mapper {
   void RenderEgoView(EgoGrid& out) const;
   void RenderEgoView(const Eigen::Isometry3d& world_from_ego, EgoGrid& out) const;
 
+  /// The metrics of the ego view RenderEgoView(out) draws, without drawing it (ShownCellStats):
+  /// its counts exactly, its entropy within EntropyBound of ComputeMetrics' (it equals
+  /// RecordMetrics of the drawn view). The first call reads the whole window; each later one only
+  /// the cells that changed since the one before.
+  GridMetrics EgoViewMetrics();
+  /// The window slots the last EgoViewMetrics re-read (those that may have changed since the one before).
+  [[nodiscard]] std::size_t view_metrics_slots_read() const { return shown_stats_.last_update_slots(); }
+
   /// The accumulated layers, with the dynamic layer decayed to the last integrated scan.
   [[nodiscard]] const ScrollingLayers& layers() const { return layers_; }
   [[nodiscard]] const MapperConfig& config() const { return config_; }
+  /// The ego view's side in cells (RenderEgoView's out.size_cells).
+  [[nodiscard]] std::int64_t ego_view_cells() const { return ego_size_; }
 
  private:
   struct Sensor {
@@ -132,6 +143,7 @@ class Mapper {
   std::int64_t last_stamp_us_ = INT64_MIN;
   bool scrolled_once_ = false;  // the window is centred on the first scan's reference view
   Eigen::Isometry3d last_world_from_ego_ = Eigen::Isometry3d::Identity();
+  ShownCellStats shown_stats_;
   // Scratch, reused across scans.
   RadarScan filtered_;
   std::vector<std::uint8_t> dynamic_;

@@ -78,8 +78,11 @@ struct SceneExtras {
     std::string label;  ///< for error messages: SensorModelLabel
   };
   std::map<std::string, OwnModel> sensor_models;
-  /// Called after every integrated scan with the ego view of the accumulated map.
+  /// Called after an integrated scan with the ego view of the accumulated map: after every scan
+  /// for which 'view_wanted' says yes (every scan without it). An ego view is drawn only where one
+  /// is written, scored or wanted here.
   std::function<void(const EgoGrid& view, const Cycle& cycle)> on_view;
+  std::function<bool(const Cycle& cycle)> view_wanted;
   /// summary.json's "fingerprint" when the caller has it already (FingerprintJson of
   /// SceneFingerprint, fingerprint.hpp); null: RunScene computes it.
   nlohmann::ordered_json fingerprint;
@@ -112,6 +115,17 @@ struct SceneSummary {
   } counts;
   struct Timings {
     double total_s = 0.0, update_ms_median = 0.0, update_ms_total = 0.0;
+    /// Where the scene's time went, in seconds (summary.json timings.stages_s): reading the radar
+    /// files, the mapper's integration, the visible ground truth's ray casting, drawing ego views,
+    /// the per-scan metrics (the map's and the raw baseline's), scoring emitted frames, writing
+    /// outputs (frames, final exports, metrics.csv, summary.json); 'other' is the rest of total_s.
+    struct Stages {
+      double read = 0.0, integrate = 0.0, truth = 0.0, views = 0.0, metrics = 0.0, scoring = 0.0, outputs = 0.0,
+             other = 0.0;
+    } stages;
+    /// Scans whose map metrics were counted on a drawn view because the records' entropy was too
+    /// near a rounding edge of metrics.csv's six digits (parmg/core/cell_stats.hpp).
+    std::size_t metrics_recounted = 0;
   } timings;
   GridMetrics final_metrics;      ///< of the map's last ego view
   GridMetrics final_raw_metrics;  ///< of the raw-detection baseline on the same grid

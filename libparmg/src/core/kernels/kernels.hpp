@@ -119,6 +119,24 @@ using OverlayFn = std::size_t (*)(const std::uint32_t* slots, std::size_t begin,
                                   const OverlayGeometry& o, const std::int32_t* row_fx, const std::int32_t* row_fy,
                                   float* out);
 
+/// The sums of the shown-cell records (parmg/core/cell_stats.hpp) an ego-view row samples: the
+/// entropy field, the occupied and the empty counts. Integers, so every table gives the same sums.
+struct RecordSums {
+  std::uint64_t entropy = 0, occupied = 0, empty = 0;
+};
+/// Adds the records sampled at output columns [0, n) of an ego-view row (the unknown record outside
+/// the window) to 'sums', n <= size; returns n (the scalar twin finishes the row from there).
+using ViewStatsFn = std::int64_t (*)(const std::uint32_t* records, const ViewGeometry& g, std::int32_t fx, std::int32_t fy,
+                                     std::int64_t size, RecordSums& sums);
+/// The record fields (CellStatsRecord): entropy in units of 2^-29 bit in bits [0, 30), the
+/// occupied flag at bit 30 and the empty flag at bit 31.
+inline constexpr int kRecordEntropyBits = 29;
+inline constexpr std::uint32_t kRecordEntropyMask = (std::uint32_t{1} << 30) - 1;
+inline constexpr int kRecordOccupiedShift = 30;
+inline constexpr int kRecordEmptyShift = 31;
+inline constexpr std::uint32_t kRecordFlagMask = 1;
+inline constexpr std::uint32_t kUnknownRecord = std::uint32_t{1} << kRecordEntropyBits;  // p = 0.5: 1 bit
+
 struct Table {
   const char* name;
   FreeCellsFn free_cells_clipped;
@@ -128,6 +146,7 @@ struct Table {
   SampleSpansFn sample_spans;
   ViewRowFn view_row;
   OverlayFn overlay;
+  ViewStatsFn view_stats;
 };
 
 extern const Table kScalar;  // scalar.cpp

@@ -81,6 +81,7 @@ std::size_t FreeArea::Apply(const PolarEvidence& evidence, const SensorPose2D& p
   if (rows_begin >= rows_end) return 0;  // no wedge reaches a row of the window
 
   kernels_ = &kernels;
+  layers_ = &layers;
   filled_ = 0;
   row_free2_.resize(static_cast<std::size_t>(scan.side) + 16);
   row_los2_.resize(static_cast<std::size_t>(scan.side) + 16);
@@ -232,6 +233,8 @@ void FreeArea::Flush(Row& row, const Scan& scan, std::int64_t c0, std::int64_t c
     for (std::int64_t c = b; c < e; c += 16) __builtin_prefetch(row.ahead + c + offset, 1);
     args_.offset = offset;
     filled_ += (scan.one_reach ? kernels_->free_cells_clipped : kernels_->free_cells_tested)(args_, b, e);
+    layers_->NoteChanged(static_cast<std::size_t>(row.cells - layers_->static_layer() + b + offset),
+                         static_cast<std::size_t>(e - b));
   }
 }
 

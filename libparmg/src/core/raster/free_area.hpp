@@ -126,6 +126,7 @@ class FreeArea {
   std::vector<std::uint32_t> event_counts_;                      // for sorting the events
   kernels::FreeRow args_{};                                      // the kernels' view of the row
   const kernels::Table* kernels_ = nullptr;
+  ScrollingLayers* layers_ = nullptr;  // for its change log
   std::size_t filled_ = 0;
 };
 

@@ -63,6 +63,7 @@ RasterStats PolarRasterizer::Apply(const PolarEvidence& evidence, const SensorPo
   // 3. Occupied wins over free in its cells: undo the free update there, then add the occupied one.
   for (const raster::TouchedCell& t : s.touched) {
     static_layer[t.slot] = t.has_static ? UpdateLogOdds(t.saved_static, t.static_max, limit) : t.saved_static;
+    layers.NoteChanged(t.slot);
     if (t.has_dynamic) {  // the layer is already decayed to this scan
       const float d = UpdateLogOdds(layers.DynamicValue(t.slot), t.dynamic_max, limit);
       layers.SetDynamic(t.slot, d);
