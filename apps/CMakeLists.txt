@@ -10,6 +10,7 @@ add_executable(parmg
   progress.cpp
   simulate_command.cpp
   plugins_command.cpp
+  pipeline_bench.cpp
   quality_bench.cpp
   report.cpp
 )

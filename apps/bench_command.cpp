@@ -23,6 +23,7 @@
 #include "commands.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
+#include "pipeline_bench.hpp"
 #include "quality_bench.hpp"
 
 namespace parmg::cli {
@@ -114,6 +115,7 @@ struct BenchOptions {
   std::vector<std::string> configs;
   std::uint32_t seed = 1;
   bool quality = false;
+  bool pipeline = false;
   QualityOptions q;
 };
 
@@ -128,11 +130,15 @@ CLI::Option* AddBenchOptions(CLI::App* sub, BenchOptions& opt) {
   sub->add_option("--config", opt.configs,
                   "Config with the sensor model and radar mounts (default nuscenes); with --quality, the "
                   "configurations to compare (repeatable; default thesis, line_of_sight, nuscenes)");
+  sub->add_flag("--pipeline", opt.pipeline,
+                "Time parmg map end to end on a simulated scene (--duration, default 20 s; --resolution, default "
+                "0.125 m): scans/s, the stages, peak RSS, and OctoMap and MRPT fed the same sweeps");
   sub->add_flag("--quality", opt.quality,
                 "Compare configurations on simulated scenes against their visible ground truth instead of timing");
   sub->add_option("--seeds", opt.q.seeds, "With --quality: simulator seeds, e.g. 101-108 or 1,4,7-9")
       ->capture_default_str();
-  sub->add_option("--duration", opt.q.duration_s, "With --quality: seconds per simulated scene")->capture_default_str();
+  sub->add_option("--duration", opt.q.duration_s, "With --quality or --pipeline: seconds per simulated scene")
+      ->capture_default_str();
   sub->add_option("--set", opt.q.sets,
                   "Override a config key: --set filter.max_range_m=40 (repeatable; keys in docs/config.md); with "
                   "--quality in every configuration");
@@ -213,8 +219,8 @@ void PrintBenchTable(const Json& doc, const bench::LoadSpec& spec, std::size_t r
       spec.frames, radars, spec.detections_per_frame, spec.max_range_m, doc["cpu"].get<std::string>(),
       doc["simd"].get<std::string>());
   fmt::print("times in ms per fused frame: median / p90 / max; RSS: peak of the engine's own process\n\n");
-  fmt::print("{:>6} {:>8} | {:>22} | {:>22} | {:>22} | {:>9} {:>7} | {:>9} {:>6} | {:>9} {:>6}\n", "cells",
-             "res [m]", "integrate", "ego view", "view metrics", "touched", "RSS MB", "OctoMap", "x", "MRPT", "x");
+  fmt::print("{:>6} {:>8} | {:>22} | {:>22} | {:>22} | {:>9} {:>7} | {:>9} {:>6} | {:>9} {:>6}\n", "cells", "res [m]",
+             "integrate", "ego view", "view metrics", "touched", "RSS MB", "OctoMap", "x", "MRPT", "x");
   for (const Json& r : doc["results"]) {
     auto triple = [](const Json& j) {
       return fmt::format("{:.3f} / {:.3f} / {:.3f}", j["median"].get<double>(), j["p90"].get<double>(),
@@ -223,8 +229,8 @@ void PrintBenchTable(const Json& doc, const bench::LoadSpec& spec, std::size_t r
     const bool peers = !r["octomap_ms"].is_null();
     fmt::print("{:>6} {:>8.4f} | {:>22} | {:>22} | {:>22} | {:>9.0f} {:>7.1f} | {:>9} {:>6} | {:>9} {:>6}\n",
                r["cells_per_side"].get<std::int64_t>(), r["resolution_m"].get<double>(), triple(r["integrate_ms"]),
-               triple(r["ego_view_ms"]), triple(r["view_metrics_ms"]), r["cells_touched_per_frame"]["median"].get<double>(),
-               r["peak_rss_mb"].get<double>(),
+               triple(r["ego_view_ms"]), triple(r["view_metrics_ms"]),
+               r["cells_touched_per_frame"]["median"].get<double>(), r["peak_rss_mb"].get<double>(),
                peers ? fmt::format("{:.3f}", r["octomap_ms"]["median"].get<double>()) : "-",
                peers ? fmt::format("{:.1f}", r["octomap_over_parmg"].get<double>()) : "-",
                peers ? fmt::format("{:.3f}", r["mrpt_ms"]["median"].get<double>()) : "-",
@@ -302,6 +308,19 @@ Action RegisterBench(CLI::App& app) {
   CLI::Option* resolution = AddBenchOptions(sub, *opt);
 
   return [opt, resolution]() {
+    if (opt->quality && opt->pipeline) throw InputError("--quality and --pipeline: one bench at a time");
+    if (opt->pipeline) {
+      PipelineOptions p;
+      if (resolution->count() > 0) p.resolution_m = opt->resolution_m;
+      p.duration_s = opt->q.duration_s;
+      p.seed = opt->seed;
+      if (opt->configs.size() > 1) throw InputError("--config: one config for --pipeline");
+      p.config = opt->configs.empty() ? "" : opt->configs.front();
+      p.sets = opt->q.sets;
+      p.json = opt->json;
+      p.no_peers = opt->no_peers;
+      return RunPipelineBench(p);
+    }
     if (opt->quality) {
       opt->q.json = opt->json;
       opt->q.configs = opt->configs;

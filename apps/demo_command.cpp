@@ -200,7 +200,9 @@ Action RegisterDemo(CLI::App& app) {
       video.Add(view, fmt::format("{} (simulated)  t = {:4.1f} s  {:.3g} m cells", scene.name,
                                   static_cast<double>(cycle.stamp_us - start_us) * 1e-6, view.resolution_m));
     };
-    extras.view_wanted = [&in](const Cycle& cycle) { return cycle.sensor == "RADAR_FRONT" || &cycle == &in.cycles.back(); };
+    extras.view_wanted = [&in](const Cycle& cycle) {
+      return cycle.sensor == "RADAR_FRONT" || &cycle == &in.cycles.back();
+    };
     const SceneSummary s = pipeline::RunScene(in, config, model, out, run, extras);
     video.Close();
     for (Comparison& o : others) {

@@ -3,6 +3,7 @@
 # does, the scalar and the cross-compiled aarch64 builds included.
 add_executable(parmg_core_tests
   accuracy_test.cpp
+  cell_stats_test.cpp
   ego_view_test.cpp
   metrics_test.cpp
   radar_filter_test.cpp

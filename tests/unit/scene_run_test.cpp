@@ -13,6 +13,7 @@
 #include <string>
 #include <utility>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -282,6 +283,57 @@ TEST(SceneRunSimulated, ScoresEveryKeyFrame) {
   EXPECT_TRUE(fs::is_regular_file(tmp / "map" / "final_visible_truth.png"));
   const nlohmann::json j = nlohmann::json::parse(test::Slurp(tmp / "map" / "summary.json"));
   EXPECT_EQ(j["accuracy"]["frames_scored"].get<std::size_t>(), samples);
+}
+
+// metrics.csv's map columns, kept from per-slot records without drawing a view per scan, against
+// ComputeMetrics of a view drawn after every scan (docs/map-outputs.md): the same text in every row,
+// under the presets and with the floors of hit priority and the shield (the mapper's own writes).
+TEST(SceneRunSimulated, MetricsCsvEqualsAFullRecountOfEveryScansView) {
+  const test::TempDir tmp("scene_run_recount");
+  sim::SimulateOptions so;
+  so.out = tmp / "dataset";
+  so.scenes = 1;
+  so.seed = 9;
+  so.duration_s = 3.0;
+  so.lidar = false;
+  const sim::SimulatedScene scene = sim::SimulateDataset(so).front();
+  const NuScenesDataset data(so.out, so.version);
+  const SceneInput in = FromNuScenes(data, scene.name);
+  const fs::path presets = fs::path(PARMG_FIXTURES_DIR) / "../../config";
+  const std::vector<std::pair<std::string, std::vector<std::string>>> runs = {
+      {"nuscenes.yaml", {"grid.resolution_m=0.2"}},
+      {"thesis.yaml", {"grid.resolution_m=0.25"}},
+      {"line_of_sight.yaml", {"grid.resolution_m=0.25"}},
+      {"nuscenes.yaml",
+       {"grid.resolution_m=0.25", "layers.hit_priority_s=0.2", "layers.shield_above_log_odds=2",
+        "layers.shield_max_drop_log_odds=0.5"}}};
+  int k = 0;
+  for (const auto& [preset, sets] : runs) {
+    const ConfigFile config = LoadConfigFile(presets / preset, sets);
+    std::vector<GridMetrics> recount;
+    SceneExtras extras;
+    extras.view_wanted = [](const Cycle&) { return true; };
+    extras.on_view = [&](const EgoGrid& view, const Cycle&) { recount.push_back(ComputeMetrics(view.probability)); };
+    const fs::path dir = tmp / ("map" + std::to_string(k++));
+    const SceneSummary s = RunScene(in, config, MakeSensorModel(config.model), dir, SceneRunOptions{}, extras);
+    ASSERT_EQ(recount.size(), in.cycles.size());
+    std::istringstream csv(test::Slurp(dir / "metrics.csv"));
+    std::string line;
+    std::getline(csv, line);  // the header
+    for (std::size_t i = 0; i < recount.size(); ++i) {
+      ASSERT_TRUE(std::getline(csv, line)) << preset;
+      std::vector<std::string> f;
+      std::stringstream row(line);
+      for (std::string cell; std::getline(row, cell, ',');) f.push_back(cell);
+      ASSERT_GE(f.size(), 10U);
+      const GridMetrics& m = recount[i];
+      const std::string expected =
+          fmt::format("{},{},{},{:.6g},{:.6g}", m.occupied, m.empty, m.unknown, m.sparsity, m.entropy);
+      EXPECT_EQ(fmt::format("{},{},{},{},{}", f[5], f[6], f[7], f[8], f[9]), expected) << preset << " scan " << i;
+    }
+    EXPECT_EQ(s.final_metrics.entropy, recount.back().entropy);  // summary.json's: of the drawn last view
+    EXPECT_LE(s.timings.metrics_recounted, in.cycles.size() / 50) << preset;
+  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <utility>
 
 #include "kernels/kernels.hpp"
 #include "parmg/core/rules.hpp"
@@ -39,8 +40,8 @@ GridMetrics MetricsFromRecords(std::uint64_t entropy_field_sum, std::uint64_t oc
   m.unknown = cells - occupied - empty;
   if (cells > 0) {
     m.sparsity = static_cast<double>(m.unknown) / static_cast<double>(cells);
-    m.entropy = std::ldexp(static_cast<double>(entropy_field_sum), -kernels::kRecordEntropyBits) /
-                static_cast<double>(cells);
+    m.entropy =
+        std::ldexp(static_cast<double>(entropy_field_sum), -kernels::kRecordEntropyBits) / static_cast<double>(cells);
   }
   return m;
 }
@@ -62,13 +63,11 @@ void ShownCellStats::RefreshRun(const ScrollingLayers& layers, std::size_t slot,
   for (std::size_t k = 0; k < count; ++k) {
     const std::size_t s = slot + k;
     const float l = ShownLogOdds(st[s], dy[s]);
-    std::uint32_t bits = 0, had = 0;
+    std::uint32_t bits = 0;
     std::memcpy(&bits, &l, sizeof bits);
-    std::memcpy(&had, &shown_[s], sizeof had);
-    if (bits == had) continue;  // bit for bit: -0 and NaN too
-    shown_[s] = l;
-    // Cells that took the same evidence hold the same value: a record is computed once per value
-    // while it stays in the memo (direct-mapped by the value's bits).
+    // Cells that took the same evidence hold the same value, and a slot noted changed may have kept
+    // its own: a record is computed once per value while it stays in the memo (direct-mapped by the
+    // value's bits, -0 and NaN included).
     MemoEntry& m = memo_[(bits * 0x9E3779B1U) >> (32 - kMemoBits)];
     if (m.bits != bits || !m.valid) {
       m.bits = bits;
@@ -85,7 +84,6 @@ void ShownCellStats::Update(ScrollingLayers& layers) {
   if (records_.size() != cells) {
     side_ = layers.side_cells();
     records_.assign(cells, kernels::kUnknownRecord);
-    shown_.assign(cells, 0.0F);  // Logistic(0) = 0.5: the unknown record
   }
   std::size_t read = 0;
   if (all) {
@@ -110,18 +108,64 @@ GridMetrics ShownCellStats::EgoViewMetrics(const ScrollingLayers& layers, double
   const kernels::ViewGeometry& g = v.g;
   const kernels::Table& k = kernels::Active();
   kernels::RecordSums sums;
+  std::uint64_t outside = 0;  // cells outside the window: unknown
   const std::uint32_t* records = records_.data();
+  const std::int64_t side = g.side;
   for (std::int64_t row = 0; row < size_cells; ++row) {
-    const std::int32_t fx = row_fx_[static_cast<std::size_t>(row)];
-    const std::int32_t fy = row_fy_[static_cast<std::size_t>(row)];
-    const std::int64_t done = k.view_stats(records, g, fx, fy, size_cells, sums);
-    if (done < size_cells) {
-      kernels::kScalar.view_stats(records, g, fx + static_cast<std::int32_t>(done) * g.step_x,
-                                  fy + static_cast<std::int32_t>(done) * g.step_y, size_cells - done, sums);
+    const std::int64_t fx0 = row_fx_[static_cast<std::size_t>(row)], fy0 = row_fy_[static_cast<std::size_t>(row)];
+    // The row in runs between the columns where a cell's window column or row crosses the
+    // window's edges or the ring's wrap: both are linear in the output column, so each crossing
+    // is one column, found exactly in integers (the kernels' own arithmetic shift is a floor).
+    std::int64_t cuts[6];
+    std::size_t n_cuts = 0;
+    auto cut_at = [&](std::int64_t f, std::int64_t step, std::int64_t t) {
+      // The first column where (f + col·step) >> 16 >= t starts (step > 0) or stops holding.
+      const std::int64_t target = t * 65536 - f;  // f + col·step >= target + f
+      std::int64_t c = 0;
+      if (step > 0) {
+        c = target <= 0 ? 0 : (target + step - 1) / step;
+      } else if (step < 0) {
+        c = target > 0 ? 0 : -target / -step + 1;
+      } else {
+        return;
+      }
+      if (c > 0 && c < size_cells) cuts[n_cuts++] = c;
+    };
+    cut_at(fx0, g.step_x, 0);
+    cut_at(fx0, g.step_x, side - g.col_base);
+    cut_at(fx0, g.step_x, side);
+    cut_at(fy0, g.step_y, 0);
+    cut_at(fy0, g.step_y, side - g.row_base);
+    cut_at(fy0, g.step_y, side);
+    for (std::size_t i = 1; i < n_cuts; ++i) {  // at most six: by insertion
+      for (std::size_t j = i; j > 0 && cuts[j - 1] > cuts[j]; --j) std::swap(cuts[j - 1], cuts[j]);
+    }
+    std::int64_t begin = 0;
+    for (std::size_t i = 0; i <= n_cuts; ++i) {
+      const std::int64_t end = i < n_cuts ? cuts[i] : size_cells;
+      if (end <= begin) continue;
+      const auto fx = static_cast<std::int32_t>(fx0 + begin * g.step_x);
+      const auto fy = static_cast<std::int32_t>(fy0 + begin * g.step_y);
+      const std::int32_t gx = fx >> 16, gy = fy >> 16;
+      const std::int64_t n = end - begin;
+      if (gx < 0 || gy < 0 || gx >= side || gy >= side) {
+        outside += static_cast<std::uint64_t>(n);
+      } else {
+        // Ring slot = wrapped(row_base + gy)·side + wrapped(col_base + gx) = gy·side + gx + offset.
+        const std::int64_t wrap_x = g.col_base + gx >= side ? side : 0, wrap_y = g.row_base + gy >= side ? side : 0;
+        const kernels::StatsRun run{
+            g.side, static_cast<std::int32_t>((g.row_base - wrap_y) * side + g.col_base - wrap_x), g.step_x, g.step_y};
+        const std::int64_t done = k.view_stats(records, run, fx, fy, n, sums);
+        if (done < n) {
+          kernels::kScalar.view_stats(records, run, fx + static_cast<std::int32_t>(done) * g.step_x,
+                                      fy + static_cast<std::int32_t>(done) * g.step_y, n - done, sums);
+        }
+      }
+      begin = end;
     }
   }
-  return MetricsFromRecords(sums.entropy, sums.occupied, sums.empty,
-                            static_cast<std::size_t>(size_cells * size_cells));
+  sums.entropy += outside * kernels::kUnknownRecord;
+  return MetricsFromRecords(sums.entropy, sums.occupied, sums.empty, static_cast<std::size_t>(size_cells * size_cells));
 }
 
 }  // namespace parmg

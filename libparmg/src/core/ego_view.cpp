@@ -9,8 +9,8 @@
 #include <string>
 
 #include "kernels/kernels.hpp"
-#include "view_sampling.hpp"
 #include "parmg/core/rules.hpp"
+#include "view_sampling.hpp"
 
 namespace parmg {
 namespace {
@@ -39,13 +39,12 @@ ViewSampling SampleEgoView(const ScrollingLayers& layers, double reference_x_m, 
   const double centre = static_cast<double>(size_cells - 1) / 2.0;
   const double rx = reference_x_m / res - static_cast<double>(layers.origin_x());
   const double ry = reference_y_m / res - static_cast<double>(layers.origin_y());
-  const ViewSampling v{
-      kernels::ViewGeometry{static_cast<std::int32_t>(side),
-                            static_cast<std::int32_t>(PositiveMod(layers.origin_x(), side)),
-                            static_cast<std::int32_t>(PositiveMod(layers.origin_y(), side)),
-                            static_cast<std::int32_t>(std::lround(s * kOne)),
-                            static_cast<std::int32_t>(std::lround(-c * kOne))},
-      kernels::OverlayGeometry{rx, ry, c, s, centre, size_cells}};
+  const ViewSampling v{kernels::ViewGeometry{static_cast<std::int32_t>(side),
+                                             static_cast<std::int32_t>(PositiveMod(layers.origin_x(), side)),
+                                             static_cast<std::int32_t>(PositiveMod(layers.origin_y(), side)),
+                                             static_cast<std::int32_t>(std::lround(s * kOne)),
+                                             static_cast<std::int32_t>(std::lround(-c * kOne))},
+                       kernels::OverlayGeometry{rx, ry, c, s, centre, size_cells}};
   // Fixed-point position of output cell (row, 0); far outside the window it is clamped, which
   // keeps the arithmetic in range and the cells unknown.
   row_fx.resize(static_cast<std::size_t>(size_cells));
@@ -94,8 +93,8 @@ void RenderEgoView(const ScrollingLayers& layers, double reference_x_m, double r
   // 2. Dynamic marks over it: few cells, each mapped back to the output cells that sample it.
   //    A dynamic mark shows where the output rule says so; unmarked cells (0) hide nothing.
   const auto& slots = layers.active_dynamic_slots();
-  const std::size_t done = k.overlay(slots.data(), 0, slots.size(), dy_layer, st, g, v.o, row_fx.data(),
-                                     row_fy.data(), out.probability.data());
+  const std::size_t done = k.overlay(slots.data(), 0, slots.size(), dy_layer, st, g, v.o, row_fx.data(), row_fy.data(),
+                                     out.probability.data());
   kernels::kScalar.overlay(slots.data(), done, slots.size(), dy_layer, st, g, v.o, row_fx.data(), row_fy.data(),
                            out.probability.data());
 }

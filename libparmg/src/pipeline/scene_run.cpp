@@ -303,8 +303,7 @@ class SceneRun {
       }
     }
     summary_.final_metrics = last ? ComputeMetrics(view_.probability) : MapMetrics();
-    summary_.final_raw_metrics =
-        RawDetectionMetrics(raw, mapper_->ego_view_cells(), config_.mapper.resolution_m);
+    summary_.final_raw_metrics = RawDetectionMetrics(raw, mapper_->ego_view_cells(), config_.mapper.resolution_m);
   }
 
   // The map's metrics of this scan's view from the records. metrics.csv prints the entropy to six

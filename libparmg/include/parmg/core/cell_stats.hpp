@@ -62,7 +62,6 @@ class ShownCellStats {
 
   CellStateThresholds thresholds_;
   std::vector<std::uint32_t, LayerAllocator<std::uint32_t>> records_;
-  std::vector<float, LayerAllocator<float>> shown_;  // the shown log-odds each record is of
   std::int64_t side_ = 0;
   std::size_t last_update_slots_ = 0;
   std::vector<MemoEntry> memo_ = std::vector<MemoEntry>(std::size_t{1} << kMemoBits);

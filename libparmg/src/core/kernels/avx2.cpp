@@ -198,39 +198,36 @@ inline std::uint64_t Sum(__m256i v) {
 }
 
 // ViewStats (scalar.cpp), eight cells a step: the sums are integers, so the order does not matter.
-// The entropy fields are summed in 64-bit lanes, the flags in 32-bit ones (at most one a step).
-std::int64_t ViewStats(const std::uint32_t* records, const ViewGeometry& g, std::int32_t fx, std::int32_t fy,
+// Entropy fields (each below 2^30) are summed in 32-bit lanes over up to four steps, then widened.
+std::int64_t ViewStats(const std::uint32_t* records, const StatsRun& run, std::int32_t fx, std::int32_t fy,
                        std::int64_t size, RecordSums& sums) {
   const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  const __m256i step_x8 = _mm256_set1_epi32(8 * g.step_x);
-  const __m256i step_y8 = _mm256_set1_epi32(8 * g.step_y);
-  const __m256i side = _mm256_set1_epi32(g.side);
-  const __m256i side_minus_1 = _mm256_set1_epi32(g.side - 1);
-  const __m256i minus_1 = _mm256_set1_epi32(-1);
-  const __m256i unknown = _mm256_set1_epi32(static_cast<int>(kUnknownRecord));
+  const __m256i step_x8 = _mm256_set1_epi32(8 * run.step_x);
+  const __m256i step_y8 = _mm256_set1_epi32(8 * run.step_y);
+  const __m256i side = _mm256_set1_epi32(run.side);
+  const __m256i offset = _mm256_set1_epi32(run.offset);
   const __m256i entropy_mask = _mm256_set1_epi32(static_cast<int>(kRecordEntropyMask));
   const __m256i one = _mm256_set1_epi32(1);
-  __m256i vx = _mm256_add_epi32(_mm256_set1_epi32(fx), _mm256_mullo_epi32(lanes, _mm256_set1_epi32(g.step_x)));
-  __m256i vy = _mm256_add_epi32(_mm256_set1_epi32(fy), _mm256_mullo_epi32(lanes, _mm256_set1_epi32(g.step_y)));
+  const int* base = reinterpret_cast<const int*>(records);
+  __m256i vx = _mm256_add_epi32(_mm256_set1_epi32(fx), _mm256_mullo_epi32(lanes, _mm256_set1_epi32(run.step_x)));
+  __m256i vy = _mm256_add_epi32(_mm256_set1_epi32(fy), _mm256_mullo_epi32(lanes, _mm256_set1_epi32(run.step_y)));
   __m256i entropy = _mm256_setzero_si256(), occupied = _mm256_setzero_si256(), empty = _mm256_setzero_si256();
   std::int64_t col = 0;
-  for (; col + 8 <= size; col += 8, vx = _mm256_add_epi32(vx, step_x8), vy = _mm256_add_epi32(vy, step_y8)) {
-    const __m256i gx = _mm256_srai_epi32(vx, 16);
-    const __m256i gy = _mm256_srai_epi32(vy, 16);
-    const __m256i inside =
-        _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(gx, minus_1), _mm256_cmpgt_epi32(side, gx)),
-                         _mm256_and_si256(_mm256_cmpgt_epi32(gy, minus_1), _mm256_cmpgt_epi32(side, gy)));
-    __m256i cx = _mm256_add_epi32(_mm256_set1_epi32(g.col_base), gx);
-    cx = _mm256_sub_epi32(cx, _mm256_and_si256(_mm256_cmpgt_epi32(cx, side_minus_1), side));
-    __m256i cy = _mm256_add_epi32(_mm256_set1_epi32(g.row_base), gy);
-    cy = _mm256_sub_epi32(cy, _mm256_and_si256(_mm256_cmpgt_epi32(cy, side_minus_1), side));
-    const __m256i slot = _mm256_add_epi32(_mm256_mullo_epi32(cy, side), cx);
-    const __m256i r = _mm256_mask_i32gather_epi32(unknown, reinterpret_cast<const int*>(records), slot, inside, 4);
-    const __m256i e = _mm256_and_si256(r, entropy_mask);
-    entropy = _mm256_add_epi64(entropy, _mm256_add_epi64(_mm256_cvtepu32_epi64(_mm256_castsi256_si128(e)),
-                                                         _mm256_cvtepu32_epi64(_mm256_extracti128_si256(e, 1))));
-    occupied = _mm256_add_epi32(occupied, _mm256_and_si256(_mm256_srli_epi32(r, kRecordOccupiedShift), one));
-    empty = _mm256_add_epi32(empty, _mm256_srli_epi32(r, kRecordEmptyShift));
+  while (col + 8 <= size) {
+    // Up to four steps into 32-bit entropy lanes (4 · 2^30 fits), then widened into 64-bit ones.
+    __m256i e32 = _mm256_setzero_si256();
+    for (int k = 0; k < 4 && col + 8 <= size; ++k, col += 8) {
+      const __m256i slot = _mm256_add_epi32(
+          _mm256_add_epi32(_mm256_mullo_epi32(_mm256_srai_epi32(vy, 16), side), _mm256_srai_epi32(vx, 16)), offset);
+      const __m256i r = _mm256_i32gather_epi32(base, slot, 4);
+      e32 = _mm256_add_epi32(e32, _mm256_and_si256(r, entropy_mask));
+      occupied = _mm256_add_epi32(occupied, _mm256_and_si256(_mm256_srli_epi32(r, kRecordOccupiedShift), one));
+      empty = _mm256_add_epi32(empty, _mm256_srli_epi32(r, kRecordEmptyShift));
+      vx = _mm256_add_epi32(vx, step_x8);
+      vy = _mm256_add_epi32(vy, step_y8);
+    }
+    entropy = _mm256_add_epi64(entropy, _mm256_add_epi64(_mm256_cvtepu32_epi64(_mm256_castsi256_si128(e32)),
+                                                         _mm256_cvtepu32_epi64(_mm256_extracti128_si256(e32, 1))));
   }
   alignas(32) std::uint32_t flags[8];
   std::uint64_t occupied_sum = 0, empty_sum = 0;
@@ -247,6 +244,6 @@ std::int64_t ViewStats(const std::uint32_t* records, const ViewGeometry& g, std:
 // The wedges' intervals and the dynamic overlay have no AVX2 twin (AVX2 has no 64-bit compress
 // and no scatter): the scalar kernels serve.
 const Table kAvx2 = {"avx2",      FreeCells<false>, FreeCells<true>, SetReaches, RowIntervalsScalar,
-                     SampleSpans, ViewRow,          OverlayScalar,      ViewStats};
+                     SampleSpans, ViewRow,          OverlayScalar,   ViewStats};
 
 }  // namespace parmg::kernels

@@ -333,37 +333,36 @@ std::size_t RowIntervals(const WedgeRows& w, const RowQuery& q, std::int64_t* lo
   return n;
 }
 
-// ViewStats (scalar.cpp), sixteen cells a step: entropy fields in 64-bit lanes, flags in 32-bit
-// ones; integer sums.
-std::int64_t ViewStats(const std::uint32_t* records, const ViewGeometry& g, std::int32_t fx, std::int32_t fy,
+// ViewStats (scalar.cpp), sixteen cells a step; integer sums, so the order does not matter.
+std::int64_t ViewStats(const std::uint32_t* records, const StatsRun& run, std::int32_t fx, std::int32_t fy,
                        std::int64_t size, RecordSums& sums) {
   const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  const __m512i step_x16 = _mm512_set1_epi32(16 * g.step_x);
-  const __m512i step_y16 = _mm512_set1_epi32(16 * g.step_y);
-  const __m512i side = _mm512_set1_epi32(g.side);
-  const __m512i unknown = _mm512_set1_epi32(static_cast<int>(kUnknownRecord));
+  const __m512i step_x16 = _mm512_set1_epi32(16 * run.step_x);
+  const __m512i step_y16 = _mm512_set1_epi32(16 * run.step_y);
+  const __m512i side = _mm512_set1_epi32(run.side);
+  const __m512i offset = _mm512_set1_epi32(run.offset);
   const __m512i entropy_mask = _mm512_set1_epi32(static_cast<int>(kRecordEntropyMask));
   const __m512i one = _mm512_set1_epi32(1);
-  __m512i vx = _mm512_add_epi32(_mm512_set1_epi32(fx), _mm512_mullo_epi32(lanes, _mm512_set1_epi32(g.step_x)));
-  __m512i vy = _mm512_add_epi32(_mm512_set1_epi32(fy), _mm512_mullo_epi32(lanes, _mm512_set1_epi32(g.step_y)));
+  __m512i vx = _mm512_add_epi32(_mm512_set1_epi32(fx), _mm512_mullo_epi32(lanes, _mm512_set1_epi32(run.step_x)));
+  __m512i vy = _mm512_add_epi32(_mm512_set1_epi32(fy), _mm512_mullo_epi32(lanes, _mm512_set1_epi32(run.step_y)));
   __m512i entropy = _mm512_setzero_si512(), occupied = _mm512_setzero_si512(), empty = _mm512_setzero_si512();
   std::int64_t col = 0;
-  for (; col + 16 <= size; col += 16, vx = _mm512_add_epi32(vx, step_x16), vy = _mm512_add_epi32(vy, step_y16)) {
-    const __m512i gx = _mm512_srai_epi32(vx, 16);
-    const __m512i gy = _mm512_srai_epi32(vy, 16);
-    const __mmask16 inside = _mm512_cmplt_epu32_mask(gx, side) & _mm512_cmplt_epu32_mask(gy, side);
-    __m512i cx = _mm512_add_epi32(_mm512_set1_epi32(g.col_base), gx);
-    cx = _mm512_mask_sub_epi32(cx, _mm512_cmpge_epi32_mask(cx, side), cx, side);
-    __m512i cy = _mm512_add_epi32(_mm512_set1_epi32(g.row_base), gy);
-    cy = _mm512_mask_sub_epi32(cy, _mm512_cmpge_epi32_mask(cy, side), cy, side);
-    const __m512i slot = _mm512_add_epi32(_mm512_mullo_epi32(cy, side), cx);
-    const __m512i r = _mm512_mask_i32gather_epi32(unknown, inside, slot, records, 4);
-    const __m512i e = _mm512_and_si512(r, entropy_mask);
-    entropy = _mm512_add_epi64(entropy, _mm512_add_epi64(_mm512_cvtepu32_epi64(_mm512_castsi512_si256(e)),
-                                                         _mm512_cvtepu32_epi64(_mm512_castsi512_si256(
-                                                             _mm512_shuffle_i64x2(e, e, 0xEE)))));
-    occupied = _mm512_add_epi32(occupied, _mm512_and_si512(_mm512_srli_epi32(r, kRecordOccupiedShift), one));
-    empty = _mm512_add_epi32(empty, _mm512_srli_epi32(r, kRecordEmptyShift));
+  while (col + 16 <= size) {
+    // Up to four steps into 32-bit entropy lanes (4 · 2^30 fits), then widened into 64-bit ones.
+    __m512i e32 = _mm512_setzero_si512();
+    for (int k = 0; k < 4 && col + 16 <= size; ++k, col += 16) {
+      const __m512i slot = _mm512_add_epi32(
+          _mm512_add_epi32(_mm512_mullo_epi32(_mm512_srai_epi32(vy, 16), side), _mm512_srai_epi32(vx, 16)), offset);
+      const __m512i r = _mm512_i32gather_epi32(slot, records, 4);
+      e32 = _mm512_add_epi32(e32, _mm512_and_si512(r, entropy_mask));
+      occupied = _mm512_add_epi32(occupied, _mm512_and_si512(_mm512_srli_epi32(r, kRecordOccupiedShift), one));
+      empty = _mm512_add_epi32(empty, _mm512_srli_epi32(r, kRecordEmptyShift));
+      vx = _mm512_add_epi32(vx, step_x16);
+      vy = _mm512_add_epi32(vy, step_y16);
+    }
+    entropy = _mm512_add_epi64(
+        entropy, _mm512_add_epi64(_mm512_cvtepu32_epi64(_mm512_castsi512_si256(e32)),
+                                  _mm512_cvtepu32_epi64(_mm512_castsi512_si256(_mm512_shuffle_i64x2(e32, e32, 0xEE)))));
   }
   // Lane sums through memory (GCC 12's _mm512_reduce_add_* trip -Wuninitialized).
   alignas(64) std::uint64_t lanes_e[8];
@@ -378,7 +377,7 @@ std::int64_t ViewStats(const std::uint32_t* records, const ViewGeometry& g, std:
 
 }  // namespace
 
-const Table kAvx512 = {"avx512",     FreeCells<false>, FreeCells<true>, SetReaches,
-                       RowIntervals, SampleSpans,      ViewRow,         Overlay, ViewStats};
+const Table kAvx512 = {"avx512",    FreeCells<false>, FreeCells<true>, SetReaches, RowIntervals,
+                       SampleSpans, ViewRow,          Overlay,         ViewStats};
 
 }  // namespace parmg::kernels

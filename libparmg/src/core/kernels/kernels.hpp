@@ -124,10 +124,16 @@ using OverlayFn = std::size_t (*)(const std::uint32_t* slots, std::size_t begin,
 struct RecordSums {
   std::uint64_t entropy = 0, occupied = 0, empty = 0;
 };
-/// Adds the records sampled at output columns [0, n) of an ego-view row (the unknown record outside
-/// the window) to 'sums', n <= size; returns n (the scalar twin finishes the row from there).
-using ViewStatsFn = std::int64_t (*)(const std::uint32_t* records, const ViewGeometry& g, std::int32_t fx, std::int32_t fy,
-                                     std::int64_t size, RecordSums& sums);
+/// A run of an ego-view row that stays inside the window and on one side of the ring's wrap in
+/// each axis: its cells sample slot (fy >> 16)·side + (fx >> 16) + offset, fx and fy stepping by
+/// (step_x, step_y) a cell.
+struct StatsRun {
+  std::int32_t side, offset, step_x, step_y;
+};
+/// Adds the records of cells [0, n) of a run starting at (fx, fy) to 'sums', n <= size; returns n
+/// (the scalar twin finishes the run from there).
+using ViewStatsFn = std::int64_t (*)(const std::uint32_t* records, const StatsRun& run, std::int32_t fx,
+                                     std::int32_t fy, std::int64_t size, RecordSums& sums);
 /// The record fields (CellStatsRecord): entropy in units of 2^-29 bit in bits [0, 30), the
 /// occupied flag at bit 30 and the empty flag at bit 31.
 inline constexpr int kRecordEntropyBits = 29;

@@ -84,12 +84,11 @@ std::int64_t ViewRow(const float* layer, const ViewGeometry& g, std::int32_t fx,
   return size;
 }
 
-std::int64_t ViewStats(const std::uint32_t* records, const ViewGeometry& g, std::int32_t fx, std::int32_t fy,
+std::int64_t ViewStats(const std::uint32_t* records, const StatsRun& run, std::int32_t fx, std::int32_t fy,
                        std::int64_t size, RecordSums& sums) {
   std::uint64_t entropy = 0, occupied = 0, empty = 0;
-  for (std::int64_t col = 0; col < size; ++col, fx += g.step_x, fy += g.step_y) {
-    const std::int32_t gx = fx >> 16, gy = fy >> 16;
-    const std::uint32_t r = Inside(gx, gy, g.side) ? records[SlotOf(gx, gy, g)] : kUnknownRecord;
+  for (std::int64_t col = 0; col < size; ++col, fx += run.step_x, fy += run.step_y) {
+    const std::uint32_t r = records[(fy >> 16) * run.side + (fx >> 16) + run.offset];
     entropy += r & kRecordEntropyMask;
     occupied += (r >> kRecordOccupiedShift) & kRecordFlagMask;
     empty += r >> kRecordEmptyShift;
@@ -173,7 +172,7 @@ std::size_t OverlayScalar(const std::uint32_t* slots, std::size_t begin, std::si
   return count;
 }
 
-const Table kScalar = {"scalar",           FreeCells<false>, FreeCells<true>, SetReaches,
-                       RowIntervalsScalar, SampleSpans,      ViewRow,         OverlayScalar, ViewStats};
+const Table kScalar = {"scalar",    FreeCells<false>, FreeCells<true>, SetReaches, RowIntervalsScalar,
+                       SampleSpans, ViewRow,          OverlayScalar,   ViewStats};
 
 }  // namespace parmg::kernels
