@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "map_batch.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
 #include "parmg/io/map_writers.hpp"
@@ -44,6 +45,9 @@ struct MapOptions {
   bool force = false;
   double cadence_hz = 0.0;  // 0: every key frame (nuScenes), 2 Hz (sequences)
   bool frames_3d = false;
+  std::string shard;  // K/N; "": every scene
+  bool status = false;
+  bool json = false;
 };
 
 std::string Replaced(std::string text, const std::string& from, const std::string& to) {
@@ -53,12 +57,16 @@ std::string Replaced(std::string text, const std::string& from, const std::strin
 }
 
 // Runs 'map' into a staging folder beside 'dir' and moves it into place when it returns. An error
-// names the file where it would have been (in 'dir'), and leaves 'dir' as it was.
-pipeline::SceneSummary RunStaged(const fs::path& dir,
+// names the file where it would have been (in 'dir'), and leaves 'dir' as it was. While it runs,
+// the staging folder's marker says which host and process map it (--status reads it).
+pipeline::SceneSummary RunStaged(const fs::path& dir, const Shard& shard,
                                  const std::function<pipeline::SceneSummary(const fs::path&)>& map) {
   StagedFolder staged(dir);
   try {
+    WriteRunMarker(staged.staging(), shard);
     pipeline::SceneSummary s = map(staged.staging());
+    std::error_code ec;
+    fs::remove(RunMarkerPath(staged.staging()), ec);
     staged.Commit();
     return s;
   } catch (const InputError& e) {
@@ -93,19 +101,32 @@ Action RegisterMap(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_flag("--frames-3d", opt->frames_3d,
                 "Also write PCD and .bt for every emitted frame (always for the final one)");
+  CLI::Option* shard_option =
+      sub->add_option("--shard", opt->shard,
+                      "K/N: map only shard K (from 0) of N, the scenes whose index in the list of scene names "
+                      "sorted is K modulo N (e.g. --shard $SLURM_ARRAY_TASK_ID/32)");
+  sub->add_flag("--status", opt->status,
+                "Map nothing: list every scene (of --scene, of --shard) with its state in --out: done, outdated, "
+                "failed, running or missing; exit code 0 when all are done, 4 otherwise");
+  sub->add_flag("--json", opt->json, "With --status: one JSON object (schema in docs/map-outputs.md)");
 
-  return [opt]() {
+  return [opt, shard_option]() {
+    // Checked before anything is read or written ("--shard ''" too: an unset $SLURM_ARRAY_TASK_ID).
+    const Shard shard = shard_option->count() > 0 ? ParseShard(opt->shard) : Shard{};
+    if (opt->json && !opt->status) throw InputError("--json: only with --status (a run's own output is text)");
     // A bare name picks a preset from config/.
     std::error_code ec;
     const ConfigFile config = LoadConfig(opt->config, opt->sets);
     const fs::path input = opt->input;
     if (!fs::exists(input, ec)) throw InputError(input.string() + ": no such file or folder");
-    fs::create_directories(opt->out, ec);
-    if (ec || !fs::is_directory(opt->out)) throw InputError(opt->out + ": cannot create the output folder");
-    if (::access(opt->out.c_str(), W_OK) != 0) throw InputError(opt->out + ": the output folder is not writable");
+    if (!opt->status) {
+      fs::create_directories(opt->out, ec);
+      if (ec || !fs::is_directory(opt->out)) throw InputError(opt->out + ": cannot create the output folder");
+      if (::access(opt->out.c_str(), W_OK) != 0) throw InputError(opt->out + ": the output folder is not writable");
+    }
 
     // What to map: every scene of a dataroot, or the one sequence.
-    std::vector<std::pair<std::string, std::function<SceneInput()>>> jobs;
+    std::vector<SceneJob> jobs;
     std::unique_ptr<NuScenesDataset> dataset;
     if (fs::is_regular_file(input / "sequence.yaml", ec)) {
       jobs.emplace_back(input.filename().string(), [input] { return pipeline::FromSequence(input); });
@@ -120,6 +141,31 @@ Action RegisterMap(CLI::App& app) {
       throw InputError(input.string() + ": neither a sequence directory (sequence.yaml) nor a nuScenes dataroot (" +
                        opt->version + "/)");
     }
+    // Each scene once; with --shard, this shard's share of them (map_batch.hpp).
+    const std::size_t all_scenes = ShardOf(jobs, Shard{}).size();
+    jobs = ShardOf(jobs, shard);
+    pipeline::SceneRunOptions run;
+    run.cadence_hz = opt->cadence_hz;
+    run.frames_3d = opt->frames_3d;
+    run.input_path = input.string();
+    run.version = opt->version;
+    if (!shard.all()) {
+      std::cerr << (jobs.empty()
+                        ? fmt::format("shard {}: no scene (the input has {}, fewer than {} shards): nothing to do\n",
+                                      shard.Text(), all_scenes, shard.count)
+                        : fmt::format("shard {}: {} of {} scene(s)\n", shard.Text(), jobs.size(), all_scenes));
+    }
+    if (opt->status) {
+      StatusRequest request;
+      request.input = input;
+      request.out = opt->out;
+      request.config = &config;
+      request.run = run;
+      request.shard = shard;
+      request.json = opt->json;
+      return PrintStatus(request, jobs);
+    }
+    if (jobs.empty()) return 0;
 
     // Made here, in one thread: reading ModelParams is not thread-safe (it records used keys).
     const std::shared_ptr<const SensorModel> config_model = MakeSensorModel(config.model);
@@ -127,33 +173,29 @@ Action RegisterMap(CLI::App& app) {
     for (const SensorMount& m : config.sensors) {
       if (m.has_model) sensor_models[m.name] = {MakeSensorModel(m.model), m.model.name, SensorModelLabel(m.model)};
     }
-    pipeline::SceneRunOptions run;
-    run.cadence_hz = opt->cadence_hz;
-    run.frames_3d = opt->frames_3d;
-    run.input_path = input.string();
-    run.version = opt->version;
     Progress progress;
     progress.scenes = jobs.size();
     std::atomic<std::size_t> next{0};
     std::atomic<int> failed{0}, skipped{0};
     auto worker = [&] {
       for (std::size_t k = next++; k < jobs.size(); k = next++) {
-        const std::string& label = jobs[k].first;
+        std::string name = jobs[k].first;  // a sequence's folder name until its sequence.yaml is read
+        std::string digest;
         try {
           const SceneInput in = jobs[k].second();
+          name = in.name;
           SceneExtras extras;
           extras.sensor_models = sensor_models;
-          if (in.format == "nuscenes") {
-            const fs::path gt = input / "parmg_ground_truth" / in.name;
-            if (fs::is_regular_file(gt / "static.yaml")) extras.ground_truth_path = gt.string();
-          }
+          extras.ground_truth_path = GroundTruthPath(input, in);
           // Skipped only when its outputs were made by what this run would make them from.
           const fs::path dir = fs::path(opt->out) / in.name;
           const pipeline::Fingerprint fingerprint = SceneFingerprint(in, config, run, extras);
+          digest = fingerprint.digest;
           const std::string why = opt->force ? "--force" : WhyOutdated(dir / "summary.json", fingerprint, config);
           extras.fingerprint = pipeline::FingerprintJson(fingerprint);
           if (why.empty()) {
             ++skipped;
+            RemoveFailureRecord(opt->out, in.name);
             progress.Line(
                 fmt::format("scene {}: done already with this fingerprint, skipped (--force redoes it)", in.name));
           } else {
@@ -163,9 +205,10 @@ Action RegisterMap(CLI::App& app) {
               extras.ground_truth = std::make_shared<const GroundTruth>(extras.ground_truth_path);
             // Written beside its final folder and moved into place whole: a kill, a full disk or a
             // bad scene leaves the previous outputs (or none), never a mix.
-            const pipeline::SceneSummary s = RunStaged(dir, [&](const fs::path& staging) {
+            const pipeline::SceneSummary s = RunStaged(dir, shard, [&](const fs::path& staging) {
               return pipeline::RunScene(in, config, config_model, staging, run, extras);
             });
+            RemoveFailureRecord(opt->out, in.name);
             progress.Line(fmt::format(
                 "scene {}: {} scans, {} frames, sparsity {:.3f} (raw {:.3f}), entropy {:.4f} (raw "
                 "{:.4f}), {:.1f} s",
@@ -174,7 +217,14 @@ Action RegisterMap(CLI::App& app) {
           }
         } catch (const std::exception& e) {
           ++failed;
-          progress.Line(fmt::format("parmg: error: scene {}: {}", label, e.what()));
+          progress.Line(fmt::format("parmg: error: scene {}: {}", name, e.what()));
+          // For every machine that shares the output folder to see (--status); the outputs in
+          // place, if any, stay as they were.
+          try {
+            WriteFailureRecord(opt->out, name, e.what(), shard, input.string(), digest);
+          } catch (const std::exception& record) {
+            progress.Line(fmt::format("parmg: error: scene {}: cannot record the failure: {}", name, record.what()));
+          }
         }
         ++progress.done;
       }
