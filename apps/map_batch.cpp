@@ -228,6 +228,9 @@ fs::path FailureRecordPath(const fs::path& out, const std::string& scene) {
 
 void WriteFailureRecord(const fs::path& out, const std::string& scene, const std::string& error, const Shard& shard,
                         const std::string& input, const std::string& digest) {
+  // A --scene value that names no scene may be any text: never a path out of the folder.
+  if (scene.empty() || scene == "." || scene == ".." || scene.find('/') != std::string::npos)
+    throw InputError("'" + scene + "': not a scene name a file can be named after");
   const Json record = {{"schema", "parmg.map-failure/1"},
                        {"scene", scene},
                        {"error", error},
