@@ -116,6 +116,7 @@ struct BenchOptions {
   std::uint32_t seed = 1;
   bool quality = false;
   bool pipeline = false;
+  int scenes = 1;
   QualityOptions q;
 };
 
@@ -142,7 +143,10 @@ CLI::Option* AddBenchOptions(CLI::App* sub, BenchOptions& opt) {
   sub->add_option("--set", opt.q.sets,
                   "Override a config key: --set filter.max_range_m=40 (repeatable; keys in docs/config.md); with "
                   "--quality in every configuration");
-  sub->add_option("--jobs", opt.q.jobs, "With --quality: scenes mapped in parallel")
+  sub->add_option("--scenes", opt.scenes, "With --pipeline: simulated scenes, mapped by one parmg map run")
+      ->capture_default_str();
+  sub->add_option("--jobs", opt.q.jobs,
+                  "With --quality or --pipeline: scenes mapped in parallel (--pipeline: 1 unless given)")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
   sub->add_option("--seed", opt.seed, "Seed of the synthetic load")->capture_default_str();
@@ -306,13 +310,16 @@ Action RegisterBench(CLI::App& app) {
       "Time the engine on a synthetic five-radar load (integration and ego view), with OctoMap and MRPT "
       "on the same detections; one core");
   CLI::Option* resolution = AddBenchOptions(sub, *opt);
+  CLI::Option* jobs = sub->get_option("--jobs");
 
-  return [opt, resolution]() {
+  return [opt, resolution, jobs]() {
     if (opt->quality && opt->pipeline) throw InputError("--quality and --pipeline: one bench at a time");
     if (opt->pipeline) {
       PipelineOptions p;
       if (resolution->count() > 0) p.resolution_m = opt->resolution_m;
       p.duration_s = opt->q.duration_s;
+      p.scenes = opt->scenes;
+      p.jobs = jobs->count() > 0 ? opt->q.jobs : 1;
       p.seed = opt->seed;
       if (opt->configs.size() > 1) throw InputError("--config: one config for --pipeline");
       p.config = opt->configs.empty() ? "" : opt->configs.front();

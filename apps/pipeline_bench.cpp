@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -64,11 +65,14 @@ struct MapRun {
   Json summary;
 };
 
-MapRun RunMap(const std::vector<std::string>& args, const fs::path& out_dir, const fs::path& log) {
+// One parmg run (args[0] is the command) in a child process: wall time, peak RSS, and the
+// summary.json of each scene it wrote into 'out_dir' (one: as it is; several: counts and stage
+// times added up).
+MapRun RunParmg(const std::vector<std::string>& args, const fs::path& out_dir, const fs::path& log) {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (ec) throw InputError("/proc/self/exe: cannot read: " + ec.message());
-  std::vector<std::string> argv_s = {self.string(), "map"};
+  std::vector<std::string> argv_s = {self.string()};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& a : argv_s) argv.push_back(a.data());
@@ -81,23 +85,46 @@ MapRun RunMap(const std::vector<std::string>& args, const fs::path& out_dir, con
   const auto t0 = Clock::now();
   const int rc = posix_spawn(&pid, self.c_str(), &files, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&files);
-  if (rc != 0) throw InputError(self.string() + ": cannot start parmg map: " + std::strerror(rc));
+  if (rc != 0) throw InputError(self.string() + ": cannot start: " + std::strerror(rc));
   int status = 0;
   struct rusage usage {};
-  if (::wait4(pid, &status, 0, &usage) != pid) throw InputError("parmg map: lost its child process");
+  if (::wait4(pid, &status, 0, &usage) != pid) throw InputError("parmg " + args.front() + ": lost its child process");
   MapRun run;
   run.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
-  run.peak_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;  // KiB on Linux
+  (void)usage;  // its ru_maxrss counts the parent's memory at the spawn: the scenes report their own
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     std::ifstream in(log);
     std::cerr << in.rdbuf();
-    throw InputError("parmg map failed (its output is above)");
+    throw InputError("parmg " + args.front() + " failed (its output is above)");
   }
+  if (out_dir.empty()) return run;
   for (const auto& e : fs::directory_iterator(out_dir)) {
-    if (fs::exists(e.path() / "summary.json")) run.summary = Json::parse(std::ifstream(e.path() / "summary.json"));
+    if (!fs::exists(e.path() / "summary.json")) continue;
+    const Json one = Json::parse(std::ifstream(e.path() / "summary.json"));
+    run.peak_rss_mb = std::max(run.peak_rss_mb, one["timings"]["peak_rss_mb"].get<double>());
+    if (run.summary.is_null()) {
+      run.summary = one;
+      continue;
+    }
+    Json& counts = run.summary["counts"];
+    Json& t = run.summary["timings"];
+    const Json& u = one["timings"];
+    counts["scans"] = counts["scans"].get<double>() + one["counts"]["scans"].get<double>();
+    t["total_s"] = t["total_s"].get<double>() + u["total_s"].get<double>();
+    t["metrics_recounted_scans"] =
+        t["metrics_recounted_scans"].get<double>() + u["metrics_recounted_scans"].get<double>();
+    for (auto& [stage, v] : t["stages_s"].items()) v = v.get<double>() + u["stages_s"][stage].get<double>();
   }
   if (run.summary.is_null()) throw InputError(out_dir.string() + ": parmg map wrote no summary.json");
   return run;
+}
+
+double ProcessPeakRssMb() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return 0.0;
 }
 
 // The row of one map run: scans/s end to end, and its stages in seconds and ms a scan.
@@ -107,7 +134,7 @@ Json MapResult(const MapRun& run) {
   Json r;
   r["scans"] = scans;
   r["wall_s"] = run.wall_s;
-  r["scene_s"] = t["total_s"];
+  r["scenes_s"] = t["total_s"];  // the scenes' own times added up (with --jobs 2 they overlap)
   r["scans_per_s"] = scans / run.wall_s;
   r["scene_scans_per_s"] = scans / t["total_s"].get<double>();
   r["peak_rss_mb"] = run.peak_rss_mb;
@@ -115,7 +142,6 @@ Json MapResult(const MapRun& run) {
   Json per_scan;
   for (const auto& [stage, seconds] : t["stages_s"].items()) per_scan[stage] = seconds.get<double>() * 1e3 / scans;
   r["stages_ms_per_scan"] = per_scan;
-  r["startup_s"] = run.wall_s - t["total_s"].get<double>();  // process start, reading the tables, exit
   r["metrics_recounted_scans"] = t["metrics_recounted_scans"];
   return r;
 }
@@ -152,23 +178,26 @@ Json PeerResult(const bench::PeerTimes& t, double read_s, std::size_t scans) {
 void PrintTable(const Json& doc) {
   const Json& scene = doc["scene"];
   fmt::print(
-      "PARMG bench --pipeline: a simulated {:.0f} s scene, {} radar scans, mapped at {:g} m ({} x {} ego view), "
-      "one core ({}, {} kernels)\n",
-      scene["duration_s"].get<double>(), scene["scans"].get<std::size_t>(), doc["resolution_m"].get<double>(),
-      doc["view_cells"].get<std::int64_t>(), doc["view_cells"].get<std::int64_t>(), doc["cpu"].get<std::string>(),
-      doc["simd"].get<std::string>());
-  fmt::print("stages in ms a scan; scans/s: end to end (process start to exit); RSS: peak of the process\n\n");
+      "PARMG bench --pipeline: {} simulated scene(s) of {:.0f} s, {} radar scans, at {:g} m ({} x {} ego view), "
+      "parmg map --jobs {} ({}, {} kernels)\n",
+      scene["scenes"].get<int>(), scene["duration_s"].get<double>(), scene["scans"].get<std::size_t>(),
+      doc["resolution_m"].get<double>(), doc["view_cells"].get<std::int64_t>(), doc["view_cells"].get<std::int64_t>(),
+      doc["jobs"].get<int>(), doc["cpu"].get<std::string>(), doc["simd"].get<std::string>());
+  fmt::print(
+      "stages: ms a scan in the scenes; scans/s: end to end, process start to exit (in scenes: their own time); "
+      "RSS: the process's peak, {:.1f} MB of it before any scene (parmg's shared libraries)\n\n",
+      doc["process_baseline_rss_mb"].get<double>());
   const std::vector<std::string> stages = {"read",    "integrate", "truth",   "views",
                                            "metrics", "scoring",   "outputs", "other"};
   fmt::print("{:<26} {:>8} {:>7}", "run", "scans/s", "wall s");
   for (const std::string& s : stages) fmt::print(" {:>9}", s);
-  fmt::print(" {:>8} {:>7}\n", "startup", "RSS MB");
+  fmt::print(" {:>10} {:>7}\n", "in scenes", "RSS MB");
   for (const char* key : {"map", "map_scored"}) {
     const Json& r = doc[key];
     fmt::print("{:<26} {:>8.0f} {:>7.2f}", key == std::string("map") ? "parmg map (no truth)" : "parmg map, scored",
                r["scans_per_s"].get<double>(), r["wall_s"].get<double>());
     for (const std::string& s : stages) fmt::print(" {:>9.4f}", r["stages_ms_per_scan"][s].get<double>());
-    fmt::print(" {:>7.2f}s {:>7.1f}\n", r["startup_s"].get<double>(), r["peak_rss_mb"].get<double>());
+    fmt::print(" {:>10.0f} {:>7.1f}\n", r["scene_scans_per_s"].get<double>(), r["peak_rss_mb"].get<double>());
   }
   const Json& e = doc["engine"];
   fmt::print("{:<26} {:>8.0f} {:>7.2f}   (the integration stage alone, from the same run)\n", "engine only",
@@ -190,10 +219,14 @@ void PrintTable(const Json& doc) {
 }  // namespace
 
 int RunPipelineBench(const PipelineOptions& o) {
+  const double baseline_rss_mb = ProcessPeakRssMb();  // this parmg process so far: its libraries, nothing mapped
   if (!(o.resolution_m > 0.0) || !std::isfinite(o.resolution_m))
     throw InputError("--resolution: must be a positive number, got " + fmt::format("{}", o.resolution_m));
   if (!(o.duration_s >= 1.0 && o.duration_s <= 600.0))
     throw InputError("--duration: must lie in [1, 600] s for --pipeline, got " + fmt::format("{}", o.duration_s));
+  if (o.scenes < 1 || o.scenes > 100)
+    throw InputError("--scenes: 1 to 100 for --pipeline, got " + std::to_string(o.scenes));
+  if (o.jobs < 1) throw InputError("--jobs: at least 1, got " + std::to_string(o.jobs));
   const std::string config_path = o.config.empty() ? DefaultConfig() : ResolveConfig(o.config);
   std::vector<std::string> sets = {fmt::format("grid.resolution_m={:.17g}", o.resolution_m)};
   sets.insert(sets.end(), o.sets.begin(), o.sets.end());
@@ -203,13 +236,17 @@ int RunPipelineBench(const PipelineOptions& o) {
   // 1. One scene, simulated once; a second dataroot without its ground truth (real data has none).
   sim::SimulateOptions so;
   so.out = tmp.path / "scored";
-  so.scenes = 1;
+  so.scenes = o.scenes;
   so.seed = o.seed;
   so.duration_s = o.duration_s;
   so.lidar = false;
   so.radars = RadarsFromConfig(config);
-  std::cerr << fmt::format("bench: simulating {:.0f} s of a street (seed {}) ...\n", o.duration_s, o.seed);
-  const sim::SimulatedScene scene = sim::SimulateDataset(so).front();
+  std::cerr << fmt::format("bench: simulating {} x {:.0f} s of a street (seed {}) ...\n", o.scenes, o.duration_s,
+                           o.seed);
+  const std::vector<sim::SimulatedScene> simulated = sim::SimulateDataset(so);
+  const sim::SimulatedScene& scene = simulated.front();  // the peers map the first
+  std::size_t scans = 0;
+  for (const sim::SimulatedScene& one : simulated) scans += one.radar_sweeps;
   const fs::path plain = tmp.path / "plain";
   fs::create_directories(plain);
   for (const char* part : {"samples", "sweeps"}) fs::create_directory_symlink(so.out / part, plain / part);
@@ -217,15 +254,16 @@ int RunPipelineBench(const PipelineOptions& o) {
 
   // 2. parmg map on each, as a user runs it.
   auto map_args = [&](const fs::path& root, const fs::path& out) {
-    std::vector<std::string> a = {root.string(), "--out",    out.string(), "--version",
-                                  so.version,    "--config", config_path};
+    std::vector<std::string> a = {"map",      root.string(), "--out",     out.string(), "--version",
+                                  so.version, "--config",    config_path, "--jobs",     std::to_string(o.jobs)};
     for (const std::string& s : sets) a.insert(a.end(), {"--set", s});
     return a;
   };
   std::cerr << "bench: parmg map ...\n";
-  const MapRun unscored = RunMap(map_args(plain, tmp.path / "out_plain"), tmp.path / "out_plain", tmp.path / "a.log");
+  const MapRun unscored = RunParmg(map_args(plain, tmp.path / "out_plain"), tmp.path / "out_plain", tmp.path / "a.log");
   std::cerr << "bench: parmg map, scored against the ground truth ...\n";
-  const MapRun scored = RunMap(map_args(so.out, tmp.path / "out_scored"), tmp.path / "out_scored", tmp.path / "b.log");
+  const MapRun scored =
+      RunParmg(map_args(so.out, tmp.path / "out_scored"), tmp.path / "out_scored", tmp.path / "b.log");
 
   Json doc;
   doc["schema"] = "parmg.bench-pipeline/1";
@@ -242,13 +280,14 @@ int RunPipelineBench(const PipelineOptions& o) {
   doc["config"] = config_path;
   doc["resolution_m"] = config.mapper.resolution_m;
   doc["view_cells"] = unscored.summary["grid"]["size_cells"];
-  doc["scene"] = {
-      {"duration_s", o.duration_s}, {"seed", o.seed}, {"scans", scene.radar_sweeps}, {"samples", scene.samples}};
+  doc["jobs"] = o.jobs;
+  doc["process_baseline_rss_mb"] = baseline_rss_mb;
+  doc["scene"] = {{"scenes", o.scenes}, {"duration_s", o.duration_s}, {"seed", o.seed}, {"scans", scans}};
   doc["map"] = MapResult(unscored);
   doc["map_scored"] = MapResult(scored);
   const double integrate_s = unscored.summary["timings"]["stages_s"]["integrate"].get<double>();
   doc["engine"] = {{"integrate_s", integrate_s},
-                   {"scans_per_s", static_cast<double>(scene.radar_sweeps) / integrate_s},
+                   {"scans_per_s", static_cast<double>(scans) / integrate_s},
                    {"update_ms_median", unscored.summary["timings"]["update_ms_median"]}};
 
   // 3. The peers on the same sweeps, read the same way.

@@ -12,6 +12,8 @@ namespace parmg::cli {
 struct PipelineOptions {
   double resolution_m = 0.125;
   double duration_s = 20.0;
+  int scenes = 1;  // simulated scenes, mapped by one parmg map run
+  int jobs = 1;    // its --jobs
   std::uint64_t seed = 1;
   std::string config;             // preset name or path (the default config when empty)
   std::vector<std::string> sets;  // passed on to parmg map

@@ -5,10 +5,13 @@
 
 #include <cmath>
 #include <cstring>
+#include <random>
 #include <stdexcept>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "kernels/fast_round.hpp"
 #include "parmg/core/rules.hpp"
 #include "simd_levels.hpp"
 
@@ -155,6 +158,39 @@ TEST_P(EgoViewAtLevel, VectorAndScalarRowsGiveTheSameBits) {
               0)
         << yaw;
   }
+}
+
+}  // namespace
+}  // namespace parmg
+
+namespace parmg {
+namespace {
+
+// The ego view's row starts round with FastLround: std::llround's results, halves included.
+TEST(FastLround, IsLlroundOnHalvesNeighboursAndTheViewsRange) {
+  std::vector<double> xs = {0.0,
+                            -0.0,
+                            0.5,
+                            -0.5,
+                            1.5,
+                            -1.5,
+                            2.5,
+                            -2.5,
+                            0.49999999999999994,
+                            -0.49999999999999994,
+                            1073741823.5,
+                            -1073741824.5,
+                            65535.999999,
+                            -65536.000001};
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> any(-16384.0 * 65536.0, 16384.0 * 65536.0);
+  for (int i = 0; i < 100000; ++i) xs.push_back(any(rng));
+  for (int i = -1000; i <= 1000; ++i) {
+    xs.push_back(i + 0.5);
+    xs.push_back(std::nextafter(i + 0.5, 1e9));
+    xs.push_back(std::nextafter(i + 0.5, -1e9));
+  }
+  for (const double x : xs) EXPECT_EQ(kernels::FastLround(x), std::llround(x)) << x;
 }
 
 }  // namespace

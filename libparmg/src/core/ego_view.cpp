@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "kernels/fast_round.hpp"
 #include "kernels/kernels.hpp"
 #include "parmg/core/rules.hpp"
 #include "view_sampling.hpp"
@@ -53,10 +54,11 @@ ViewSampling SampleEgoView(const ScrollingLayers& layers, double reference_x_m, 
   for (std::int64_t row = 0; row < size_cells; ++row) {
     const double fwd = centre - static_cast<double>(row);  // ego-frame forward of (row, 0)
     const double left = centre;                            // and its left
+    // FastLround: std::llround without its call (two a row, every scan's metrics).
     row_fx[static_cast<std::size_t>(row)] =
-        static_cast<std::int32_t>(std::llround(std::clamp((rx + c * fwd - s * left) * kOne, -limit, limit)));
+        static_cast<std::int32_t>(kernels::FastLround(std::clamp((rx + c * fwd - s * left) * kOne, -limit, limit)));
     row_fy[static_cast<std::size_t>(row)] =
-        static_cast<std::int32_t>(std::llround(std::clamp((ry + s * fwd + c * left) * kOne, -limit, limit)));
+        static_cast<std::int32_t>(kernels::FastLround(std::clamp((ry + s * fwd + c * left) * kOne, -limit, limit)));
   }
   return v;
 }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <numeric>
 #include <sstream>
 
@@ -91,6 +92,16 @@ void WriteFrame(const fs::path& dir, const std::string& stem, const EgoGrid& vie
     WriteOctoMap(dir / (stem + ".ot"), cells, view.resolution_m, log_odds_limit);
     for (const char* ext : {".pcd", ".bt", ".ot"}) written.push_back(dir / (stem + ext));
   }
+}
+
+// The process's peak resident set so far (VmHWM, reset when a program starts), in MB; 0 unknown.
+double PeakRssMb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return 0.0;
 }
 
 // Adds the time since the last lap to a stage's total.
@@ -356,6 +367,7 @@ class SceneRun {
     clock_.Lap(stages_.other);
     s.timings.stages = stages_;
     s.timings.metrics_recounted = recounted_;
+    s.timings.peak_rss_mb = PeakRssMb();
     s.timings.total_s = std::chrono::duration<double>(Clock::now() - t_start).count();
   }
 

@@ -82,7 +82,8 @@ Json SummaryJson(const SceneSummary& s) {
                           {"scoring", st.scoring},
                           {"outputs", st.outputs},
                           {"other", st.other}}},
-                        {"metrics_recounted_scans", s.timings.metrics_recounted}};
+                        {"metrics_recounted_scans", s.timings.metrics_recounted},
+                        {"peak_rss_mb", s.timings.peak_rss_mb}};
   summary["final_metrics"] = MetricsJson(s.final_metrics);
   summary["final_raw_metrics"] = MetricsJson(s.final_raw_metrics);
   summary["accuracy"] = s.accuracy ? AccuracySection(*s.accuracy) : Json(nullptr);

@@ -126,6 +126,9 @@ struct SceneSummary {
     /// Scans whose map metrics were counted on a drawn view because the records' entropy was too
     /// near a rounding edge of metrics.csv's six digits (parmg/core/cell_stats.hpp).
     std::size_t metrics_recounted = 0;
+    /// The process's peak resident memory (VmHWM) when the scene was done, in MB: with --jobs N,
+    /// that of all the scenes mapped at the same time.
+    double peak_rss_mb = 0.0;
   } timings;
   GridMetrics final_metrics;      ///< of the map's last ego view
   GridMetrics final_raw_metrics;  ///< of the raw-detection baseline on the same grid
