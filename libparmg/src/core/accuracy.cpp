@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -33,21 +34,53 @@ double Ratio(std::size_t a, std::size_t b) {
   return b == 0 ? std::numeric_limits<double>::quiet_NaN() : static_cast<double>(a) / static_cast<double>(b);
 }
 
+// A cell's sort key: its probability's bits made monotone (non-negative floats order as their
+// bits; negative ones reversed below them), shifted up, with the label in bit 0.
+std::uint64_t ScoredKey(float p, bool surface) {
+  std::uint32_t bits = 0;
+  std::memcpy(&bits, &p, sizeof bits);
+  bits = (bits & 0x80000000U) != 0 ? ~bits : bits | 0x80000000U;
+  return (std::uint64_t{bits} << 1) | (surface ? 1U : 0U);
+}
+
+// Sorts the keys (33 bits) by three passes of an LSD radix sort: the cells of a view, in linear time.
+void SortKeys(std::vector<std::uint64_t>& keys, std::vector<std::uint64_t>& scratch) {
+  constexpr int kBits = 11;
+  constexpr std::size_t kBuckets = std::size_t{1} << kBits;
+  scratch.resize(keys.size());
+  std::vector<std::size_t> count(kBuckets);
+  for (int pass = 0; pass < 3; ++pass) {
+    const int shift = pass * kBits;
+    std::fill(count.begin(), count.end(), 0);
+    for (const std::uint64_t k : keys) ++count[(k >> shift) & (kBuckets - 1)];
+    std::size_t sum = 0;
+    for (std::size_t& c : count) {
+      const std::size_t n = c;
+      c = sum;
+      sum += n;
+    }
+    for (const std::uint64_t k : keys) scratch[count[(k >> shift) & (kBuckets - 1)]++] = k;
+    keys.swap(scratch);
+  }
+}
+
 // Mann-Whitney U with mid-ranks for ties: P(p_pos > p_neg) + P(tie) / 2. NaN without both classes.
-double RocAuc(std::vector<std::pair<float, std::uint8_t>>& scored) {
-  std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+// The keys in ascending order of p (ties together); the rank sums in that order.
+double RocAuc(std::vector<std::uint64_t>& keys) {
+  std::vector<std::uint64_t> scratch;
+  SortKeys(keys, scratch);
   double rank_sum_pos = 0.0;
   std::size_t positives = 0;
-  for (std::size_t i = 0; i < scored.size();) {
+  for (std::size_t i = 0; i < keys.size();) {
     std::size_t j = i;
     std::size_t pos_here = 0;
-    while (j < scored.size() && scored[j].first == scored[i].first) pos_here += scored[j++].second;
+    while (j < keys.size() && (keys[j] >> 1) == (keys[i] >> 1)) pos_here += keys[j++] & 1U;
     const double mid_rank = (static_cast<double>(i) + static_cast<double>(j) + 1.0) / 2.0;  // ranks i+1 .. j
     rank_sum_pos += mid_rank * static_cast<double>(pos_here);
     positives += pos_here;
     i = j;
   }
-  const std::size_t negatives = scored.size() - positives;
+  const std::size_t negatives = keys.size() - positives;
   if (positives == 0 || negatives == 0) return std::numeric_limits<double>::quiet_NaN();
   const double p = static_cast<double>(positives);
   return (rank_sum_pos - p * (p + 1.0) / 2.0) / (p * static_cast<double>(negatives));
@@ -70,7 +103,7 @@ AccuracyMetrics ScoreAgainstVisibleTruth(const std::vector<float>& probability, 
 
   AccuracyMetrics m;
   std::size_t occ_hits = 0, surface_hits = 0, free_hits = 0, occ_and_surface = 0, occ_on_free = 0;
-  std::vector<std::pair<float, std::uint8_t>> scored;
+  std::vector<std::uint64_t> scored;
   for (std::size_t i = 0; i < cells; ++i) {
     const std::uint8_t label = labels[i];
     if (label != kVisibleFree && label != kVisibleSurface) continue;
@@ -78,7 +111,7 @@ AccuracyMetrics ScoreAgainstVisibleTruth(const std::vector<float>& probability, 
     const bool occ = map_occ[i] != 0;
     const bool empty = p < thresholds.empty_below;
     const bool is_surface = label == kVisibleSurface;
-    scored.emplace_back(p, is_surface ? 1 : 0);
+    scored.push_back(ScoredKey(p, is_surface));
     m.map_known += (occ || empty) ? 1 : 0;
     if (occ) {
       ++m.map_occupied;
