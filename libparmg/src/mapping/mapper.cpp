@@ -39,7 +39,9 @@ std::int64_t WindowSide(const MapperConfig& c) {
 std::size_t MapperBytes(const MapperConfig& c) {
   const std::int64_t side = WindowSide(c);
   const std::int64_t ego = EgoSize(c);
-  return ScrollingLayers::BytesFor(side) + static_cast<std::size_t>(side * side) * sizeof(std::uint32_t) +
+  // The layers, a 32-bit word a cell of bookkeeping, the metric records of EgoViewMetrics (another
+  // word a cell) and one ego view.
+  return ScrollingLayers::BytesFor(side) + 2 * static_cast<std::size_t>(side * side) * sizeof(std::uint32_t) +
          static_cast<std::size_t>(ego * ego) * sizeof(float);
 }
 
