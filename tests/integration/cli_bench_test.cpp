@@ -2,11 +2,13 @@
 // `parmg bench` as a user runs it: a small run, the JSON document, bad options.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "temp_dir.hpp"
 
 namespace parmg::test {
 namespace {
@@ -101,6 +103,71 @@ TEST(CliBench, QualityBadInputIsOneLineAndNothingElse) {
   const CommandResult two = RunParmg("bench --config thesis --config nuscenes --frames 1");
   EXPECT_EQ(two.exit_code, 1);
   EXPECT_NE(two.err.find("one config for the timing bench"), std::string::npos) << two.err;
+}
+
+// The end-to-end bench on two tiny scenes with two jobs: what it reports adds up, the runs
+// without and with the ground truth differ where they must, and its scratch folder goes.
+TEST(CliBench, PipelineMapsTheSimulatedScenesAndAccountsForTheirTime) {
+  const TempDir tmp("bench_pipeline");
+  const std::string env = "export TMPDIR=" + ShellQuote(tmp.path().string()) + "; ";
+  const CommandResult r =
+      RunParmgAfter(env, "bench --pipeline --duration 2 --scenes 2 --jobs 2 --resolution 0.5 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["schema"], "parmg.bench-pipeline/1");
+  EXPECT_EQ(j["jobs"], 2);
+  EXPECT_EQ(j["view_cells"], 201);  // 100 m at 0.5 m
+  // Two scenes of 2 s of five 13 Hz radars.
+  const auto scans = j["scene"]["scans"].get<double>();
+  EXPECT_GE(scans, 2 * 5 * 26);
+  EXPECT_LE(scans, 2 * 5 * 27);
+  for (const char* run : {"map", "map_scored"}) {
+    const nlohmann::json& m = j[run];
+    EXPECT_EQ(m["scans"].get<double>(), scans) << run;
+    double stages = 0.0;
+    for (const auto& [stage, seconds] : m["stages_s"].items()) {
+      EXPECT_GE(seconds.get<double>(), 0.0) << run << " " << stage;
+      EXPECT_NEAR(m["stages_ms_per_scan"][stage].get<double>(), seconds.get<double>() * 1e3 / scans, 1e-9);
+      stages += seconds.get<double>();
+    }
+    // The stages are the scenes' whole time, give or take the clock reads after the last one.
+    EXPECT_NEAR(stages, m["scenes_s"].get<double>(), 0.01) << run;
+    EXPECT_NEAR(m["scans_per_s"].get<double>(), scans / m["wall_s"].get<double>(), 1e-6) << run;
+    EXPECT_GE(m["peak_rss_mb"].get<double>(), j["process_baseline_rss_mb"].get<double>()) << run;
+    EXPECT_GT(m["stages_s"]["integrate"].get<double>(), 0.0) << run;
+    EXPECT_GT(m["stages_s"]["metrics"].get<double>(), 0.0) << run;
+    EXPECT_GT(m["stages_s"]["outputs"].get<double>(), 0.0) << run;
+  }
+  // Without the ground truth nothing is ray-cast or scored; with it, both.
+  EXPECT_EQ(j["map"]["stages_s"]["truth"].get<double>(), 0.0);
+  EXPECT_EQ(j["map"]["stages_s"]["scoring"].get<double>(), 0.0);
+  EXPECT_GT(j["map_scored"]["stages_s"]["truth"].get<double>(), 0.0);
+  EXPECT_GT(j["map_scored"]["stages_s"]["scoring"].get<double>(), 0.0);
+  EXPECT_NEAR(j["engine"]["scans_per_s"].get<double>(), scans / j["engine"]["integrate_s"].get<double>(), 1e-6);
+  for (const char* peer : {"octomap", "mrpt"}) {
+    EXPECT_GT(j[peer]["insert_s"].get<double>(), 0.0) << peer;
+    EXPECT_GT(j[peer]["known_cells"].get<double>(), 0.0) << peer;
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(tmp.path())) << "the bench left its scratch folder";
+}
+
+TEST(CliBench, PipelineBadOptionsAreOneLineAndWriteNothing) {
+  const TempDir tmp("bench_pipeline_bad");
+  const std::string env = "export TMPDIR=" + ShellQuote(tmp.path().string()) + "; ";
+  for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"--duration 0", "--duration: must lie in [1, 600] s for --pipeline"},
+           {"--scenes 0", "--scenes: 1 to 100 for --pipeline"},
+           {"--resolution -1", "--resolution: must be a positive number"},
+           {"--quality", "--quality and --pipeline: one bench at a time"},
+           {"--set grid.no_such_key=1", "grid.no_such_key"},
+           {"--config no_such_preset", "--config no_such_preset: no such config file"}}) {
+    const CommandResult r = RunParmgAfter(env, "bench --pipeline " + args);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+    EXPECT_EQ(r.out, "") << args;
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(tmp.path()));
 }
 
 }  // namespace

@@ -195,5 +195,35 @@ TEST_F(CliMap, BadInputIsNamedAndTheOtherScenesStillRun) {
   EXPECT_NE(r.err.find("/proc/parmg-cannot-write"), std::string::npos) << r.err;
 }
 
+// A scene's name is its output folder's: a scene.json name with a path in it, hidden or dots only
+// is that scene's error (naming scene.json), nothing is written outside --out, the others run.
+TEST_F(CliMap, ASceneNameThatIsNoFolderNameFailsThatSceneOnly) {
+  const TempDir data("map_names");
+  for (const std::string bad : {"../escape", "a/b", ".hidden", ".."}) {
+    const fs::path root = data / "root";
+    fs::remove_all(root);
+    fs::copy(kFixtures / "nuscenes_mini", root, fs::copy_options::recursive);
+    const fs::path scenes = root / "v1.0-mini" / "scene.json";
+    std::string json = Slurp(scenes);
+    const std::string name = "\"scene-fixture\"";
+    ASSERT_NE(json.find(name), std::string::npos);
+    json.replace(json.find(name), name.size(), "\"" + bad + "\"");
+    std::ofstream(scenes) << json;
+    const fs::path out = data / "out" / "inner";
+    fs::remove_all(data / "out");
+    const CommandResult r = RunParmg("map " + ShellQuote(root.string()) + " --out " + ShellQuote(out.string()) +
+                                     " --set grid.resolution_m=1");
+    EXPECT_EQ(r.exit_code, 1) << bad;
+    EXPECT_NE(r.err.find(scenes.string() + ": scene name '" + bad + "' cannot name an output folder"),
+              std::string::npos)
+        << bad << ": " << r.err;
+    EXPECT_TRUE(fs::exists(out / "scene-fixture-turn" / "summary.json")) << bad;
+    std::size_t entries = 0;  // only the good scene's folder, and nothing beside --out
+    for (const auto& e : fs::directory_iterator(out)) entries += e.path().filename().string()[0] == '.' ? 0 : 1;
+    EXPECT_EQ(entries, 1U) << bad;
+    EXPECT_EQ(std::distance(fs::directory_iterator(data / "out"), fs::directory_iterator{}), 1) << bad;
+  }
+}
+
 }  // namespace
 }  // namespace parmg::test

@@ -12,8 +12,24 @@ namespace parmg::pipeline {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// A scene's name becomes its output folder's: one plain path component, not hidden (the staging
+// folders are) and no "." or "..". 'where' names the file it came from.
+void CheckSceneName(const std::string& name, const std::string& where) {
+  const bool bad = name.empty() || name == "." || name == ".." || name.front() == '.' ||
+                   name.find('/') != std::string::npos || name.find('\0') != std::string::npos;
+  if (bad) {
+    throw InputError(where + ": scene name '" + name +
+                     "' cannot name an output folder (one path component, not starting with '.')");
+  }
+}
+
+}  // namespace
+
 SceneInput FromNuScenes(const NuScenesDataset& data, const std::string& name) {
   const NuScenesScene scene = data.Scene(name);
+  CheckSceneName(name, data.TableFiles().front().string());  // scene.json
   SceneInput in;
   in.name = name;
   in.format = "nuscenes";
@@ -48,6 +64,7 @@ SceneInput FromNuScenes(const NuScenesDataset& data, const std::string& name) {
 
 SceneInput FromSequence(const fs::path& dir) {
   Sequence seq = LoadSequenceDir(dir);
+  CheckSceneName(seq.name, (dir / "sequence.yaml").string() + ": name");
   SceneInput in;
   in.name = seq.name;
   in.format = "sequence";
