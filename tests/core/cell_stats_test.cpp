@@ -168,3 +168,30 @@ TEST_P(CellStatsAtLevel, VectorAndScalarSumsAreEqual) {
 
 }  // namespace
 }  // namespace parmg
+
+namespace parmg {
+namespace {
+
+TEST(ScrollingLayersChangeLog, ALogThatOutgrowsTheWindowSaysAllChanged) {
+  ScrollingLayers layers(0.5, 10);
+  layers.NoteChanged(3);
+  EXPECT_TRUE(layers.changed_runs().empty());  // off until a consumer turns it on
+  layers.EnableChangeLog();
+  for (int i = 0; i < 100; ++i) layers.NoteChanged(static_cast<std::size_t>(i));
+  EXPECT_EQ(layers.changed_runs().size(), 100U);
+  EXPECT_FALSE(layers.all_changed());
+  layers.NoteChanged(0);  // 101 slots noted in a window of 100
+  EXPECT_TRUE(layers.all_changed());
+  EXPECT_TRUE(layers.changed_runs().empty());
+  layers.NoteChanged(5);
+  EXPECT_TRUE(layers.changed_runs().empty());
+  layers.ClearChangeLog();
+  EXPECT_FALSE(layers.all_changed());
+  layers.NoteChanged(5, 2);
+  ASSERT_EQ(layers.changed_runs().size(), 1U);
+  EXPECT_EQ(layers.changed_runs()[0].slot, 5U);
+  EXPECT_EQ(layers.changed_runs()[0].count, 2U);
+}
+
+}  // namespace
+}  // namespace parmg

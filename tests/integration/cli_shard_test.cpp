@@ -77,7 +77,7 @@ Names Reported(const std::string& err) {
   Names names;
   std::istringstream in(err);
   for (std::string line; std::getline(in, line);) {
-    if (line.rfind("scene ", 0) == 0) names.push_back(line.substr(6, line.find(':') - 6));
+    if (line.rfind("scene ", 0) == 0) names.push_back(line.substr(6, line.find(':', 6) - 6));
   }
   std::sort(names.begin(), names.end());
   return names;

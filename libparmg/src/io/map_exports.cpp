@@ -11,6 +11,12 @@
 #include <mrpt/io/CMemoryStream.h>
 #include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/serialization/CArchive.h>
+// OctoMap's templates, instantiated here, print progress ("Writing N nodes to output stream...")
+// to stderr unless NDEBUG is defined (OCTOMAP_DEBUG, octomap_types.h): silenced in every build,
+// before the headers that use it are read (the types header's guard keeps this definition).
+#include <octomap/octomap_types.h>
+#undef OCTOMAP_DEBUG
+#define OCTOMAP_DEBUG(...) static_cast<void>(0)
 #include <octomap/OcTree.h>
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>

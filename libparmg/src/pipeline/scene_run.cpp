@@ -361,7 +361,6 @@ class SceneRun {
     s.counts.scans = in_.cycles.size();
     s.counts.sensors = in_.mounts.size();
     std::sort(update_ms_.begin(), update_ms_.end());
-    s.timings.total_s = std::chrono::duration<double>(Clock::now() - t_start).count();
     s.timings.update_ms_median = update_ms_.empty() ? 0.0 : update_ms_[update_ms_.size() / 2];
     s.timings.update_ms_total = std::accumulate(update_ms_.begin(), update_ms_.end(), 0.0);
     clock_.Lap(stages_.other);

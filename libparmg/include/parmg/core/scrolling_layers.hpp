@@ -105,10 +105,18 @@ class ScrollingLayers {
   /// parmg/core/cell_stats.hpp) and re-read only what changed. Off by default (then NoteChanged does
   /// nothing). Whoever writes a layer other than through SetDynamic notes the slots it wrote (the
   /// rasteriser, the mapper's floors); scrolling, decay and Clear note theirs. A run may hold slots
-  /// that kept their value; no written slot is left out.
+  /// that kept their value; no written slot is left out. Once the runs noted since the last
+  /// ClearChangeLog cover more slots than the window has, the log says all_changed instead (re-reading
+  /// the window is then as cheap, and a consumer that stops asking does not grow it without end).
   void EnableChangeLog() { log_changes_ = true; }
   void NoteChanged(std::size_t slot, std::size_t count = 1) {
-    if (log_changes_) changed_.push_back({static_cast<std::uint32_t>(slot), static_cast<std::uint32_t>(count)});
+    if (!log_changes_ || all_changed_) return;
+    changed_.push_back({static_cast<std::uint32_t>(slot), static_cast<std::uint32_t>(count)});
+    noted_ += count;
+    if (noted_ > static_cast<std::size_t>(side_ * side_)) {
+      changed_.clear();
+      all_changed_ = true;
+    }
   }
   /// The runs noted since the last ClearChangeLog, and whether everything changed (Clear) since then.
   [[nodiscard]] const std::vector<ChangedRun>& changed_runs() const { return changed_; }
@@ -116,6 +124,7 @@ class ScrollingLayers {
   void ClearChangeLog() {
     changed_.clear();
     all_changed_ = false;
+    noted_ = 0;
   }
 
   /// Bytes a window of 'side_cells' needs (layers and bookkeeping), for memory limits.
@@ -138,6 +147,7 @@ class ScrollingLayers {
   std::vector<std::uint8_t, LayerAllocator<std::uint8_t>> active_flag_;  // 1 if the slot is in active_
   bool log_changes_ = false;
   bool all_changed_ = false;
+  std::size_t noted_ = 0;  // slots in changed_
   std::vector<ChangedRun> changed_;
 };
 
