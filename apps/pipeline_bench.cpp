@@ -32,6 +32,7 @@
 #include "parmg/io/radar_pcd.hpp"
 #include "parmg/pipeline/scene_run.hpp"
 #include "parmg/sim/simulate.hpp"
+#include "scratch_dir.hpp"
 
 namespace parmg::cli {
 namespace {
@@ -39,24 +40,6 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 using Clock = std::chrono::steady_clock;
-
-// A temporary folder removed with everything in it when it goes.
-struct Scratch {
-  fs::path path;
-  Scratch() {
-    const char* base = std::getenv("TMPDIR");
-    std::string pattern =
-        (fs::path(base != nullptr && *base != '\0' ? base : "/tmp") / "parmg-pipeline-XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) throw InputError(pattern + ": cannot create a temporary folder");
-    path = pattern;
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  Scratch(const Scratch&) = delete;
-  Scratch& operator=(const Scratch&) = delete;
-};
 
 // One `parmg map` run in a child process: wall time, peak RSS and its summary.json.
 struct MapRun {
@@ -117,14 +100,6 @@ MapRun RunParmg(const std::vector<std::string>& args, const fs::path& out_dir, c
   }
   if (run.summary.is_null()) throw InputError(out_dir.string() + ": parmg map wrote no summary.json");
   return run;
-}
-
-double ProcessPeakRssMb() {
-  std::ifstream status("/proc/self/status");
-  for (std::string line; std::getline(status, line);) {
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  }
-  return 0.0;
 }
 
 // The row of one map run: scans/s end to end, and its stages in seconds and ms a scan.
@@ -219,7 +194,7 @@ void PrintTable(const Json& doc) {
 }  // namespace
 
 int RunPipelineBench(const PipelineOptions& o) {
-  const double baseline_rss_mb = ProcessPeakRssMb();  // this parmg process so far: its libraries, nothing mapped
+  const double baseline_rss_mb = pipeline::PeakRssMb();  // this parmg process so far: its libraries, nothing mapped
   if (!(o.resolution_m > 0.0) || !std::isfinite(o.resolution_m))
     throw InputError("--resolution: must be a positive number, got " + fmt::format("{}", o.resolution_m));
   if (!(o.duration_s >= 1.0 && o.duration_s <= 600.0))
@@ -231,7 +206,7 @@ int RunPipelineBench(const PipelineOptions& o) {
   std::vector<std::string> sets = {fmt::format("grid.resolution_m={:.17g}", o.resolution_m)};
   sets.insert(sets.end(), o.sets.begin(), o.sets.end());
   const ConfigFile config = LoadConfigFile(config_path, sets);  // a bad key fails before anything runs
-  const Scratch tmp;
+  const ScratchDir tmp("pipeline");
 
   // 1. One scene, simulated once; a second dataroot without its ground truth (real data has none).
   sim::SimulateOptions so;

@@ -26,6 +26,7 @@
 #include "parmg/pipeline/scene_run.hpp"
 #include "parmg/sim/simulate.hpp"
 #include "progress.hpp"
+#include "scratch_dir.hpp"
 
 namespace parmg::cli {
 namespace {
@@ -34,24 +35,6 @@ namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 using Clock = std::chrono::steady_clock;
 using pipeline::AccuracyScores;
-
-// A temporary folder removed with everything in it when it goes.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    const char* base = std::getenv("TMPDIR");
-    std::string pattern =
-        (fs::path(base != nullptr && *base != '\0' ? base : "/tmp") / "parmg-quality-XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) throw InputError(pattern + ": cannot create a temporary folder");
-    path = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-};
 
 struct Stat {
   double mean = std::nan(""), sd = std::nan("");
@@ -197,7 +180,7 @@ int RunQualityBench(const QualityOptions& opt) {
   }
 
   // 1. Simulate every seed (no LiDAR), in parallel.
-  const TempDir tmp;
+  const ScratchDir tmp("quality");
   struct Scene {
     std::uint64_t seed = 0;
     std::unique_ptr<NuScenesDataset> data;

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -76,8 +77,20 @@ std::map<std::string, std::string> StatesOf(const nlohmann::json& status) {
 Names Reported(const std::string& err) {
   Names names;
   std::istringstream in(err);
+  // "scene NAME: N scans, ..." (a Debug build's OctoMap prints "Writing N nodes ..." before it,
+  // without a newline, on the same stream).
   for (std::string line; std::getline(in, line);) {
-    if (line.rfind("scene ", 0) == 0) names.push_back(line.substr(6, line.find(':', 6) - 6));
+    for (std::size_t at = line.find("scene "); at != std::string::npos; at = line.find("scene ", at + 1)) {
+      const std::size_t colon = line.find(": ", at + 6);
+      std::size_t digits = colon == std::string::npos ? colon : colon + 2;
+      while (digits != std::string::npos && digits < line.size() &&
+             std::isdigit(static_cast<unsigned char>(line[digits])))
+        ++digits;
+      if (colon != std::string::npos && digits > colon + 2 && line.compare(digits, 6, " scans") == 0) {
+        names.push_back(line.substr(at + 6, colon - at - 6));
+        break;
+      }
+    }
   }
   std::sort(names.begin(), names.end());
   return names;

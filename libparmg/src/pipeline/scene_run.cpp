@@ -94,16 +94,6 @@ void WriteFrame(const fs::path& dir, const std::string& stem, const EgoGrid& vie
   }
 }
 
-// The process's peak resident set so far (VmHWM, reset when a program starts), in MB; 0 unknown.
-double PeakRssMb() {
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line)) {
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  }
-  return 0.0;
-}
-
 // Adds the time since the last lap to a stage's total.
 class StageClock {
  public:
@@ -426,6 +416,15 @@ class SceneRun {
 };
 
 }  // namespace
+
+double PeakRssMb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return 0.0;
+}
 
 SceneSummary RunScene(const SceneInput& in, const ConfigFile& config,
                       const std::shared_ptr<const SensorModel>& config_model, const fs::path& dir,

@@ -148,6 +148,10 @@ struct SceneSummary {
   std::vector<std::filesystem::path> written;
 };
 
+/// This process's peak resident set so far (VmHWM, which a new program starts afresh), in MB; 0
+/// where /proc does not say.
+double PeakRssMb();
+
 /// The summary as summary.json holds it (schema parmg.map-summary/1, docs/map-outputs.md).
 nlohmann::ordered_json SummaryJson(const SceneSummary& summary);
 
