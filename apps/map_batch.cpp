@@ -63,18 +63,6 @@ Json ReadJson(const fs::path& path) {
   }
 }
 
-// Whether process 'pid' of this host still runs: it exists and is not a zombie (StagedFolder's
-// test, map_writers.cpp).
-bool Runs(pid_t pid) {
-  if (pid <= 0) return false;
-  if (::kill(pid, 0) != 0 && errno == ESRCH) return false;
-  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-  std::string line;
-  if (!std::getline(stat, line)) return true;  // no /proc: trust kill()
-  const std::size_t paren = line.rfind(')');
-  return paren == std::string::npos || paren + 2 >= line.size() || line[paren + 2] != 'Z';
-}
-
 // A staging folder of 'scene' whose process runs: on this host, checked by its pid; on another
 // host (its marker says which), taken as running, since no process there can be checked from here.
 std::optional<Json> LiveRun(const fs::path& out, const std::string& scene) {
@@ -91,7 +79,7 @@ std::optional<Json> LiveRun(const fs::path& out, const std::string& scene) {
     const Json marker = ReadJson(RunMarkerPath(e.path()));
     const std::string host = marker.is_object() ? marker.value("host", "") : "";
     const bool checked = host.empty() || host == here;
-    if (checked && !Runs(pid)) continue;  // a killed run's leftover: the next run removes it
+    if (checked && !ProcessRuns(pid)) continue;  // a killed run's leftover: the next run removes it
     const Json started = marker.is_object() && marker.contains("started") ? marker["started"] : Json(nullptr);
     return Json{{"host", host.empty() ? here : host},
                 {"pid", pid},

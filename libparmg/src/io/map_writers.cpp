@@ -61,18 +61,18 @@ pid_t PidIn(const std::string& file, const std::string& prefix) {
   return static_cast<pid_t>(std::stol(rest.substr(0, dot)));
 }
 
-// Whether process 'pid' still runs: it exists and is not a zombie (killed, not yet reaped).
-bool Runs(pid_t pid) {
+}  // namespace
+
+bool ProcessRuns(long pid) {
+  if (pid <= 0) return false;
   if (pid == ::getpid()) return true;
-  if (::kill(pid, 0) != 0 && errno == ESRCH) return false;
+  if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) return false;
   std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
   std::string line;
   if (!std::getline(stat, line)) return true;  // no /proc: trust kill()
   const std::size_t paren = line.rfind(')');
   return paren == std::string::npos || paren + 2 >= line.size() || line[paren + 2] != 'Z';
 }
-
-}  // namespace
 
 void WriteFileAtomicallyAt(const fs::path& path, const std::function<bool(const fs::path&)>& write) {
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
@@ -121,7 +121,7 @@ StagedFolder::StagedFolder(fs::path path) : path_(std::move(path)) {
     const std::string prefix = "." + name + kind;
     for (const auto& e : fs::directory_iterator(parent, ec)) {
       const pid_t pid = PidIn(e.path().filename().string(), prefix);
-      if (pid > 0 && !Runs(pid)) fs::remove_all(e.path(), ec);
+      if (pid > 0 && !ProcessRuns(pid)) fs::remove_all(e.path(), ec);
     }
   }
   staging_ = parent / ("." + name + ".partial." + UniqueSuffix());

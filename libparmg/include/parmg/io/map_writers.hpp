@@ -21,6 +21,10 @@ void WriteFileAtomically(const std::filesystem::path& path, const std::function<
 void WriteFileAtomicallyAt(const std::filesystem::path& path,
                            const std::function<bool(const std::filesystem::path& temporary)>& write);
 
+/// Whether process 'pid' of this host still runs: it exists and is not a zombie (killed, not yet
+/// reaped); this process always runs, a pid <= 0 never. What StagedFolder's cleanup trusts.
+bool ProcessRuns(long pid);
+
 /// A folder written under a hidden name beside its final one and moved into place whole by
 /// Commit(), so that a reader (or a rerun) sees either the old folder or the new one, never a
 /// half-written one. The staging folder is `.<name>.partial.<pid>.<n>` in the same parent; one a
