@@ -237,15 +237,21 @@ TEST_F(SceneRunStreet, ScoresOnlyWritesNothing) {
   EXPECT_EQ(s.counts.scans, input_.cycles.size());
 }
 
+// One simulated scene of radar only, into 'out'.
+sim::SimulateOptions OneScene(const fs::path& out, std::uint64_t seed, double duration_s) {
+  sim::SimulateOptions so;
+  so.out = out;
+  so.scenes = 1;
+  so.seed = seed;
+  so.duration_s = duration_s;
+  so.lidar = false;
+  return so;
+}
+
 // A simulated nuScenes scene with its ground truth: one scored frame per sample (key frame).
 TEST(SceneRunSimulated, ScoresEveryKeyFrame) {
   const test::TempDir tmp("scene_run");
-  sim::SimulateOptions so;
-  so.out = tmp / "dataset";
-  so.scenes = 1;
-  so.seed = 5;
-  so.duration_s = 2.0;
-  so.lidar = false;
+  const sim::SimulateOptions so = OneScene(tmp / "dataset", 5, 2.0);
   const sim::SimulatedScene scene = sim::SimulateDataset(so).front();
   const NuScenesDataset data(so.out, so.version);
   const SceneInput in = FromNuScenes(data, scene.name);
@@ -287,15 +293,11 @@ TEST(SceneRunSimulated, ScoresEveryKeyFrame) {
 
 // metrics.csv's map columns, kept from per-slot records without drawing a view per scan, against
 // ComputeMetrics of a view drawn after every scan (docs/map-outputs.md): the same text in every row,
-// under the presets and with the floors of hit priority and the shield (the mapper's own writes).
+// under the presets and with hit priority and the shield on (their floors rewrite cells the scan
+// already noted, so this run covers them without telling their own note apart).
 TEST(SceneRunSimulated, MetricsCsvEqualsAFullRecountOfEveryScansView) {
   const test::TempDir tmp("scene_run_recount");
-  sim::SimulateOptions so;
-  so.out = tmp / "dataset";
-  so.scenes = 1;
-  so.seed = 9;
-  so.duration_s = 3.0;
-  so.lidar = false;
+  const sim::SimulateOptions so = OneScene(tmp / "dataset", 9, 3.0);
   const sim::SimulatedScene scene = sim::SimulateDataset(so).front();
   const NuScenesDataset data(so.out, so.version);
   const SceneInput in = FromNuScenes(data, scene.name);
