@@ -75,6 +75,8 @@ add_library(parmg_io
   src/io/config_keys.cpp
   src/io/ground_truth.cpp
   src/io/map_exports.cpp
+  src/io/derived_root.cpp
+  src/io/lidar_pcd_bin.cpp
   src/io/map_writers.cpp
   src/io/nuscenes_dataset.cpp
   src/io/radar_pcd.cpp
@@ -115,3 +117,14 @@ parmg_target_defaults(parmg_pipeline)
 target_link_libraries(parmg_pipeline PUBLIC parmg_io nlohmann_json::nlohmann_json PRIVATE parmg_sim fmt::fmt mrpt::system)
 # The version a scene's fingerprint records (fingerprint.hpp).
 target_compile_definitions(parmg_pipeline PRIVATE PARMG_VERSION="${PROJECT_VERSION}")
+
+# The LiDAR half (`parmg fuse`, `parmg fog`, docs/lidar.md): radar maps fused into LiDAR sweeps, and
+# synthetic fog. On top of pipeline (the scenes' radar cycles, the mapper's configuration); PCL for
+# the clouds' transforms and concatenation, private.
+add_library(parmg_lidar
+  src/lidar/fusion.cpp
+)
+add_library(parmg::lidar ALIAS parmg_lidar)
+parmg_target_defaults(parmg_lidar)
+target_link_libraries(parmg_lidar PUBLIC parmg_pipeline PRIVATE fmt::fmt pcl_common)
+target_include_directories(parmg_lidar SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -27,6 +27,7 @@ add_executable(parmg_unit_tests
   unit/map_exports_test.cpp
   unit/map_writers_test.cpp
   unit/mapper_test.cpp
+  unit/lidar_pcd_bin_test.cpp
   unit/nuscenes_dataset_test.cpp
   unit/plugin_loader_test.cpp
   unit/radar_ism_test.cpp

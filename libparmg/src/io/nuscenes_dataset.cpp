@@ -167,6 +167,10 @@ std::vector<std::string> NuScenesDataset::SceneNames() const {
 }
 
 NuScenesScene NuScenesDataset::Scene(const std::string& name) const {
+  return Scene(name, "RADAR_");
+}
+
+NuScenesScene NuScenesDataset::Scene(const std::string& name, const std::string& channel_prefix) const {
   const Tables& t = *tables_;
   const Json* scene_row = nullptr;
   for (const Json& row : t.scene.rows) {
@@ -183,7 +187,7 @@ NuScenesScene NuScenesDataset::Scene(const std::string& name) const {
   const std::string log_token = Field<std::string>(t.scene, *scene_row, "log_token");
   scene.log_location = OptionalText(t.log, t.log.Row(log_token, "scene '" + name + "'"), "location");
 
-  // Every sample_data row whose sample belongs to this scene and whose sensor is a radar.
+  // Every sample_data row whose sample belongs to this scene and whose channel has the prefix.
   std::map<std::string, std::string> channel_of_calibration;
   for (const Json& row : t.sample_data.rows) {
     const std::string token = Field<std::string>(t.sample_data, row, "token");
@@ -199,20 +203,23 @@ NuScenesScene NuScenesDataset::Scene(const std::string& name) const {
       channel =
           channel_of_calibration.emplace(calibration_token, Field<std::string>(t.sensor, sensor, "channel")).first;
     }
-    if (channel->second.rfind("RADAR_", 0) != 0) continue;
+    if (channel->second.rfind(channel_prefix, 0) != 0) continue;
 
     NuScenesSweep sweep;
     sweep.token = token;
     sweep.channel = channel->second;
     sweep.stamp_us = Field<std::int64_t>(t.sample_data, row, "timestamp");
     sweep.key_frame = Field<bool>(t.sample_data, row, "is_key_frame");
-    sweep.file = t.dataroot / Field<std::string>(t.sample_data, row, "filename");
+    sweep.filename = Field<std::string>(t.sample_data, row, "filename");
+    sweep.file = t.dataroot / sweep.filename;
     const std::string pose_token = Field<std::string>(t.sample_data, row, "ego_pose_token");
     sweep.world_from_ego = PoseOf(t.ego_pose, t.ego_pose.Row(pose_token, "sample_data '" + token + "'"));
     sweep.ego_from_sensor = PoseOf(t.calibrated_sensor, calibration);
     std::error_code ec;
     if (!fs::is_regular_file(sweep.file, ec)) {
-      throw InputError(sweep.file.string() + ": radar sweep of sample_data '" + token + "' not found");
+      throw InputError(sweep.file.string() + ": " +
+                       (channel_prefix == "RADAR_" ? "radar sweep" : channel->second + " sweep") + " of sample_data '" +
+                       token + "' not found");
     }
     scene.sweeps.push_back(std::move(sweep));
   }

@@ -11,12 +11,14 @@
 
 namespace parmg {
 
-/// One radar sweep of a nuScenes scene (a `sample_data` row), with what it needs to be mapped.
+/// One sweep of a nuScenes scene (a `sample_data` row): a radar's, with what it needs to be
+/// mapped, or another channel's (LIDAR_TOP).
 struct NuScenesSweep {
   std::string token;
   std::string channel;  ///< e.g. "RADAR_FRONT"
   std::int64_t stamp_us = 0;
   bool key_frame = false;
+  std::string filename;                                               ///< As the table has it, relative to the dataroot
   std::filesystem::path file;                                         ///< Absolute path of the .pcd
   Eigen::Isometry3d world_from_ego = Eigen::Isometry3d::Identity();   ///< ego_pose at the sweep
   Eigen::Isometry3d ego_from_sensor = Eigen::Isometry3d::Identity();  ///< calibrated_sensor
@@ -49,6 +51,8 @@ class NuScenesDataset {
   /// frames), sorted by timestamp (ties by channel). Does not read the point clouds; a sweep whose
   /// file is missing is an InputError naming it.
   [[nodiscard]] NuScenesScene Scene(const std::string& name) const;
+  /// The same for the channels whose name starts with 'channel_prefix' ("LIDAR_TOP", "CAM_").
+  [[nodiscard]] NuScenesScene Scene(const std::string& name, const std::string& channel_prefix) const;
 
   /// The table files read (scene.json, sample.json, ...), in the order read: with the sweeps'
   /// files, what a scene's outputs depend on (its fingerprint, docs/map-outputs.md).
