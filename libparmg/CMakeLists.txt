@@ -122,6 +122,7 @@ target_compile_definitions(parmg_pipeline PRIVATE PARMG_VERSION="${PROJECT_VERSI
 # synthetic fog. On top of pipeline (the scenes' radar cycles, the mapper's configuration); PCL for
 # the clouds' transforms and concatenation, private.
 add_library(parmg_lidar
+  src/lidar/fuse_root.cpp
   src/lidar/fusion.cpp
 )
 add_library(parmg::lidar ALIAS parmg_lidar)

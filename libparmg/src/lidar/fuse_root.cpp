@@ -1,0 +1,187 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// A whole dataroot fused (parmg fuse, docs/lidar.md).
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "parmg/core/error.hpp"
+#include "parmg/io/derived_root.hpp"
+#include "parmg/io/map_writers.hpp"
+#include "parmg/lidar/fusion.hpp"
+
+namespace parmg::lidar {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+constexpr const char* kMarker = "parmg_fusion/fusion.json";
+
+// A message naming a file in the staging folder names it where it will be.
+std::string Renamed(std::string text, const std::string& from, const std::string& to) {
+  for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  return text;
+}
+
+const char* SyncName(SyncRule rule) {
+  return rule == SyncRule::kCausal ? "causal" : "nearest";
+}
+
+Json SceneJson(const SceneFusion& f) {
+  double offset_max = 0.0, offset_sum = 0.0, dt_max = 0.0, age_max = 0.0, points = 0.0;
+  for (const FrameAlignment& a : f.frames) {
+    offset_max = std::max(offset_max, a.nearest_offset_m);
+    offset_sum += a.nearest_offset_m;
+    dt_max = std::max(dt_max, std::abs(a.nearest_dt_ms));
+    if (std::isfinite(a.causal_age_ms)) age_max = std::max(age_max, a.causal_age_ms);
+    points += static_cast<double>(a.radar_points);
+  }
+  const double n = std::max<double>(1.0, static_cast<double>(f.frames.size()));
+  const FusionTimings& t = f.timings;
+  Json j;
+  j["name"] = f.scene;
+  j["lidar_sweeps"] = f.frames.size();
+  j["radar_scans"] = f.radar_scans;
+  j["radar_points_mean"] = points / n;
+  j["nearest_dt_ms_max"] = dt_max;
+  j["nearest_offset_m_max"] = offset_max;
+  j["nearest_offset_m_mean"] = offset_sum / n;
+  j["causal_age_ms_max"] = age_max;
+  j["alignment_csv"] = "parmg_fusion/" + f.scene + "/alignment.csv";
+  j["timings_s"] = {{"radar_read", t.radar_read},   {"integrate", t.integrate}, {"map_points", t.map_points},
+                    {"intensity", t.intensity},     {"transform", t.transform}, {"lidar_read", t.lidar_read},
+                    {"lidar_write", t.lidar_write}, {"other", t.other},         {"total", t.total}};
+  j["sweeps_per_s"] = t.total > 0.0 ? static_cast<double>(f.frames.size()) / t.total : 0.0;
+  return j;
+}
+
+}  // namespace
+
+FuseRootResult FuseDataroot(const FuseRootRequest& r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (r.config == nullptr || !r.config_model) throw std::invalid_argument("FuseDataroot: config and model required");
+  std::error_code ec;
+  if (fs::exists(r.input / kMarker, ec)) {
+    throw InputError(r.input.string() + ": is a fused root already (" + kMarker +
+                     "): fuse the root it was made from (a foggy root is fine)");
+  }
+  const NuScenesDataset data(r.input, r.version);
+  std::vector<std::string> names = r.scenes.empty() ? data.SceneNames() : r.scenes;
+  // The scenes' LiDAR sweeps, read before anything is written: unknown scenes and a root
+  // without LiDAR fail here.
+  std::vector<std::vector<NuScenesSweep>> lidar(names.size());
+  std::set<fs::path> rewritten;
+  std::size_t with_lidar = 0;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    lidar[i] = data.Scene(names[i], "LIDAR_TOP").sweeps;
+    with_lidar += lidar[i].empty() ? 0 : 1;
+    for (const NuScenesSweep& s : lidar[i]) rewritten.insert(fs::path(s.filename).lexically_normal());
+  }
+  if (with_lidar == 0) {
+    throw InputError(
+        r.input.string() + ": no LIDAR_TOP sweep in " +
+        (names.size() == 1 ? "scene " + names.front() : fmt::format("any of its {} scene(s)", names.size())) +
+        ": nothing to fuse the radar maps into");
+  }
+  CheckDerivedRoot(r.input, r.out, kMarker);
+
+  FuseRootResult result;
+  StagedFolder staged(r.out);
+  const fs::path root = staged.staging();
+  const MirrorStats mirror = MirrorDataroot(
+      r.input, root, [&](const fs::path& relative) { return rewritten.count(relative.lexically_normal()) > 0; });
+  result.shared_files = mirror.linked + mirror.copied + mirror.symlinks;
+
+  std::vector<std::optional<SceneFusion>> fused(names.size());
+  std::vector<std::string> errors(names.size());
+  std::mutex lines;
+  std::atomic<std::size_t> next{0};
+  const auto say = [&](const std::string& line) {
+    if (!r.on_line) return;
+    const std::lock_guard<std::mutex> lock(lines);
+    r.on_line(line);
+  };
+  auto worker = [&] {
+    for (std::size_t k = next++; k < names.size(); k = next++) {
+      try {
+        const pipeline::SceneInput in = pipeline::FromNuScenes(data, names[k]);
+        FusionRequest q;
+        q.radar = &in;
+        q.lidar = &lidar[k];
+        q.config = r.config;
+        q.config_model = r.config_model;
+        q.sensor_models = r.sensor_models;
+        q.sync = r.sync;
+        q.points = r.points;
+        q.out_root = root;
+        if (r.on_progress)
+          q.on_progress = [&, k](std::size_t done, std::size_t total) { r.on_progress(names[k], done, total); };
+        SceneFusion f = FuseScene(q);
+        const fs::path dir = root / "parmg_fusion" / names[k];
+        fs::create_directories(dir, ec);
+        WriteFileAtomically(dir / "alignment.csv", [&](std::ostream& o) { o << AlignmentCsv(f); });
+        double dt_max = 0.0, offset_max = 0.0;
+        for (const FrameAlignment& a : f.frames) {
+          dt_max = std::max(dt_max, std::abs(a.nearest_dt_ms));
+          offset_max = std::max(offset_max, a.nearest_offset_m);
+        }
+        say(fmt::format(
+            "scene {}: {} LiDAR sweeps fused with {} radar scans ({} sync), {:.0f} sweeps/s; the "
+            "nearest rule would be off by up to {:.0f} ms, {:.2f} m",
+            names[k], f.frames.size(), f.radar_scans, SyncName(r.sync),
+            f.timings.total > 0 ? static_cast<double>(f.frames.size()) / f.timings.total : 0.0, dt_max, offset_max));
+        fused[k] = std::move(f);
+      } catch (const std::exception& e) {
+        errors[k] = Renamed(e.what(), root.string(), r.out.string());
+        // What it wrote of its sweeps goes: a loader must not read half a scene fused.
+        for (const NuScenesSweep& s : lidar[k]) fs::remove(root / s.filename, ec);
+        say(fmt::format("parmg: error: scene {}: {}", names[k], errors[k]));
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  const int n = std::min<int>(std::max(1, r.jobs), static_cast<int>(names.size()));
+  for (int t = 1; t < n; ++t) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+
+  Json doc;
+  doc["schema"] = "parmg.fusion/1";
+  doc["input"] = fs::absolute(r.input, ec).lexically_normal().string();
+  doc["version"] = r.version;
+  doc["sync"] = SyncName(r.sync);
+  doc["points"] = {{"resolution_m", r.points.resolution_m},
+                   {"downsample", r.points.downsample},
+                   {"band", {r.points.band_low, r.points.band_high}},
+                   {"keep_empty", r.points.keep_empty},
+                   {"intensity", r.points.intensity == IntensityRule::kQuantile ? "quantile" : "median"},
+                   {"radar_ring", kRadarRing}};
+  doc["config"] = r.config_json;
+  doc["shared_files"] = result.shared_files;
+  doc["scenes"] = Json::array();
+  doc["failed"] = Json::array();
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (fused[k]) {
+      doc["scenes"].push_back(SceneJson(*fused[k]));
+      result.scenes.push_back(std::move(*fused[k]));
+    } else {
+      doc["failed"].push_back({{"scene", names[k]}, {"error", errors[k]}});
+      result.failed.emplace_back(names[k], errors[k]);
+    }
+  }
+  result.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  doc["total_s"] = result.total_s;
+  fs::create_directories(root / "parmg_fusion", ec);
+  WriteFileAtomically(root / kMarker, [&](std::ostream& o) { o << doc.dump(2) << "\n"; });
+  staged.Commit();
+  return result;
+}
+
+}  // namespace parmg::lidar
