@@ -67,6 +67,12 @@ Json SceneJson(const SceneFusion& f) {
 FuseRootResult FuseDataroot(const FuseRootRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   if (r.config == nullptr || !r.config_model) throw std::invalid_argument("FuseDataroot: config and model required");
+  ValidateMapPointOptions(r.points);
+  {
+    MapperConfig mc = r.config->mapper;
+    mc.resolution_m = r.points.resolution_m;
+    ValidateMapperConfig(mc);  // a grid over the memory limit at this resolution, say
+  }
   std::error_code ec;
   if (fs::exists(r.input / kMarker, ec)) {
     throw InputError(r.input.string() + ": is a fused root already (" + kMarker +

@@ -50,6 +50,17 @@ double YawDifferenceDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) 
 
 }  // namespace
 
+void ValidateMapPointOptions(const MapPointOptions& o) {
+  if (!(o.resolution_m > 0.0) || !std::isfinite(o.resolution_m)) {
+    throw InputError(fmt::format("--resolution {}: must be a positive number of metres", o.resolution_m));
+  }
+  if (o.downsample < 1 || o.downsample > 16)
+    throw InputError(fmt::format("--downsample {}: must be 1 to 16", o.downsample));
+  if (!(o.band_low <= o.band_high) || !(o.band_low > 0.0F) || !(o.band_high < 1.0F)) {
+    throw InputError(fmt::format("--band {},{}: must be 0 < low <= high < 1", o.band_low, o.band_high));
+  }
+}
+
 void MapPoints(const ScrollingLayers& layers, const Eigen::Isometry3d& world_from_ego,
                const Eigen::Vector3d& reference_view_in_ego, double edge_m, float occupied_z_m,
                const MapPointOptions& options, std::vector<MapPoint>& out) {
@@ -161,15 +172,7 @@ class SceneFuser {
     const pipeline::SceneInput& in = *r.radar;
     if (in.cycles.empty()) throw InputError("scene " + in.name + ": no radar sweeps");
     if (r.lidar->empty()) throw InputError("scene " + in.name + ": no LIDAR_TOP sweeps");
-    if (!(r.points.resolution_m > 0.0) || !std::isfinite(r.points.resolution_m)) {
-      throw InputError("--resolution " + fmt::format("{}", r.points.resolution_m) + ": must be a positive number");
-    }
-    if (r.points.downsample < 1 || r.points.downsample > 16) {
-      throw InputError(fmt::format("--downsample {}: must be 1 to 16", r.points.downsample));
-    }
-    if (!(r.points.band_low <= r.points.band_high) || !(r.points.band_low > 0.0F) || !(r.points.band_high < 1.0F)) {
-      throw InputError(fmt::format("--band {},{}: must be 0 < low <= high < 1", r.points.band_low, r.points.band_high));
-    }
+    ValidateMapPointOptions(r.points);
     MapperConfig mc = r.config->mapper;
     mc.resolution_m = r.points.resolution_m;
     ValidateMapperConfig(mc);

@@ -54,6 +54,10 @@ struct MapPointOptions {
   IntensityRule intensity = IntensityRule::kQuantile;
 };
 
+/// InputError naming the option (as `parmg fuse` spells it) for a resolution that is not a positive
+/// number, a factor outside 1 … 16, or a band that is not 0 < low <= high < 1.
+void ValidateMapPointOptions(const MapPointOptions& options);
+
 /// One block of the map as a point, in the ego frame of the pose it was drawn at (x forward, y left,
 /// z up from the ground), with where it is in the world.
 struct MapPoint {
