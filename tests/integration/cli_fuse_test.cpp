@@ -129,7 +129,8 @@ TEST_F(CliFuse, EveryLidarSweepGetsTheMapAndEverythingElseIsShared) {
 }
 
 // The thesis's rule is off by the vehicle's motion between the LiDAR sweep and the nearest radar
-// scan: at most half the largest gap between radar scans, times the vehicle's speed.
+// sample (a RADAR_FRONT scan, 13 Hz): at most half the largest gap between them, times the
+// vehicle's speed. The thesis's worst case: 38 ms, 0.64 m at 60 km/h.
 TEST_F(CliFuse, TheNearestRuleIsOffByTheMotionSinceTheNearestScan) {
   const CommandResult r =
       RunParmg("fuse " + Q(Sim()) + " --out " + Q(dir_ / "near") + " --sync nearest --scene scene-0001");
@@ -137,28 +138,39 @@ TEST_F(CliFuse, TheNearestRuleIsOffByTheMotionSinceTheNearestScan) {
   const nlohmann::json sd = nlohmann::json::parse(Slurp(Sim() / "v1.0-mini" / "sample_data.json"));
   std::vector<std::int64_t> radar;
   for (const auto& row : sd) {
-    if (row["filename"].get<std::string>().find("RADAR") != std::string::npos) radar.push_back(row["timestamp"]);
+    if (row["filename"].get<std::string>().find("RADAR_FRONT__") != std::string::npos)
+      radar.push_back(row["timestamp"]);
   }
   std::sort(radar.begin(), radar.end());
   std::int64_t gap = 0;
-  for (std::size_t i = 1; i < radar.size(); ++i) gap = std::max(gap, radar[i] - radar[i - 1]);
+  for (std::size_t i = 1; i < radar.size(); ++i) {
+    if (radar[i] - radar[i - 1] < 1000000) gap = std::max(gap, radar[i] - radar[i - 1]);  // not across scenes
+  }
   const auto rows = ReadCsv(dir_ / "near" / "parmg_fusion" / "scene-0001" / "alignment.csv");
   ASSERT_EQ(rows.size(), 60U);
   double worst = 0.0;
   for (const auto& row : rows) {
     const double dt_ms = std::stod(row.at("nearest_dt_ms"));
-    EXPECT_LE(std::abs(dt_ms), static_cast<double>(gap) / 2000.0 + 1e-3) << row.at("lidar_token");
+    // Between two radar samples: within half the gap (before the first one: up to it).
+    const std::int64_t lidar_us = std::stoll(row.at("timestamp_us"));
+    const auto after = std::upper_bound(radar.begin(), radar.end(), lidar_us);
+    if (after != radar.begin() && after != radar.end() && *after - *(after - 1) < 1000000) {
+      EXPECT_LE(std::abs(dt_ms), static_cast<double>(gap) / 2000.0 + 1e-3) << row.at("lidar_token");
+    }
     // The simulated vehicle cruises at 8 m/s at most (docs/simulator.md).
     EXPECT_LE(std::stod(row.at("nearest_offset_m")), 8.0 * std::abs(dt_ms) / 1000.0 + 1e-3) << row.at("lidar_token");
     EXPECT_EQ(std::stod(row.at("causal_offset_m")), 0.0);
+    EXPECT_EQ(row.at("nearest_channel"), "RADAR_FRONT");
     worst = std::max(worst, std::stod(row.at("nearest_offset_m")));
   }
+  // 13 Hz against 20 Hz: within 38.5 ms (half a 77 ms radar cycle), the thesis's figure 5.11.
+  EXPECT_GT(gap, 70000);
+  EXPECT_LT(gap, 85000);
   EXPECT_GT(worst, 0.0);
   // The radar points differ from the causal rule's where the vehicle moved; the LiDAR's do not.
   ASSERT_EQ(RunParmg("fuse " + Q(Sim()) + " --out " + Q(dir_ / "causal") + " --scene scene-0001").exit_code, 0);
   std::size_t differ = 0;
   for (const fs::path& f : LidarFiles(dir_ / "near")) {
-    if (f.string().find("scene") != std::string::npos) continue;
     differ += Slurp(dir_ / "near" / f) != Slurp(dir_ / "causal" / f) ? 1 : 0;
   }
   EXPECT_GT(differ, 30U);

@@ -144,6 +144,18 @@ TEST(MapIntensities, QuantilesByRankTiesShareTheirMeanRank) {
   // One radar point takes the median.
   MapIntensities({0.7F}, lidar, IntensityRule::kQuantile, out);
   EXPECT_EQ(out, std::vector<float>{50.0F});
+  // Intensities that are not whole numbers 0 … 255 (a foggy sweep's, on a 0-1 scale) take the
+  // sorting path, with the same ranks.
+  std::vector<float> scaled;
+  for (int i = 0; i < 100; ++i) scaled.push_back(static_cast<float>((i * 37) % 100) / 1000.0F);
+  MapIntensities({0.9F, 0.6F, 0.9F, 0.7F}, scaled, IntensityRule::kQuantile, out);
+  EXPECT_EQ(out, (std::vector<float>{0.075F, 0.012F, 0.075F, 0.037F}));
+  MapIntensities({0.9F}, scaled, IntensityRule::kMedian, out);
+  EXPECT_EQ(out, std::vector<float>{0.05F});
+  // Repeated values: the histogram's ranks are the sorted array's.
+  std::vector<float> repeated = {3, 3, 3, 7, 7, 200, 0, 0};  // sorted: 0 0 3 3 3 7 7 200
+  MapIntensities({0.6F, 0.7F, 0.8F, 0.9F}, repeated, IntensityRule::kQuantile, out);
+  EXPECT_EQ(out, (std::vector<float>{0.0F, 3.0F, 7.0F, 200.0F}));  // ranks 1, 3, 5, 7 of 8
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include "parmg/lidar/fusion.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -136,12 +137,35 @@ void MapIntensities(const std::vector<float>& probabilities, std::vector<float>&
   out.assign(probabilities.size(), 0.0F);
   if (intensities.empty() || probabilities.empty()) return;
   const std::size_t n = intensities.size();
+  // The value at rank k of the sorted intensities: by a histogram where they are whole numbers
+  // 0 … 255 (nuScenes stores them so), else by sorting.
+  std::array<std::uint32_t, 257> below{};  // below[v]: how many are < v
+  bool whole = true;
+  for (const float v : intensities) {
+    if (!(v >= 0.0F && v <= 255.0F) || v != std::floor(v)) {
+      whole = false;
+      break;
+    }
+    ++below[static_cast<std::size_t>(v) + 1];
+  }
+  if (whole) {
+    for (std::size_t v = 1; v < below.size(); ++v) below[v] += below[v - 1];
+  } else if (rule == IntensityRule::kQuantile) {
+    std::sort(intensities.begin(), intensities.end());
+  }
+  const auto at_rank = [&](std::size_t k) {
+    if (!whole) return intensities[k];
+    const auto v = std::upper_bound(below.begin(), below.end(), static_cast<std::uint32_t>(k)) - below.begin() - 1;
+    return static_cast<float>(v);
+  };
   if (rule == IntensityRule::kMedian) {
-    std::nth_element(intensities.begin(), intensities.begin() + static_cast<std::ptrdiff_t>(n / 2), intensities.end());
-    std::fill(out.begin(), out.end(), intensities[n / 2]);
+    if (!whole) {
+      std::nth_element(intensities.begin(), intensities.begin() + static_cast<std::ptrdiff_t>(n / 2),
+                       intensities.end());
+    }
+    std::fill(out.begin(), out.end(), at_rank(n / 2));
     return;
   }
-  std::sort(intensities.begin(), intensities.end());
   // The radar points in probability order; a run of equal probabilities shares its mean rank u
   // in (0, 1) and gets the LiDAR intensity at quantile u (the inverse of the empirical CDF).
   const std::size_t m = probabilities.size();
@@ -156,7 +180,8 @@ void MapIntensities(const std::vector<float>& probabilities, std::vector<float>&
     while (last + 1 < m && probabilities[order[last + 1]] == probabilities[order[first]]) ++last;
     const double u = (static_cast<double>(first + last) / 2.0 + 0.5) / static_cast<double>(m);
     const auto k = std::min(n - 1, static_cast<std::size_t>(u * static_cast<double>(n)));
-    for (std::size_t i = first; i <= last; ++i) out[order[i]] = intensities[k];
+    const float value = at_rank(k);
+    for (std::size_t i = first; i <= last; ++i) out[order[i]] = value;
     first = last + 1;
   }
 }
@@ -188,6 +213,18 @@ class SceneFuser {
     mapper_ = std::make_unique<Mapper>(mc, std::move(sensors));
     stamps_.reserve(in.cycles.size());
     for (const pipeline::Cycle& c : in.cycles) stamps_.push_back(c.stamp_us);
+    // The frame clock: RADAR_FRONT where there is one (nuScenes), else the first channel with a
+    // key frame, else the first.
+    for (const pipeline::Cycle& c : in.cycles) {
+      if (c.sensor == "RADAR_FRONT" || (c.key_frame && clock_channel_.empty())) clock_channel_ = c.sensor;
+      if (clock_channel_ == "RADAR_FRONT") break;
+    }
+    if (clock_channel_.empty()) clock_channel_ = in.cycles.front().sensor;
+    for (std::size_t i = 0; i < in.cycles.size(); ++i) {
+      if (in.cycles[i].sensor != clock_channel_) continue;
+      clock_cycles_.push_back(i);
+      clock_stamps_.push_back(in.cycles[i].stamp_us);
+    }
   }
 
   SceneFusion Run() {
@@ -237,14 +274,18 @@ class SceneFuser {
     const std::int64_t t = sweep.stamp_us;
     // Cycles [0, after) are at or before t; a run of cycles at one timestamp counts as one scan.
     const auto after = static_cast<std::size_t>(std::upper_bound(stamps_.begin(), stamps_.end(), t) - stamps_.begin());
-    std::size_t nearest_end = after;  // cycles the nearest scan's map holds
-    std::size_t nearest = after == 0 ? 0 : after - 1;
-    if (after < stamps_.size() && (after == 0 || stamps_[after] - t < t - stamps_[after - 1])) {
-      nearest = after;
-      nearest_end =
-          static_cast<std::size_t>(std::upper_bound(stamps_.begin(), stamps_.end(), stamps_[after]) - stamps_.begin());
-      nearest = nearest_end - 1;
+    // The thesis's radar samples: the scans of the frame clock's channel (13 Hz in nuScenes).
+    const auto clock_after = static_cast<std::size_t>(std::upper_bound(clock_stamps_.begin(), clock_stamps_.end(), t) -
+                                                      clock_stamps_.begin());
+    std::size_t pick = clock_after == 0 ? 0 : clock_after - 1;
+    if (clock_after < clock_stamps_.size() &&
+        (clock_after == 0 || clock_stamps_[clock_after] - t < t - clock_stamps_[clock_after - 1])) {
+      pick = clock_after;
     }
+    const std::size_t nearest = clock_cycles_[pick];
+    // Its map holds every scan up to it, of every channel (a run at one timestamp counts as one).
+    const auto nearest_end =
+        static_cast<std::size_t>(std::upper_bound(stamps_.begin(), stamps_.end(), stamps_[nearest]) - stamps_.begin());
     const pipeline::Cycle& near = in.cycles[nearest];
 
     FrameAlignment a;
@@ -328,6 +369,9 @@ class SceneFuser {
   const FusionRequest& r_;
   std::unique_ptr<Mapper> mapper_;
   std::vector<std::int64_t> stamps_;
+  std::string clock_channel_;               // the thesis's radar samples: this channel's scans
+  std::vector<std::size_t> clock_cycles_;   // their cycle indices
+  std::vector<std::int64_t> clock_stamps_;  // and timestamps
   std::size_t integrated_ = 0;
   FusionTimings t_;
   StageClock clock_;

@@ -28,8 +28,10 @@ enum class SyncRule {
   /// The map after every radar scan up to the LiDAR's timestamp, drawn at the LiDAR's own ego pose
   /// (the world-aligned layers hold the map in the world, so it can be drawn at any pose).
   kCausal,
-  /// The thesis's rule: the map of the radar scan nearest in time (the earlier one on a tie),
-  /// drawn in that scan's ego frame and taken as the LiDAR's: off by the vehicle's motion between.
+  /// The thesis's rule: the map of the radar sample nearest in time (the earlier one on a tie),
+  /// drawn in that sample's ego frame and taken as the LiDAR's: off by the vehicle's motion
+  /// between. The radar samples are the scans of one channel, the frame clock (RADAR_FRONT, 13 Hz,
+  /// where there is one; else the first with a key frame), each with every scan up to it.
   kNearest,
 };
 
@@ -77,8 +79,8 @@ void MapPoints(const ScrollingLayers& layers, const Eigen::Isometry3d& world_fro
                const MapPointOptions& options, std::vector<MapPoint>& out);
 
 /// Intensities for points of the given probabilities from a LiDAR sweep's intensities (the rule of
-/// 'rule'): 'intensities' is sorted in place (its order is not kept). A sweep without points gives
-/// intensity 0. 'out' gets one value per probability, in their order.
+/// 'rule'): 'intensities' may be reordered (sorted, unless they are whole numbers 0 … 255). A sweep without points
+/// gives intensity 0. 'out' gets one value per probability, in their order.
 void MapIntensities(const std::vector<float>& probabilities, std::vector<float>& intensities, IntensityRule rule,
                     std::vector<float>& out);
 
@@ -89,7 +91,7 @@ struct FrameAlignment {
   bool key_frame = false;
   std::size_t lidar_points = 0;
   std::size_t radar_points = 0;  ///< points the map added under the chosen rule
-  /// The thesis's rule: the nearest radar scan (any channel), LiDAR minus radar time, and how far
+  /// The thesis's rule: the nearest radar sample (kNearest), LiDAR minus radar time, and how far
   /// (in the plane) and how much turned the vehicle was between the two: the map's misplacement.
   std::int64_t nearest_radar_us = 0;
   std::string nearest_channel;
