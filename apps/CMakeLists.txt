@@ -12,6 +12,7 @@ add_executable(parmg
   progress.cpp
   simulate_command.cpp
   plugins_command.cpp
+  lidar_bench.cpp
   pipeline_bench.cpp
   quality_bench.cpp
   report.cpp

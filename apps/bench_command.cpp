@@ -21,6 +21,7 @@
 #include "bench/peers.hpp"
 #include "bench/synthetic_load.hpp"
 #include "commands.hpp"
+#include "lidar_bench.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
 #include "pipeline_bench.hpp"
@@ -116,6 +117,7 @@ struct BenchOptions {
   std::uint32_t seed = 1;
   bool quality = false;
   bool pipeline = false;
+  bool lidar = false;
   int scenes = 1;
   QualityOptions q;
 };
@@ -134,6 +136,8 @@ CLI::Option* AddBenchOptions(CLI::App* sub, BenchOptions& opt) {
   sub->add_flag("--pipeline", opt.pipeline,
                 "Time parmg map end to end on a simulated scene (--duration, default 20 s; --resolution, default "
                 "0.125 m): scans/s, the stages, peak RSS, and OctoMap and MRPT fed the same sweeps");
+  sub->add_flag("--lidar", opt.lidar,
+                "parmg fuse and parmg fog on a simulated scene with LiDAR: sweeps per second and by stage");
   sub->add_flag("--quality", opt.quality,
                 "Compare configurations on simulated scenes against their visible ground truth instead of timing");
   sub->add_option("--seeds", opt.q.seeds, "With --quality: simulator seeds, e.g. 101-108 or 1,4,7-9")
@@ -313,7 +317,20 @@ Action RegisterBench(CLI::App& app) {
   CLI::Option* jobs = sub->get_option("--jobs");
 
   return [opt, resolution, jobs]() {
-    if (opt->quality && opt->pipeline) throw InputError("--quality and --pipeline: one bench at a time");
+    if (static_cast<int>(opt->quality) + static_cast<int>(opt->pipeline) + static_cast<int>(opt->lidar) > 1) {
+      throw InputError("--quality, --pipeline and --lidar: one bench at a time");
+    }
+    if (opt->lidar) {
+      LidarBenchOptions l;
+      if (resolution->count() > 0) l.resolution_m = opt->resolution_m;
+      l.duration_s = opt->q.duration_s;
+      l.seed = opt->seed;
+      if (opt->configs.size() > 1) throw InputError("--config: one config for --lidar");
+      l.config = opt->configs.empty() ? "" : opt->configs.front();
+      l.sets = opt->q.sets;
+      l.json = opt->json;
+      return RunLidarBench(l);
+    }
     if (opt->pipeline) {
       PipelineOptions p;
       if (resolution->count() > 0) p.resolution_m = opt->resolution_m;

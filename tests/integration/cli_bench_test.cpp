@@ -158,7 +158,7 @@ TEST(CliBench, PipelineBadOptionsAreOneLineAndWriteNothing) {
            {"--duration 0", "--duration: must lie in [1, 600] s for --pipeline"},
            {"--scenes 0", "--scenes: 1 to 100 for --pipeline"},
            {"--resolution -1", "--resolution: must be a positive number"},
-           {"--quality", "--quality and --pipeline: one bench at a time"},
+           {"--quality", "--quality, --pipeline and --lidar: one bench at a time"},
            {"--set grid.no_such_key=1", "grid.no_such_key"},
            {"--config no_such_preset", "--config no_such_preset: no such config file"}}) {
     const CommandResult r = RunParmgAfter(env, "bench --pipeline " + args);
@@ -168,6 +168,33 @@ TEST(CliBench, PipelineBadOptionsAreOneLineAndWriteNothing) {
     EXPECT_EQ(r.out, "") << args;
   }
   EXPECT_TRUE(std::filesystem::is_empty(tmp.path()));
+}
+
+// The LiDAR bench: fusion by stage on a short simulated scene, as JSON.
+TEST(CliBench, LidarPrintsSweepsPerSecondByStage) {
+  const TempDir tmp("bench_lidar");
+  const std::string env = "export TMPDIR=" + ShellQuote(tmp.path().string()) + "; ";
+  const CommandResult r = RunParmgAfter(env, "bench --lidar --duration 2 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["schema"], "parmg.bench-lidar/1");
+  EXPECT_EQ(doc["scene"]["lidar_sweeps"], 40);  // 2 s at 20 Hz
+  EXPECT_GT(doc["scene"]["lidar_points_mean"].get<double>(), 10000.0);
+  EXPECT_GT(doc["fusion"]["sweeps_per_s"].get<double>(), 0.0);
+  double stages = 0.0;
+  for (const auto& [name, ms] : doc["fusion"]["stages_ms_per_sweep"].items()) stages += ms.get<double>();
+  // The stages add up to the scene's time a sweep.
+  EXPECT_NEAR(stages, 1e3 / doc["fusion"]["scene_sweeps_per_s"].get<double>(), 1e-3);
+  EXPECT_TRUE(std::filesystem::is_empty(tmp.path())) << "the bench left its scratch folder";
+  for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"--duration 0", "--duration: must lie in [1, 600] s for --lidar"},
+           {"--resolution -1", "--resolution -1: must be a positive number"},
+           {"--pipeline", "one bench at a time"}}) {
+    const CommandResult bad = RunParmgAfter(env, "bench --lidar " + args);
+    EXPECT_EQ(bad.exit_code, 1) << args;
+    EXPECT_NE(bad.err.find(needle), std::string::npos) << args << ": " << bad.err;
+    EXPECT_EQ(bad.out, "") << args;
+  }
 }
 
 }  // namespace

@@ -228,6 +228,7 @@ class SceneFuser {
   }
 
   SceneFusion Run() {
+    clock_ = StageClock();
     const auto t0 = Clock::now();
     const pipeline::SceneInput& in = *r_.radar;
     SceneFusion result;
