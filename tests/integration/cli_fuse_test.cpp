@@ -215,7 +215,7 @@ TEST_F(CliFuse, BadInputIsOneLineAndWritesNothing) {
   expect_refused(Q(dir_ / "f1") + " --out " + Q(out), "is a fused root already", out);
 }
 
-// A truncated sweep fails its scene, named; the other scene is fused, and the failed scene's
+// A truncated sweep fails its scene, and so does a missing one, each named; the failed scenes'
 // LIDAR_TOP files are left out rather than shipped unfused.
 TEST_F(CliFuse, ABrokenSweepFailsItsSceneOnly) {
   const fs::path copy = dir_ / "copy";
@@ -237,17 +237,36 @@ TEST_F(CliFuse, ABrokenSweepFailsItsSceneOnly) {
   }
   ASSERT_FALSE(broken.empty());
   fs::resize_file(copy / broken, fs::file_size(copy / broken) - 7);
+  // And a sweep of the first scene's gone: that scene fails too, naming it.
+  std::string gone;
+  for (const auto& row : sd) {
+    const std::string f = row["filename"];
+    if (f.find("LIDAR_TOP") != std::string::npos && scene_of_sample[row["sample_token"]] == scenes[0]["token"])
+      gone = f;
+  }
+  fs::remove(copy / gone);
   const CommandResult r = RunParmg("fuse " + Q(copy) + " --out " + Q(dir_ / "out"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("parmg: error: scene scene-0002: " + (copy / broken).string() + ": "), std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find("not a whole number of 20-byte points"), std::string::npos) << r.err;
-  EXPECT_NE(r.out.find("fused 1 of 2 scene(s)"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("parmg: error: scene scene-0001: " + (copy / gone).string() + ": cannot open LiDAR sweep"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.out.find("fused 0 of 2 scene(s)"), std::string::npos) << r.out;
   for (const std::string& f : scene2_lidar) EXPECT_FALSE(fs::exists(dir_ / "out" / f)) << f;
   const nlohmann::json fusion = nlohmann::json::parse(Slurp(dir_ / "out" / "parmg_fusion" / "fusion.json"));
-  ASSERT_EQ(fusion["failed"].size(), 1U);
-  EXPECT_EQ(fusion["failed"][0]["scene"], "scene-0002");
-  EXPECT_EQ(fusion["scenes"][0]["name"], "scene-0001");
+  ASSERT_EQ(fusion["failed"].size(), 2U);
+  EXPECT_EQ(fusion["failed"][1]["scene"], "scene-0002");
+  // The radar files are shared all the same.
+  EXPECT_EQ(Inode(dir_ / "out" / "v1.0-mini" / "scene.json"), Inode(copy / "v1.0-mini" / "scene.json"));
+
+  // Fixed, one scene fused on its own: the other is left as the input has it.
+  fs::copy_file(Sim() / gone, copy / gone);
+  const CommandResult one = RunParmg("fuse " + Q(copy) + " --out " + Q(dir_ / "out") + " --scene scene-0001");
+  EXPECT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_NE(one.out.find("fused 1 of 1 scene(s)"), std::string::npos) << one.out;
+  EXPECT_EQ(Inode(dir_ / "out" / broken), Inode(copy / broken));
 }
 
 }  // namespace

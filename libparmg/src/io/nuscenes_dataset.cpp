@@ -170,7 +170,8 @@ NuScenesScene NuScenesDataset::Scene(const std::string& name) const {
   return Scene(name, "RADAR_");
 }
 
-NuScenesScene NuScenesDataset::Scene(const std::string& name, const std::string& channel_prefix) const {
+NuScenesScene NuScenesDataset::Scene(const std::string& name, const std::string& channel_prefix,
+                                     bool require_files) const {
   const Tables& t = *tables_;
   const Json* scene_row = nullptr;
   for (const Json& row : t.scene.rows) {
@@ -216,7 +217,7 @@ NuScenesScene NuScenesDataset::Scene(const std::string& name, const std::string&
     sweep.world_from_ego = PoseOf(t.ego_pose, t.ego_pose.Row(pose_token, "sample_data '" + token + "'"));
     sweep.ego_from_sensor = PoseOf(t.calibrated_sensor, calibration);
     std::error_code ec;
-    if (!fs::is_regular_file(sweep.file, ec)) {
+    if (require_files && !fs::is_regular_file(sweep.file, ec)) {
       throw InputError(sweep.file.string() + ": " +
                        (channel_prefix == "RADAR_" ? "radar sweep" : channel->second + " sweep") + " of sample_data '" +
                        token + "' not found");

@@ -86,7 +86,8 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
   std::set<fs::path> rewritten;
   std::size_t with_lidar = 0;
   for (std::size_t i = 0; i < names.size(); ++i) {
-    lidar[i] = data.Scene(names[i], "LIDAR_TOP").sweeps;
+    // A missing file fails its scene when it is read, not the whole run.
+    lidar[i] = data.Scene(names[i], "LIDAR_TOP", false).sweeps;
     with_lidar += lidar[i].empty() ? 0 : 1;
     for (const NuScenesSweep& s : lidar[i]) rewritten.insert(fs::path(s.filename).lexically_normal());
   }

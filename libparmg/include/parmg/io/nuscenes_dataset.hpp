@@ -51,8 +51,11 @@ class NuScenesDataset {
   /// frames), sorted by timestamp (ties by channel). Does not read the point clouds; a sweep whose
   /// file is missing is an InputError naming it.
   [[nodiscard]] NuScenesScene Scene(const std::string& name) const;
-  /// The same for the channels whose name starts with 'channel_prefix' ("LIDAR_TOP", "CAM_").
-  [[nodiscard]] NuScenesScene Scene(const std::string& name, const std::string& channel_prefix) const;
+  /// The same for the channels whose name starts with 'channel_prefix' ("LIDAR_TOP", "CAM_");
+  /// without 'require_files', a sweep whose file is missing is listed all the same (its reader
+  /// names it later).
+  [[nodiscard]] NuScenesScene Scene(const std::string& name, const std::string& channel_prefix,
+                                    bool require_files = true) const;
 
   /// The table files read (scene.json, sample.json, ...), in the order read: with the sweeps'
   /// files, what a scene's outputs depend on (its fingerprint, docs/map-outputs.md).
