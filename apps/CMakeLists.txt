@@ -6,6 +6,7 @@ add_executable(parmg
   bench/peers.cpp
   bench/synthetic_load.cpp
   demo_command.cpp
+  fog_command.cpp
   map_batch.cpp
   map_command.cpp
   progress.cpp
@@ -16,7 +17,7 @@ add_executable(parmg
   report.cpp
 )
 parmg_target_defaults(parmg)
-target_link_libraries(parmg PRIVATE parmg::pipeline parmg::sim CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+target_link_libraries(parmg PRIVATE parmg::pipeline parmg::sim parmg::lidar CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
                                     octomap mrpt::maps mrpt::obs mrpt::poses)
 target_include_directories(parmg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The bench loads the reference model as the application does.

@@ -42,5 +42,6 @@ Action RegisterBench(CLI::App& app);
 Action RegisterMap(CLI::App& app);
 Action RegisterSimulate(CLI::App& app);
 Action RegisterPlugins(CLI::App& app);
+Action RegisterFog(CLI::App& app);
 
 }  // namespace parmg::cli

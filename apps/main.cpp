@@ -68,6 +68,7 @@ int main(int argc, char** argv) {
   add(&parmg::cli::RegisterBench);
   add(&parmg::cli::RegisterSimulate);
   add(&parmg::cli::RegisterPlugins);
+  add(&parmg::cli::RegisterFog);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

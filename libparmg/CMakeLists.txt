@@ -76,6 +76,7 @@ add_library(parmg_io
   src/io/ground_truth.cpp
   src/io/map_exports.cpp
   src/io/derived_root.cpp
+  src/io/lidar_bev.cpp
   src/io/lidar_pcd_bin.cpp
   src/io/map_writers.cpp
   src/io/nuscenes_dataset.cpp
@@ -122,6 +123,8 @@ target_compile_definitions(parmg_pipeline PRIVATE PARMG_VERSION="${PROJECT_VERSI
 # synthetic fog. On top of pipeline (the scenes' radar cycles, the mapper's configuration); PCL for
 # the clouds' transforms and concatenation, private.
 add_library(parmg_lidar
+  src/lidar/fog.cpp
+  src/lidar/fog_root.cpp
   src/lidar/fusion.cpp
 )
 add_library(parmg::lidar ALIAS parmg_lidar)
