@@ -62,7 +62,7 @@ endif()
 # Integration tests: the parmg command line, run as a user would.
 if(PARMG_BUILD_APPS)
   add_executable(parmg_cli_tests integration/cli_bench_test.cpp integration/cli_inspect_test.cpp integration/cli_map_test.cpp integration/cli_simulate_test.cpp integration/cli_plugins_test.cpp integration/cli_config_test.cpp
-                                 integration/cli_determinism_test.cpp integration/cli_rerun_test.cpp integration/cli_shard_test.cpp integration/cli_support.cpp)
+                                 integration/cli_determinism_test.cpp integration/cli_rerun_test.cpp integration/cli_shard_test.cpp integration/cli_fog_test.cpp integration/cli_support.cpp)
   parmg_target_defaults(parmg_cli_tests)
   # parmg::core: which SIMD levels this build and CPU have (the determinism test runs each).
   target_link_libraries(parmg_cli_tests PRIVATE parmg_test_support parmg::core GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)
@@ -91,6 +91,11 @@ if(PARMG_BUILD_APPS)
            COMMAND "${PROJECT_SOURCE_DIR}/tools/run-python-test" "${CMAKE_CURRENT_SOURCE_DIR}/python/test_sim_devkit.py"
                    "$<TARGET_FILE:parmg>")
   set_tests_properties(sim_devkit_crosscheck PROPERTIES LABELS crosscheck)
+  # The foggy dataroots of parmg fog read by the official devkit.
+  add_test(NAME fog_devkit_crosscheck
+           COMMAND "${PROJECT_SOURCE_DIR}/tools/run-python-test" "${CMAKE_CURRENT_SOURCE_DIR}/python/test_fog_devkit.py"
+                   "$<TARGET_FILE:parmg>")
+  set_tests_properties(fog_devkit_crosscheck PROPERTIES LABELS crosscheck)
   # The demo's animation, PNGs and ground truth read by PyAV (FFmpeg) and Pillow.
   add_test(NAME demo_outputs_crosscheck
            COMMAND "${PROJECT_SOURCE_DIR}/tools/run-python-test" "${CMAKE_CURRENT_SOURCE_DIR}/python/test_demo_outputs.py"
