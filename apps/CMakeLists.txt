@@ -6,6 +6,7 @@ add_executable(parmg
   bench/peers.cpp
   bench/synthetic_load.cpp
   demo_command.cpp
+  fog_bench.cpp
   fog_command.cpp
   map_batch.cpp
   map_command.cpp

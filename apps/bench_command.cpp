@@ -21,6 +21,7 @@
 #include "bench/peers.hpp"
 #include "bench/synthetic_load.hpp"
 #include "commands.hpp"
+#include "fog_bench.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
 #include "pipeline_bench.hpp"
@@ -116,6 +117,7 @@ struct BenchOptions {
   std::uint32_t seed = 1;
   bool quality = false;
   bool pipeline = false;
+  bool fog = false;
   int scenes = 1;
   QualityOptions q;
 };
@@ -134,6 +136,9 @@ CLI::Option* AddBenchOptions(CLI::App* sub, BenchOptions& opt) {
   sub->add_flag("--pipeline", opt.pipeline,
                 "Time parmg map end to end on a simulated scene (--duration, default 20 s; --resolution, default "
                 "0.125 m): scans/s, the stages, peak RSS, and OctoMap and MRPT fed the same sweeps");
+  sub->add_flag("--fog", opt.fog,
+                "Time parmg fog's per-file work (read, fog, write) on simulated LIDAR_TOP sweeps, one core "
+                "(--duration, default 10 s of sweeps)");
   sub->add_flag("--quality", opt.quality,
                 "Compare configurations on simulated scenes against their visible ground truth instead of timing");
   sub->add_option("--seeds", opt.q.seeds, "With --quality: simulator seeds, e.g. 101-108 or 1,4,7-9")
@@ -312,8 +317,18 @@ Action RegisterBench(CLI::App& app) {
   CLI::Option* resolution = AddBenchOptions(sub, *opt);
   CLI::Option* jobs = sub->get_option("--jobs");
 
-  return [opt, resolution, jobs]() {
+  CLI::Option* duration = sub->get_option("--duration");
+
+  return [opt, resolution, jobs, duration]() {
     if (opt->quality && opt->pipeline) throw InputError("--quality and --pipeline: one bench at a time");
+    if (opt->fog) {
+      if (opt->quality || opt->pipeline) throw InputError("--fog: one bench at a time");
+      FogBenchOptions f;
+      if (duration->count() > 0) f.duration_s = opt->q.duration_s;
+      f.seed = opt->seed;
+      PrintFogBench(RunFogBench(f), f, std::cout);
+      return 0;
+    }
     if (opt->pipeline) {
       PipelineOptions p;
       if (resolution->count() > 0) p.resolution_m = opt->resolution_m;
