@@ -4,6 +4,7 @@
 #include <chrono>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -78,12 +79,18 @@ Action RegisterFog(CLI::App& app) {
     lidar::FogRootProgress callbacks;
     callbacks.file = [&](std::size_t done, std::size_t files) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      progress.Status("fog", done, files, s > 0 ? static_cast<double>(done) / s : 0.0);
+      if (!progress.tty) return;
+      const double rate = s > 0 ? static_cast<double>(done) / s : 0.0;
+      const std::lock_guard<std::mutex> lock(progress.mutex);
+      std::cerr << fmt::format("\r\033[Kfog: {}/{} LiDAR sweeps, {:.0f} sweeps/s, ETA {:.0f} s", done, files, rate,
+                               rate > 0 ? static_cast<double>(files - done) / rate : 0.0)
+                << std::flush;
     };
     callbacks.scene = [&](const std::string& scene, std::size_t files) {
       progress.Line(fmt::format("{}: {} LiDAR sweeps fogged at {} densities", scene, files, o.betas.size()));
     };
     const lidar::FogRootReport r = lidar::FogDataroot(o, callbacks);
+    if (progress.tty) std::cerr << "\r\033[K" << std::flush;  // the status line goes
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     std::cout << fmt::format("{:>8} {:>10} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>8}\n", "beta", "visibility",
