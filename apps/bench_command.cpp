@@ -142,7 +142,7 @@ CLI::Option* AddBenchOptions(CLI::App* sub, BenchOptions& opt) {
                 "Compare configurations on simulated scenes against their visible ground truth instead of timing");
   sub->add_option("--seeds", opt.q.seeds, "With --quality: simulator seeds, e.g. 101-108 or 1,4,7-9")
       ->capture_default_str();
-  sub->add_option("--duration", opt.q.duration_s, "With --quality or --pipeline: seconds per simulated scene")
+  sub->add_option("--duration", opt.q.duration_s, "With --quality, --pipeline or --lidar: seconds per simulated scene")
       ->capture_default_str();
   sub->add_option("--set", opt.q.sets,
                   "Override a config key: --set filter.max_range_m=40 (repeatable; keys in docs/config.md); with "

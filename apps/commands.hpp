@@ -43,5 +43,6 @@ Action RegisterMap(CLI::App& app);
 Action RegisterSimulate(CLI::App& app);
 Action RegisterPlugins(CLI::App& app);
 Action RegisterFuse(CLI::App& app);
+Action RegisterFog(CLI::App& app);
 
 }  // namespace parmg::cli

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "fog_bench.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
 #include "parmg/lidar/fusion.hpp"
@@ -95,6 +96,20 @@ int RunLidarBench(const LidarBenchOptions& o) {
   for (const Stage& s : FusionStages()) stages[s.name] = scene.timings.*s.field / sweeps * 1e3;
   fusion["stages_ms_per_sweep"] = stages;
   doc["fusion"] = fusion;
+  // The fog: parmg fog's per-file work (read, fog at the thesis's lightest beta, write), its own
+  // simulated scene of the same length and seed.
+  FogBenchOptions fo;
+  fo.duration_s = o.duration_s;
+  fo.seed = o.seed;
+  const FogBenchResult fog = RunFogBench(fo);
+  doc["fog"] = {{"beta", fo.beta},
+                {"intensity", lidar::FogIntensityName(fo.intensity)},
+                {"passes", fo.passes},
+                {"frames", fog.frames},
+                {"points_per_frame", fog.points_per_frame},
+                {"frames_per_s", fog.frames_per_s},
+                {"stages_ms_per_frame", {{"read", fog.read_ms}, {"fog", fog.fog_ms}, {"write", fog.write_ms}}},
+                {"total_ms_per_frame", fog.total_ms}};
   if (o.json) {
     std::cout << doc.dump(2) << "\n";
     return 0;
@@ -109,7 +124,8 @@ int RunLidarBench(const LidarBenchOptions& o) {
       o.resolution_m, sweeps / best.total_s, best.total_s, sweeps / scene.timings.total, radar_points / sweeps);
   std::cout << "  ms a sweep:";
   for (const Stage& s : FusionStages()) std::cout << fmt::format(" {} {:.3f}", s.name, stages[s.name].get<double>());
-  std::cout << "\n";
+  std::cout << "\n\n";
+  PrintFogBench(fog, fo, std::cout);
   return 0;
 }
 

@@ -185,6 +185,9 @@ TEST(CliBench, LidarPrintsSweepsPerSecondByStage) {
   for (const auto& [name, ms] : doc["fusion"]["stages_ms_per_sweep"].items()) stages += ms.get<double>();
   // The stages add up to the scene's time a sweep.
   EXPECT_NEAR(stages, 1e3 / doc["fusion"]["scene_sweeps_per_s"].get<double>(), 1e-3);
+  EXPECT_EQ(doc["fog"]["frames"], 40);
+  EXPECT_GT(doc["fog"]["frames_per_s"].get<double>(), 0.0);
+  EXPECT_LE(doc["fog"]["stages_ms_per_frame"]["fog"].get<double>(), doc["fog"]["total_ms_per_frame"].get<double>());
   EXPECT_TRUE(std::filesystem::is_empty(tmp.path())) << "the bench left its scratch folder";
   for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{
            {"--duration 0", "--duration: must lie in [1, 600] s for --lidar"},
