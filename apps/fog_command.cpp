@@ -71,7 +71,7 @@ Action RegisterFog(CLI::App& app) {
     o.model.seed = opt->seed;
     o.model.intensity = lidar::ParseFogIntensity(opt->intensity, "--intensity");
     o.model.randomize_beta = !opt->fixed_beta;
-    o.pictures = lidar::ParseFogPictures(opt->bev, "--bev");
+    o.pictures = lidar::ParseKeyFramePictures(opt->bev, "--bev");
     o.jobs = opt->jobs;
 
     Progress progress;

@@ -26,6 +26,7 @@ struct FuseOptions {
   std::string sync = "causal";
   std::string intensity = "quantile";
   std::vector<float> band = {0.45F, 0.55F};
+  std::string bev = "middle";
   lidar::MapPointOptions points;
 };
 
@@ -64,6 +65,10 @@ Action RegisterFuse(CLI::App& app) {
                   "median: the sweep's median intensity")
       ->capture_default_str()
       ->check(CLI::IsMember({"quantile", "median"}));
+  sub->add_option("--bev", opt->bev,
+                  "Bird's-eye PNGs of fused key frames in parmg_fusion/<scene>/: none, middle (each scene's middle "
+                  "key frame) or all")
+      ->capture_default_str();
   return [opt]() {
     const ConfigFile config = LoadConfig(opt->config, opt->sets);
     lidar::FuseRootRequest r;
@@ -78,6 +83,7 @@ Action RegisterFuse(CLI::App& app) {
     r.points.band_high = opt->band.at(1);
     r.points.intensity = opt->intensity == "median" ? lidar::IntensityRule::kMedian : lidar::IntensityRule::kQuantile;
     r.jobs = opt->jobs;
+    r.pictures = lidar::ParseKeyFramePictures(opt->bev, "--bev");
     ConfigFile recorded = config;
     recorded.mapper.resolution_m = r.points.resolution_m;
     r.config_json = EffectiveConfigJson(recorded);

@@ -81,6 +81,14 @@ class CliFuse : public ::testing::Test {
 };
 TempDir* CliFuse::sim_dir_ = nullptr;
 
+std::vector<fs::path> FusionPictures(const fs::path& root) {
+  std::vector<fs::path> pngs;
+  for (const fs::path& f : Files(root / "parmg_fusion")) {
+    if (f.extension() == ".png") pngs.push_back(f);
+  }
+  return pngs;
+}
+
 TEST_F(CliFuse, EveryLidarSweepGetsTheMapAndEverythingElseIsShared) {
   const CommandResult r = RunParmg("fuse " + Q(Sim()) + " --out " + Q(dir_ / "fused") + " --jobs 2");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -94,7 +102,9 @@ TEST_F(CliFuse, EveryLidarSweepGetsTheMapAndEverythingElseIsShared) {
     const bool lidar = f.string().find("LIDAR_TOP") != std::string::npos;
     EXPECT_EQ(Inode(dir_ / "fused" / f) == Inode(Sim() / f), !lidar) << f;
   }
-  EXPECT_EQ(out_files.size(), in_files.size() + 3);  // fusion.json and the two alignment.csv
+  // fusion.json, the two alignment.csv and each scene's middle key frame as a PNG.
+  EXPECT_EQ(out_files.size(), in_files.size() + 5);
+  ASSERT_EQ(FusionPictures(dir_ / "fused").size(), 2U);
   const std::vector<fs::path> lidar = LidarFiles(Sim());
   ASSERT_EQ(lidar.size(), 120U);
   std::size_t with_radar = 0;
@@ -179,6 +189,35 @@ TEST_F(CliFuse, TheNearestRuleIsOffByTheMotionSinceTheNearestScan) {
   ASSERT_EQ(fusion["scenes"].size(), 1U);
 }
 
+// Fusion reads whatever LiDAR the root holds: a foggy root gives the foggy LR-fused set, the fog's
+// points first (their intensities attenuated, no longer whole numbers) and the map's after them.
+TEST_F(CliFuse, AFoggyRootGivesTheFoggyFusedSet) {
+  ASSERT_EQ(RunParmg("fog " + Q(Sim()) + " --out " + Q(dir_ / "foggy") + " --beta 0.1 --bev none").exit_code, 0);
+  const CommandResult r =
+      RunParmg("fuse " + Q(dir_ / "foggy" / "beta_0.1") + " --out " + Q(dir_ / "ff") + " --bev none");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(FusionPictures(dir_ / "ff").empty());
+  std::size_t fewer = 0;
+  for (const fs::path& f : LidarFiles(Sim())) {
+    const std::string clear = Slurp(Sim() / f);
+    const std::string foggy = Slurp(dir_ / "foggy" / "beta_0.1" / f);
+    const std::string fused = Slurp(dir_ / "ff" / f);
+    ASSERT_GT(fused.size(), foggy.size() - 1) << f;
+    EXPECT_EQ(fused.compare(0, foggy.size(), foggy), 0) << f;
+    fewer += foggy.size() < clear.size() ? 1 : 0;
+  }
+  EXPECT_EQ(fewer, 120U);  // the fog took points from every sweep
+  // The radar sees through the fog: the same map, so the same number of points as the clear set's.
+  ASSERT_EQ(RunParmg("fuse " + Q(Sim()) + " --out " + Q(dir_ / "clear") + " --bev none").exit_code, 0);
+  const auto foggy_rows = ReadCsv(dir_ / "ff" / "parmg_fusion" / "scene-0001" / "alignment.csv");
+  const auto clear_rows = ReadCsv(dir_ / "clear" / "parmg_fusion" / "scene-0001" / "alignment.csv");
+  ASSERT_EQ(foggy_rows.size(), clear_rows.size());
+  for (std::size_t i = 0; i < foggy_rows.size(); ++i) {
+    EXPECT_EQ(foggy_rows[i].at("radar_points"), clear_rows[i].at("radar_points"));
+    EXPECT_LT(std::stoi(foggy_rows[i].at("lidar_points")), std::stoi(clear_rows[i].at("lidar_points")));
+  }
+}
+
 TEST_F(CliFuse, BadInputIsOneLineAndWritesNothing) {
   const auto expect_refused = [&](const std::string& args, const std::string& needle, const fs::path& not_made) {
     const CommandResult r = RunParmg("fuse " + args);
@@ -205,6 +244,7 @@ TEST_F(CliFuse, BadInputIsOneLineAndWritesNothing) {
   expect_refused(Q(Sim()) + " --out " + Q(out) + " --downsample 0", "--downsample 0", out);
   expect_refused(Q(Sim()) + " --out " + Q(out) + " --resolution -1", "--resolution -1", out);
   expect_refused(Q(Sim()) + " --out " + Q(out) + " --scene scene-9", "no scene named 'scene-9'", out);
+  expect_refused(Q(Sim()) + " --out " + Q(out) + " --bev some", "--bev some: must be none, middle", out);
   // CLI11's own check (its message, then its hint to run --help).
   const CommandResult sync = RunParmg("fuse " + Q(Sim()) + " --out " + Q(out) + " --sync soon");
   EXPECT_NE(sync.exit_code, 0);

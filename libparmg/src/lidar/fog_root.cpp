@@ -91,10 +91,10 @@ Json StatsJson(const FogRootBeta& b, const FogOptions& model) {
 
 }  // namespace
 
-FogPictures ParseFogPictures(const std::string& name, const std::string& what) {
-  if (name == "none") return FogPictures::kNone;
-  if (name == "middle") return FogPictures::kMiddle;
-  if (name == "all") return FogPictures::kAll;
+KeyFramePictures ParseKeyFramePictures(const std::string& name, const std::string& what) {
+  if (name == "none") return KeyFramePictures::kNone;
+  if (name == "middle") return KeyFramePictures::kMiddle;
+  if (name == "all") return KeyFramePictures::kAll;
   throw InputError(what + " " + name + ": must be none, middle (each scene's middle key frame) or all");
 }
 
@@ -272,7 +272,7 @@ FogRootReport FogDataroot(const FogRootOptions& options, const FogRootProgress& 
     }
 
     // The pictures: the clear sweep and each beta's, side by side.
-    if (options.pictures != FogPictures::kNone) {
+    if (options.pictures != KeyFramePictures::kNone) {
       LidarBevStyle style;
       style.pixels = 640;
       style.half_width_m = 50.0;
@@ -285,7 +285,7 @@ FogRootReport FogDataroot(const FogRootOptions& options, const FogRootProgress& 
           if (sweep.channel == "LIDAR_TOP" && sweep.key_frame) keys.push_back(&sweep);
         }
         if (keys.empty()) continue;
-        if (options.pictures == FogPictures::kMiddle) keys = {keys[keys.size() / 2]};
+        if (options.pictures == KeyFramePictures::kMiddle) keys = {keys[keys.size() / 2]};
         for (const NuScenesSweep* key : keys) {
           std::vector<const std::vector<LidarPoint>*> shown;
           std::vector<std::string> captions;

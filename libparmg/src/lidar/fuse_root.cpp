@@ -12,6 +12,7 @@
 
 #include "parmg/core/error.hpp"
 #include "parmg/io/derived_root.hpp"
+#include "parmg/io/lidar_bev.hpp"
 #include "parmg/io/map_writers.hpp"
 #include "parmg/lidar/fusion.hpp"
 
@@ -62,6 +63,31 @@ Json SceneJson(const SceneFusion& f) {
   return j;
 }
 
+// The bird's-eye PNGs of a fused scene's chosen key frames, read back from what was written.
+std::vector<fs::path> Pictures(const SceneFusion& f, const std::vector<NuScenesSweep>& sweeps, const fs::path& root,
+                               const FuseRootRequest& r) {
+  std::vector<fs::path> written;
+  if (r.pictures == KeyFramePictures::kNone) return written;
+  std::vector<std::size_t> keys;
+  for (std::size_t i = 0; i < sweeps.size(); ++i) {
+    if (sweeps[i].key_frame) keys.push_back(i);
+  }
+  if (keys.empty()) return written;
+  if (r.pictures == KeyFramePictures::kMiddle) keys = {keys[keys.size() / 2]};
+  std::vector<LidarPoint> points;
+  for (const std::size_t i : keys) {
+    const NuScenesSweep& sweep = sweeps[i];
+    ReadLidarPcdBin(root / sweep.filename, points);
+    LidarBevStyle style;
+    style.caption = fmt::format("{} fused ({} sync, {:.2g} m blocks)", f.scene, SyncName(r.sync),
+                                r.points.resolution_m * r.points.downsample);
+    const fs::path picture = fs::path("parmg_fusion") / f.scene / (sweep.token + ".png");
+    WriteLidarBevPng(root / picture, points, style);
+    written.push_back(picture);
+  }
+  return written;
+}
+
 }  // namespace
 
 FuseRootResult FuseDataroot(const FuseRootRequest& r) {
@@ -107,6 +133,7 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
   result.shared_files = mirror.linked + mirror.copied + mirror.symlinks;
 
   std::vector<std::optional<SceneFusion>> fused(names.size());
+  std::vector<std::vector<fs::path>> pictures(names.size());
   std::vector<std::string> errors(names.size());
   std::mutex lines;
   std::atomic<std::size_t> next{0};
@@ -134,6 +161,7 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
         const fs::path dir = root / "parmg_fusion" / names[k];
         fs::create_directories(dir, ec);
         WriteFileAtomically(dir / "alignment.csv", [&](std::ostream& o) { o << AlignmentCsv(f); });
+        pictures[k] = Pictures(f, lidar[k], root, r);
         double dt_max = 0.0, offset_max = 0.0;
         for (const FrameAlignment& a : f.frames) {
           dt_max = std::max(dt_max, std::abs(a.nearest_dt_ms));
@@ -177,6 +205,11 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
   for (std::size_t k = 0; k < names.size(); ++k) {
     if (fused[k]) {
       doc["scenes"].push_back(SceneJson(*fused[k]));
+      doc["scenes"].back()["pictures"] = Json::array();
+      for (const fs::path& p : pictures[k]) {
+        doc["scenes"].back()["pictures"].push_back(p.string());
+        result.pictures.push_back(p);
+      }
       result.scenes.push_back(std::move(*fused[k]));
     } else {
       doc["failed"].push_back({{"scene", names[k]}, {"error", errors[k]}});

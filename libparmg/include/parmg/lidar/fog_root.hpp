@@ -21,14 +21,15 @@ inline const std::vector<double> kThesisBetas = {0.05, 0.067, 0.084, 0.1};
 /// The output's marker and summary, relative to the output folder.
 inline constexpr const char* kFogMarker = "parmg_fog.json";
 
-/// Bird's-eye pictures written into `<out>/parmg_fog/`.
-enum class FogPictures {
+/// Which key frames get bird's-eye pictures (`parmg fog` into `<out>/parmg_fog/`, `parmg fuse`
+/// into `<out>/parmg_fusion/<scene>/`).
+enum class KeyFramePictures {
   kNone,
-  kMiddle,  ///< each scene's middle key frame: clear and every beta side by side
+  kMiddle,  ///< each scene's middle key frame (fog: clear and every beta side by side)
   kAll,     ///< every key frame
 };
 /// "none", "middle" or "all"; InputError naming 'what' and the value otherwise.
-FogPictures ParseFogPictures(const std::string& name, const std::string& what);
+KeyFramePictures ParseKeyFramePictures(const std::string& name, const std::string& what);
 
 /// Parses "0.05,0.067": numbers > 0, no duplicates, at least one; InputError naming 'what' and the
 /// value for an empty list or item, a value that is not a number, <= 0, not finite or given twice.
@@ -44,7 +45,7 @@ struct FogRootOptions {
   std::vector<std::string> scenes;  ///< empty: every scene
   FogOptions model;                 ///< beta is taken from 'betas'
   int jobs = 1;                     ///< files fogged in parallel; the output does not depend on it
-  FogPictures pictures = FogPictures::kMiddle;
+  KeyFramePictures pictures = KeyFramePictures::kMiddle;
 };
 
 /// One beta's output.

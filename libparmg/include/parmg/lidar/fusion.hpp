@@ -19,6 +19,7 @@
 #include "parmg/io/config_file.hpp"
 #include "parmg/io/lidar_pcd_bin.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
+#include "parmg/lidar/fog_root.hpp"
 #include "parmg/pipeline/scene_run.hpp"
 
 namespace parmg::lidar {
@@ -151,6 +152,9 @@ struct FuseRootRequest {
   SyncRule sync = SyncRule::kCausal;
   MapPointOptions points;
   int jobs = 1;
+  /// Bird's-eye PNGs of fused key frames, `parmg_fusion/<scene>/<token>.png`: LiDAR by intensity,
+  /// the radar points marked, the ego vehicle.
+  KeyFramePictures pictures = KeyFramePictures::kMiddle;
   nlohmann::ordered_json config_json;  ///< what fusion.json records as the configuration
   /// A line for people (a scene done or failed); called from the scenes' threads, one at a time.
   std::function<void(const std::string& line)> on_line;
@@ -162,6 +166,7 @@ struct FuseRootResult {
   std::vector<SceneFusion> scenes;                          ///< fused, in the order of the scenes asked
   std::vector<std::pair<std::string, std::string>> failed;  ///< scene, its one-line error
   std::size_t shared_files = 0;                             ///< files linked or copied from the input
+  std::vector<std::filesystem::path> pictures;              ///< the PNGs written, relative to the output
   double total_s = 0.0;
 };
 
