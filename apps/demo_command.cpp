@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,8 +16,12 @@
 #include "commands.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
+#include "parmg/io/lidar_bev.hpp"
+#include "parmg/io/lidar_pcd_bin.hpp"
 #include "parmg/io/map_writers.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
+#include "parmg/lidar/fog.hpp"
+#include "parmg/lidar/fusion.hpp"
 #include "parmg/pipeline/scene_run.hpp"
 #include "parmg/sim/simulate.hpp"
 #include "progress.hpp"
@@ -115,6 +120,75 @@ void PrintResults(const DemoRun& run, const SceneSummary& s, const SceneSummary&
       "summary.json, final.png, final.pcd, final.bt, final.ot, final.gridmap.gz, compare.png (the three final maps),\n"
       "thesis/, line_of_sight/; the simulated nuScenes dataset in {}\n",
       run.out.string(), s.counts.frames, video_frames, run.dataset.string());
+}
+
+// What the LiDAR half of the demo made (thesis 5.4): the fused scene and its pictures.
+struct LidarDemo {
+  std::size_t sweeps = 0;
+  double radar_points_mean = 0.0, sweeps_per_s = 0.0;
+  std::size_t frame_lidar = 0, frame_radar = 0;
+  std::vector<std::size_t> foggy_points;  // the frame's LiDAR points at each beta
+};
+
+// Fuses the scene as `parmg fuse` does into <out>/fused, draws its middle key frame
+// (fused_frame.png), and that frame's LiDAR clear and at the thesis's four fog densities
+// (foggy_frames.png, figure 5.12); the radar's points go through the fog untouched.
+LidarDemo FuseAndFog(const fs::path& dataset, const fs::path& out, const ConfigFile& config,
+                     const std::shared_ptr<const SensorModel>& model, const std::string& scene_name,
+                     const std::string& version) {
+  lidar::FuseRootRequest r;
+  r.input = dataset;
+  r.out = out / "fused";
+  r.version = version;
+  r.config = &config;
+  r.config_model = model;
+  r.pictures = lidar::KeyFramePictures::kNone;
+  ConfigFile recorded = config;
+  recorded.mapper.resolution_m = r.points.resolution_m;
+  r.config_json = EffectiveConfigJson(recorded);
+  const lidar::FuseRootResult fused = lidar::FuseDataroot(r);
+  if (!fused.failed.empty()) throw InputError("fusing the demo's scene: " + fused.failed.front().second);
+  const lidar::SceneFusion& f = fused.scenes.at(0);
+  LidarDemo d;
+  d.sweeps = f.frames.size();
+  for (const lidar::FrameAlignment& a : f.frames) d.radar_points_mean += static_cast<double>(a.radar_points);
+  d.radar_points_mean /= static_cast<double>(std::max<std::size_t>(1, d.sweeps));
+  d.sweeps_per_s = static_cast<double>(d.sweeps) / f.timings.total;
+
+  const NuScenesDataset data(dataset, version);
+  std::vector<NuScenesSweep> keys;
+  for (const NuScenesSweep& s : data.Scene(scene_name, "LIDAR_TOP").sweeps) {
+    if (s.key_frame) keys.push_back(s);
+  }
+  const NuScenesSweep& key = keys.at(keys.size() / 2);
+  const std::vector<LidarPoint> fused_points = ReadLidarPcdBin(r.out / key.filename);
+  const std::vector<LidarPoint> clear = ReadLidarPcdBin(key.file);
+  d.frame_lidar = clear.size();
+  d.frame_radar = fused_points.size() - clear.size();
+  LidarBevStyle style;
+  style.caption = fmt::format("{} fused, middle key frame ({:.2g} m blocks, causal sync)", scene_name,
+                              r.points.resolution_m * r.points.downsample);
+  WriteLidarBevPng(out / "fused_frame.png", fused_points, style);
+
+  const std::vector<double> betas = {0.05, 0.067, 0.084, 0.1};
+  std::vector<std::vector<LidarPoint>> foggy(betas.size());
+  std::vector<const std::vector<LidarPoint>*> shown = {&clear};
+  std::vector<std::string> captions = {"clear"};
+  for (std::size_t k = 0; k < betas.size(); ++k) {
+    lidar::FogOptions fog;
+    fog.beta = betas[k];
+    lidar::Fogger fogger(fog);
+    lidar::FogStats stats;
+    fogger.Apply(clear, key.file.filename().string(), foggy[k], stats);
+    d.foggy_points.push_back(foggy[k].size());
+    shown.push_back(&foggy[k]);
+    captions.push_back(fmt::format("beta {} /m (visibility {:.1f} m)", betas[k], lidar::ThesisVisibility(betas[k])));
+  }
+  LidarBevStyle fog_style;
+  fog_style.pixels = 480;
+  fog_style.intensity_label = "intensity (raw 0..255)";
+  WriteLidarBevMontage(out / "foggy_frames.png", shown, captions, fog_style);
+  return d;
 }
 
 }  // namespace
@@ -219,11 +293,26 @@ Action RegisterDemo(CLI::App& app) {
     }
     WritePngSideBySide(out / "compare.png", {&final_default, &others[0].final_view, &others[1].final_view},
                        {"PARMG default", "thesis (penetrating)", "line of sight"});
+    std::optional<LidarDemo> lidar_demo;
+    if (opt->lidar) {
+      std::cerr << "fusing the radar map into the LiDAR sweeps, and fog on a key frame ...\n";
+      lidar_demo = FuseAndFog(dataset, out, config, model, scene.name, so.version);
+    }
     const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     // 3. What came out.
     PrintResults({*opt, scene, resolution_m, out, dataset}, s, others[0].summary, others[1].summary,
                  std::chrono::duration<double>(t_sim - t0).count(), total_s, video.frames());
+    if (lidar_demo) {
+      const LidarDemo& d = *lidar_demo;
+      fmt::print(
+          "\nLiDAR (thesis 5.4): {} LIDAR_TOP sweeps fused with the radar map ({:.0f} points of 0.3 m blocks a sweep, "
+          "{:.0f} sweeps/s) into {}/fused;\n"
+          "fused_frame.png: the middle key frame, {} LiDAR + {} radar points; foggy_frames.png: its LiDAR clear and "
+          "at beta 0.05 / 0.067 / 0.084 / 0.1 /m: {} -> {} / {} / {} / {} points\n",
+          d.sweeps, d.radar_points_mean, d.sweeps_per_s, out.string(), d.frame_lidar, d.frame_radar, d.frame_lidar,
+          d.foggy_points[0], d.foggy_points[1], d.foggy_points[2], d.foggy_points[3]);
+    }
     return 0;
   };
 }

@@ -2,6 +2,7 @@
 // `parmg simulate`, `parmg map` scored against the simulator's ground truth, and `parmg demo`.
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -178,6 +179,31 @@ TEST_F(CliSimulate, DemoWritesMapsAnimationMetricsAndExports) {
   const CommandResult bad = RunParmg("demo --out " + Q(d) + " --resolution 0");
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("--resolution 0"), std::string::npos) << bad.err;
+}
+
+// With LiDAR (the default): the scene fused as parmg fuse fuses it, a fused key frame and the same
+// key frame's LiDAR under the thesis's four fog densities.
+TEST_F(CliSimulate, DemoFusesTheRadarMapIntoTheLidarAndFogsAKeyFrame) {
+  const CommandResult r = RunParmg("demo --out " + Q(dir_ / "demo") + " --duration 2 --resolution 0.5");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("LiDAR (thesis 5.4): 40 LIDAR_TOP sweeps fused with the radar map"), std::string::npos) << r.out;
+  const fs::path d = dir_ / "demo";
+  for (const char* f : {"fused_frame.png", "foggy_frames.png", "fused/parmg_fusion/fusion.json",
+                        "fused/parmg_fusion/scene-0001/alignment.csv", "fused/v1.0-mini/sample_data.json"}) {
+    EXPECT_TRUE(fs::is_regular_file(d / f)) << f;
+  }
+  const auto fusion = nlohmann::json::parse(Slurp(d / "fused" / "parmg_fusion" / "fusion.json"));
+  EXPECT_EQ(fusion["scenes"][0]["lidar_sweeps"], 40);
+  // "a -> b / c / d / e points": fewer points survive denser fog.
+  const std::size_t at = r.out.find("/m: ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  std::stringstream counts(r.out.substr(at + 4));
+  long clear = 0, b1 = 0, b2 = 0, b3 = 0, b4 = 0;
+  std::string arrow, slash;
+  counts >> clear >> arrow >> b1 >> slash >> b2 >> slash >> b3 >> slash >> b4;
+  EXPECT_GT(clear, 10000) << r.out;
+  EXPECT_LT(b1, clear);
+  EXPECT_LE(b4, b1) << r.out;
 }
 
 }  // namespace

@@ -217,7 +217,7 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
     }
   }
   result.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  doc["total_s"] = result.total_s;
+  doc["timings"] = {{"total_s", result.total_s}};
   fs::create_directories(root / "parmg_fusion", ec);
   WriteFileAtomically(root / kMarker, [&](std::ostream& o) { o << doc.dump(2) << "\n"; });
   staged.Commit();
