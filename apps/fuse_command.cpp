@@ -49,7 +49,8 @@ Action RegisterFuse(CLI::App& app) {
       ->check(CLI::Range(1, 256));
   sub->add_option("--sync", opt->sync,
                   "causal: the map of every radar scan up to the LiDAR's time, at the LiDAR's pose; nearest: the "
-                  "thesis's rule, the map of the nearest radar scan (the earlier on a tie)")
+                  "thesis's rule, the map of the nearest radar sample (a RADAR_FRONT scan; the earlier on a tie), "
+                  "taken as the LiDAR's")
       ->capture_default_str()
       ->check(CLI::IsMember({"causal", "nearest"}));
   sub->add_option("--resolution", opt->points.resolution_m, "The radar map's cell [m] (the thesis: 0.15)")
