@@ -89,6 +89,9 @@ Action RegisterFog(CLI::App& app) {
     callbacks.scene = [&](const std::string& scene, std::size_t files) {
       progress.Line(fmt::format("{}: {} LiDAR sweeps fogged at {} densities", scene, files, o.betas.size()));
     };
+    callbacks.failed = [&](const std::string& scene, const std::string& error) {
+      progress.Line(fmt::format("parmg: error: scene {}: {}", scene, error));
+    };
     const lidar::FogRootReport r = lidar::FogDataroot(o, callbacks);
     if (progress.tty) std::cerr << "\r\033[K" << std::flush;  // the status line goes
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -111,10 +114,13 @@ Action RegisterFog(CLI::App& app) {
     }
     std::cout << fmt::format(
         "fogged {} LiDAR sweeps of {} scene(s) at {} densities ({} intensities, seed {}) into {} in {:.1f} s; "
-        "{} picture(s) in parmg_fog/\n",
+        "{} picture(s) in parmg_fog/{}\n",
         r.files, r.scenes.size(), r.betas.size(), lidar::FogIntensityName(o.model.intensity), o.model.seed, opt->out,
-        seconds, r.pictures.size());
-    return 0;
+        seconds, r.pictures.size(),
+        r.failed.empty() ? ""
+                         : fmt::format("; {} of {} scene(s) failed: their LIDAR_TOP files are left out",
+                                       r.failed.size(), r.failed.size() + r.scenes.size()));
+    return r.failed.empty() ? 0 : 1;
   };
 }
 

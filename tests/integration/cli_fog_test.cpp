@@ -2,8 +2,10 @@
 // `parmg fog`: the foggy dataroots' layout, byte-identical reruns, and bad input.
 #include <sys/stat.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -177,23 +179,7 @@ TEST_F(CliFog, BadInputIsOneLineAndWritesNothing) {
   expect_error("fog " + Q(Input()) + " --out " + Q(Input() / "foggy"), "lies inside the input");
   EXPECT_FALSE(fs::exists(Input() / "foggy"));
   expect_error("fog " + Q(dir_ / "nothing") + " --out " + Q(out), "no such dataroot");
-
-  // A truncated sweep: the error names it, and no output appears (the staged one is removed).
-  const fs::path copy = dir_ / "copy";
-  fs::copy(Input(), copy, fs::copy_options::recursive);
-  const std::vector<fs::path> sweeps = FilesUnder(copy / "sweeps" / "LIDAR_TOP");
-  ASSERT_GT(sweeps.size(), 30U);
-  const fs::path bad = sweeps[30];
-  fs::resize_file(bad, fs::file_size(bad) - 7);
-  const CommandResult r = RunParmg("fog " + Q(copy) + " --out " + Q(out) + " --jobs 2");
-  EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_NE(r.err.find(bad.string() + ": "), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("not a whole number of 20-byte points"), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
-  EXPECT_FALSE(fs::exists(out));
-  std::set<std::string> left;
-  for (const auto& e : fs::directory_iterator(dir_)) left.insert(e.path().filename().string());
-  EXPECT_EQ(left, std::set<std::string>{"copy"});
+  // (A bad or missing sweep fails its scene only: ABrokenOrMissingSweepFailsItsSceneOnly.)
 
   // A folder that is not an earlier output is not replaced.
   fs::create_directories(dir_ / "mine");
@@ -202,6 +188,129 @@ TEST_F(CliFog, BadInputIsOneLineAndWritesNothing) {
   EXPECT_EQ(mine.exit_code, 1);
   EXPECT_NE(mine.err.find("no parmg_fog.json"), std::string::npos) << mine.err;
   EXPECT_TRUE(fs::exists(dir_ / "mine" / "keep.txt"));
+}
+
+// The LiDAR files (samples and sweeps) of a scene of the simulated root, relative to it.
+std::vector<std::string> SceneLidar(const fs::path& root, const std::string& scene_number) {
+  std::vector<std::string> files;
+  for (const char* folder : {"samples", "sweeps"}) {
+    for (const fs::path& f : FilesUnder(root / folder / "LIDAR_TOP")) {
+      if (f.filename().string().find("-" + scene_number + "__") != std::string::npos)
+        files.push_back((fs::path(folder) / "LIDAR_TOP" / f.filename()).string());
+    }
+  }
+  return files;
+}
+
+// A truncated sweep fails its scene, and so does a missing one, each named; the failed scene's
+// LIDAR_TOP files are left out of every beta root, the good scene is fogged as in a clean run, and
+// the output is published (exit 1), listing the failure.
+TEST_F(CliFog, ABrokenOrMissingSweepFailsItsSceneOnly) {
+  const std::string args = " --beta 0.05,0.1 --seed 3";
+  // The good scene alone, from the clean root: what it must come out as.
+  const fs::path clean = dir_ / "clean";
+  const CommandResult c = RunParmg("fog " + Q(Input()) + " --out " + Q(clean) + args + " --scene scene-0001");
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  const nlohmann::json clean_summary = nlohmann::json::parse(Slurp(clean / "parmg_fog.json"));
+  const std::vector<std::string> good = SceneLidar(Input(), "0001"), bad = SceneLidar(Input(), "0002");
+  ASSERT_EQ(good.size(), 40U);
+  ASSERT_EQ(bad.size(), 40U);
+  // A sweep in the middle of scene-0002: files before it are written first, then removed.
+  std::vector<std::string> bad_sweeps;
+  for (const std::string& f : bad) {
+    if (f.rfind("sweeps/", 0) == 0) bad_sweeps.push_back(f);
+  }
+  ASSERT_GT(bad_sweeps.size(), 20U);
+
+  const fs::path copy = dir_ / "copy";
+  fs::copy(Input(), copy, fs::copy_options::recursive);
+  const auto check = [&](const std::string& broken, const std::string& jobs, const std::string& why) {
+    SCOPED_TRACE(broken + " " + why);
+    const fs::path out = dir_ / "out";
+    const CommandResult r = RunParmg("fog " + Q(copy) + " --out " + Q(out) + args + " --jobs " + jobs);
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    // One line naming the scene, the file and what is wrong with it.
+    const std::size_t at = r.err.find("parmg: error: scene scene-0002: " + (copy / broken).string() + ": ");
+    ASSERT_NE(at, std::string::npos) << r.err;
+    const std::string line = r.err.substr(at, r.err.find('\n', at) - at);
+    EXPECT_NE(line.find(why), std::string::npos) << line;
+    EXPECT_NE(r.err.find("scene-0001: 40 LiDAR sweeps fogged at 2 densities"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("scene-0002: 40 LiDAR sweeps fogged"), std::string::npos) << r.err;
+    EXPECT_NE(r.out.find("fogged 40 LiDAR sweeps of 1 scene(s) at 2 densities"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("; 1 of 2 scene(s) failed: their LIDAR_TOP files are left out"), std::string::npos) << r.out;
+    for (const char* beta : {"beta_0.05", "beta_0.1"}) {
+      // The good scene: as fogged on its own from the clean root, byte for byte.
+      for (const std::string& f : good) {
+        ASSERT_TRUE(fs::is_regular_file(out / beta / f)) << beta << "/" << f;
+        EXPECT_EQ(Slurp(out / beta / f), Slurp(clean / beta / f)) << beta << "/" << f;
+      }
+      // The bad scene: none of its LiDAR, not even what was fogged before the bad file.
+      for (const std::string& f : bad) EXPECT_FALSE(fs::exists(out / beta / f)) << beta << "/" << f;
+      // Nothing else in the LiDAR folders (no temporary files).
+      for (const char* folder : {"samples", "sweeps"}) {
+        for (const fs::path& f : FilesUnder(out / beta / folder / "LIDAR_TOP")) {
+          EXPECT_NE(f.filename().string().find("-0001__"), std::string::npos) << f;
+        }
+      }
+      // Its radar and tables are shared all the same.
+      EXPECT_EQ(Inode(out / beta / "v1.0-mini" / "scene.json"), Inode(copy / "v1.0-mini" / "scene.json"));
+    }
+    const nlohmann::json summary = nlohmann::json::parse(Slurp(out / "parmg_fog.json"));
+    EXPECT_EQ(summary["scenes"], nlohmann::json::array({"scene-0001"}));
+    ASSERT_EQ(summary["failed"].size(), 1U);
+    EXPECT_EQ(summary["failed"][0]["scene"], "scene-0002");
+    EXPECT_EQ("parmg: error: scene scene-0002: " + summary["failed"][0]["error"].get<std::string>(), line);
+    EXPECT_EQ(summary["lidar_files"], 40);
+    // The statistics are the good scene's only: those of the run on it alone.
+    EXPECT_EQ(summary["betas"], clean_summary["betas"]);
+    EXPECT_EQ(summary["key_frames"], clean_summary["key_frames"]);
+    // Pictures of the good scene only.
+    EXPECT_EQ(summary["pictures"], clean_summary["pictures"]);
+    ASSERT_EQ(FilesUnder(out / "parmg_fog").size(), 1U);
+    // Nothing left beside the output (no staging folder).
+    std::set<std::string> left;
+    for (const auto& e : fs::directory_iterator(dir_)) left.insert(e.path().filename().string());
+    EXPECT_EQ(left, (std::set<std::string>{"clean", "copy", "out"}));
+  };
+
+  // Truncated, two jobs.
+  const std::string broken = bad_sweeps[bad_sweeps.size() / 2];
+  const std::string intact = Slurp(copy / broken);
+  fs::resize_file(copy / broken, intact.size() - 7);
+  check(broken, "2", "not a whole number of 20-byte points");
+  // Not finite, two jobs (a rerun replaces the output).
+  {
+    std::string nan = intact;
+    const float value = std::numeric_limits<float>::quiet_NaN();
+    std::memcpy(&nan[20 * 5 + 4], &value, sizeof value);  // point 5's y
+    std::ofstream(copy / broken, std::ios::binary | std::ios::trunc) << nan;
+  }
+  check(broken, "2", "point 5 field y is NaN");
+  // Missing, one job.
+  std::ofstream(copy / broken, std::ios::binary | std::ios::trunc) << intact;
+  const std::string missing = bad_sweeps[3];
+  fs::remove(copy / missing);
+  check(missing, "1", "cannot open LiDAR sweep");
+
+  // Both scenes bad: the output is published all the same (as parmg fuse does), with no LiDAR.
+  fs::resize_file(copy / good.back(), fs::file_size(copy / good.back()) - 1);
+  const CommandResult all = RunParmg("fog " + Q(copy) + " --out " + Q(dir_ / "out") + args + " --jobs 2");
+  EXPECT_EQ(all.exit_code, 1) << all.err;
+  EXPECT_NE(all.err.find("parmg: error: scene scene-0001: " + (copy / good.back()).string() + ": "), std::string::npos)
+      << all.err;
+  EXPECT_NE(all.out.find("fogged 0 LiDAR sweeps of 0 scene(s)"), std::string::npos) << all.out;
+  EXPECT_NE(all.out.find("; 2 of 2 scene(s) failed"), std::string::npos) << all.out;
+  const nlohmann::json summary = nlohmann::json::parse(Slurp(dir_ / "out" / "parmg_fog.json"));
+  EXPECT_TRUE(summary["scenes"].empty());
+  ASSERT_EQ(summary["failed"].size(), 2U);
+  EXPECT_EQ(summary["failed"][0]["scene"], "scene-0001");
+  EXPECT_EQ(summary["failed"][1]["scene"], "scene-0002");
+  EXPECT_TRUE(summary["pictures"].empty());
+  for (const char* beta : {"beta_0.05", "beta_0.1"}) {
+    for (const char* folder : {"samples", "sweeps"}) {
+      EXPECT_TRUE(FilesUnder(dir_ / "out" / beta / folder / "LIDAR_TOP").empty()) << beta << "/" << folder;
+    }
+  }
 }
 
 }  // namespace

@@ -151,19 +151,19 @@ FogRootReport FogDataroot(const FogRootOptions& options, const FogRootProgress& 
   if (out.filename().empty()) out = out.parent_path();  // a trailing separator
   CheckDerivedRoot(input, out, kFogMarker);
   const NuScenesDataset dataset(input, options.version);
-  FogRootReport report;
-  report.scenes = options.scenes.empty() ? dataset.SceneNames() : options.scenes;
+  const std::vector<std::string> names = options.scenes.empty() ? dataset.SceneNames() : options.scenes;
   {
     std::set<std::string> seen;
-    for (const std::string& s : report.scenes) {
+    for (const std::string& s : names) {
       if (!seen.insert(s).second) throw InputError("--scene " + s + ": given twice");
     }
   }
   std::vector<NuScenesScene> scenes;
   std::vector<FileJob> jobs;
-  std::vector<std::size_t> scene_files(report.scenes.size(), 0);
-  for (std::size_t s = 0; s < report.scenes.size(); ++s) {
-    scenes.push_back(dataset.Scene(report.scenes[s], "LIDAR_TOP"));
+  std::vector<std::size_t> scene_files(names.size(), 0);
+  for (const std::string& name : names) {
+    // A missing file fails its scene when it is read, not the whole run.
+    scenes.push_back(dataset.Scene(name, "LIDAR_TOP", /*require_files=*/false));
   }
   std::set<fs::path> fogged;  // relative to the dataroot
   for (std::size_t s = 0; s < scenes.size(); ++s) {
@@ -180,7 +180,6 @@ FogRootReport FogDataroot(const FogRootOptions& options, const FogRootProgress& 
       }
       jobs.push_back(FileJob{s, &sweep, relative.filename().string()});
       ++scene_files[s];
-      if (sweep.key_frame) ++report.key_frames;
     }
   }
   if (jobs.empty()) {
@@ -188,8 +187,8 @@ FogRootReport FogDataroot(const FogRootOptions& options, const FogRootProgress& 
                      (options.scenes.empty() ? "any scene" : "the chosen scene(s)") + " of " + options.version +
                      " (nothing to fog)");
   }
-  report.files = jobs.size();
 
+  FogRootReport report;
   StagedFolder staged(out);
   const fs::path& root = staged.staging();
   try {
@@ -214,15 +213,111 @@ FogRootReport FogDataroot(const FogRootOptions& options, const FogRootProgress& 
     }
 
     // Every file read once and fogged at every beta; per-file statistics, summed in file order
-    // afterwards, so the sums do not depend on --jobs.
+    // afterwards over the scenes that did not fail, so the sums depend neither on --jobs nor on
+    // which scenes failed. A file that cannot be read, fogged or written fails its scene: the
+    // scene's files not yet started are skipped, and once its last file is done what it wrote
+    // goes, in every beta. Its error is that of its first failing file in file order (files are
+    // started in order, so every file before one that failed has been started and is waited for).
     const std::size_t nb = options.betas.size();
     std::vector<FogStats> per_file(jobs.size() * nb);
-    std::atomic<std::size_t> next{0}, done{0};
-    std::atomic<bool> failed{false};
-    std::mutex mutex;
-    std::size_t error_at = jobs.size();
-    std::string error;
-    std::vector<std::size_t> scene_left = scene_files;
+    struct SceneState {
+      std::size_t left = 0;  // files not yet done (or skipped)
+      bool failed = false;
+      std::size_t error_at = 0;  // the file (or jobs.size(): the pictures) the error is of
+      std::string error;
+      std::vector<fs::path> pictures;  // relative to root
+    };
+    std::vector<SceneState> state(names.size());
+    for (std::size_t s = 0; s < names.size(); ++s) state[s].left = scene_files[s];
+    std::vector<std::vector<std::size_t>> scene_jobs(names.size());
+    for (std::size_t i = 0; i < jobs.size(); ++i) scene_jobs[jobs[i].scene].push_back(i);
+    std::atomic<std::size_t> next{0};
+    std::size_t done = 0;
+    std::mutex mutex;   // guards state, done, fatal and the progress calls
+    std::string fatal;  // an error that is no scene's own: nothing is published
+    const auto fail = [&](std::size_t s, std::size_t at, const std::string& what) {  // under 'mutex'
+      SceneState& st = state[s];
+      if (!st.failed || at < st.error_at) {
+        st.error_at = at;
+        st.error = Replaced(what, root.string(), out.string());
+      }
+      st.failed = true;
+    };
+
+    LidarBevStyle style;
+    style.pixels = 640;
+    style.half_width_m = 50.0;
+    style.intensity_label = std::string("intensity 0..255 (fog model fed ") +
+                            (options.model.intensity == FogIntensity::kRaw ? "raw 0..255" : "unit I/255") + ")";
+    // The pictures of a scene whose files are all fogged: the clear sweep and each beta's, side by
+    // side. Each picture is listed before it is written, so a failure leaves nothing unlisted.
+    const auto pictures = [&](std::size_t s, std::vector<fs::path>& written) {
+      std::vector<const NuScenesSweep*> keys;
+      for (const std::size_t i : scene_jobs[s]) {
+        if (jobs[i].sweep->key_frame) keys.push_back(jobs[i].sweep);
+      }
+      if (keys.empty()) return;
+      if (options.pictures == KeyFramePictures::kMiddle) keys = {keys[keys.size() / 2]};
+      std::vector<std::vector<LidarPoint>> clouds(nb + 1);
+      for (const NuScenesSweep* key : keys) {
+        std::vector<const std::vector<LidarPoint>*> shown;
+        std::vector<std::string> captions;
+        ReadLidarPcdBin(key->file, clouds[0]);
+        shown.push_back(&clouds[0]);
+        captions.push_back(fmt::format("clear, {} t={}", names[s], key->stamp_us));
+        for (std::size_t k = 0; k < nb; ++k) {
+          ReadLidarPcdBin(root / report.betas[k].folder / fs::path(key->filename).lexically_normal(), clouds[k + 1]);
+          shown.push_back(&clouds[k + 1]);
+          captions.push_back(fmt::format("beta {} /m (visibility {:.1f} m), {}", options.betas[k],
+                                         ThesisVisibility(options.betas[k]),
+                                         FogIntensityName(options.model.intensity)));
+        }
+        const fs::path picture = fs::path("parmg_fog") / (names[s] + "_" + key->token + ".png");
+        std::error_code ec;
+        fs::create_directories(root / picture.parent_path(), ec);
+        if (ec) throw InputError((root / picture.parent_path()).string() + ": cannot create: " + ec.message());
+        written.push_back(picture);
+        WriteLidarBevMontage(root / picture, shown, captions, style);
+      }
+    };
+    // A scene whose files are all done (from the thread that did its last one; no other touches
+    // its state or its files any more).
+    const auto finish = [&](std::size_t s) {
+      SceneState& st = state[s];
+      if (!st.failed && options.pictures != KeyFramePictures::kNone) {
+        try {
+          pictures(s, st.pictures);
+        } catch (const std::exception& e) {
+          const std::lock_guard<std::mutex> lock(mutex);
+          fail(s, jobs.size(), e.what());
+        }
+      }
+      std::string cannot_remove;
+      if (st.failed) {
+        // No half scene: a loader fails on its missing files rather than reading clear LiDAR.
+        std::error_code ec;
+        for (const std::size_t i : scene_jobs[s]) {
+          for (const FogRootBeta& b : report.betas) {
+            const fs::path f = root / b.folder / fs::path(jobs[i].sweep->filename).lexically_normal();
+            if (!fs::remove(f, ec) && ec && cannot_remove.empty()) cannot_remove = f.string() + ": " + ec.message();
+          }
+        }
+        for (const fs::path& p : st.pictures) {
+          if (!fs::remove(root / p, ec) && ec && cannot_remove.empty())
+            cannot_remove = (root / p).string() + ": " + ec.message();
+        }
+        st.pictures.clear();
+      }
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (!cannot_remove.empty() && fatal.empty()) {
+        fatal = "scene " + names[s] + " failed (" + st.error + ") and its files cannot be removed: " + cannot_remove;
+      }
+      if (st.failed) {
+        if (progress.failed) progress.failed(names[s], st.error);
+      } else if (progress.scene) {
+        progress.scene(names[s], scene_files[s]);
+      }
+    };
     const auto work = [&]() {
       std::vector<Fogger> foggers;
       for (const double beta : options.betas) {
@@ -233,28 +328,33 @@ FogRootReport FogDataroot(const FogRootOptions& options, const FogRootProgress& 
       std::vector<LidarPoint> in, fog;
       for (;;) {
         const std::size_t i = next++;
-        if (i >= jobs.size() || failed) return;
+        if (i >= jobs.size()) return;
         const FileJob& job = jobs[i];
-        try {
-          ReadLidarPcdBin(job.sweep->file, in);
-          for (std::size_t k = 0; k < nb; ++k) {
-            foggers[k].Apply(in, job.name, fog, per_file[i * nb + k]);
-            WriteLidarPcdBin(root / report.betas[k].folder / fs::path(job.sweep->filename).lexically_normal(), fog);
-          }
-        } catch (const InputError& e) {
+        bool skipped = false;
+        {
           const std::lock_guard<std::mutex> lock(mutex);
-          if (i < error_at) {
-            error_at = i;
-            error = e.what();
-          }
-          failed = true;
-          return;
+          skipped = state[job.scene].failed;
         }
-        const std::size_t count = ++done;
-        const std::lock_guard<std::mutex> lock(mutex);
-        if (progress.file) progress.file(count, jobs.size());
-        if (--scene_left[job.scene] == 0 && progress.scene)
-          progress.scene(report.scenes[job.scene], scene_files[job.scene]);
+        if (!skipped) {
+          try {
+            ReadLidarPcdBin(job.sweep->file, in);
+            for (std::size_t k = 0; k < nb; ++k) {
+              foggers[k].Apply(in, job.name, fog, per_file[i * nb + k]);
+              WriteLidarPcdBin(root / report.betas[k].folder / fs::path(job.sweep->filename).lexically_normal(), fog);
+            }
+          } catch (const std::exception& e) {
+            const std::lock_guard<std::mutex> lock(mutex);
+            fail(job.scene, i, e.what());
+          }
+        }
+        bool last = false;
+        {
+          const std::lock_guard<std::mutex> lock(mutex);
+          ++done;
+          if (progress.file) progress.file(done, jobs.size());
+          last = --state[job.scene].left == 0;
+        }
+        if (last) finish(job.scene);
       }
     };
     const auto threads =
@@ -266,50 +366,24 @@ FogRootReport FogDataroot(const FogRootOptions& options, const FogRootProgress& 
       for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(work);
       for (std::thread& t : pool) t.join();
     }
-    if (failed) throw InputError(error);
+    if (!fatal.empty()) throw InputError(fatal);
     for (std::size_t i = 0; i < jobs.size(); ++i) {
+      if (state[jobs[i].scene].failed) continue;
+      ++report.files;
+      if (jobs[i].sweep->key_frame) ++report.key_frames;
       for (std::size_t k = 0; k < nb; ++k) report.betas[k].stats += per_file[i * nb + k];
     }
-
-    // The pictures: the clear sweep and each beta's, side by side.
-    if (options.pictures != KeyFramePictures::kNone) {
-      LidarBevStyle style;
-      style.pixels = 640;
-      style.half_width_m = 50.0;
-      style.intensity_label = std::string("intensity 0..255 (fog model fed ") +
-                              (options.model.intensity == FogIntensity::kRaw ? "raw 0..255" : "unit I/255") + ")";
-      std::vector<std::vector<LidarPoint>> clouds(nb + 1);
-      for (std::size_t s = 0; s < scenes.size(); ++s) {
-        std::vector<const NuScenesSweep*> keys;
-        for (const NuScenesSweep& sweep : scenes[s].sweeps) {
-          if (sweep.channel == "LIDAR_TOP" && sweep.key_frame) keys.push_back(&sweep);
-        }
-        if (keys.empty()) continue;
-        if (options.pictures == KeyFramePictures::kMiddle) keys = {keys[keys.size() / 2]};
-        for (const NuScenesSweep* key : keys) {
-          std::vector<const std::vector<LidarPoint>*> shown;
-          std::vector<std::string> captions;
-          ReadLidarPcdBin(key->file, clouds[0]);
-          shown.push_back(&clouds[0]);
-          captions.push_back(fmt::format("clear, {} t={}", report.scenes[s], key->stamp_us));
-          for (std::size_t k = 0; k < nb; ++k) {
-            ReadLidarPcdBin(root / report.betas[k].folder / fs::path(key->filename).lexically_normal(), clouds[k + 1]);
-            shown.push_back(&clouds[k + 1]);
-            captions.push_back(fmt::format("beta {} /m (visibility {:.1f} m), {}", options.betas[k],
-                                           ThesisVisibility(options.betas[k]),
-                                           FogIntensityName(options.model.intensity)));
-          }
-          const fs::path picture = fs::path("parmg_fog") / (report.scenes[s] + "_" + key->token + ".png");
-          std::error_code ec;
-          fs::create_directories(root / picture.parent_path(), ec);
-          if (ec) throw InputError((root / picture.parent_path()).string() + ": cannot create: " + ec.message());
-          WriteLidarBevMontage(root / picture, shown, captions, style);
-          report.pictures.push_back(picture);
-        }
+    for (std::size_t s = 0; s < names.size(); ++s) {
+      if (state[s].failed) {
+        report.failed.emplace_back(names[s], state[s].error);
+      } else {
+        report.scenes.push_back(names[s]);
+        report.pictures.insert(report.pictures.end(), state[s].pictures.begin(), state[s].pictures.end());
       }
     }
 
-    // The marker and summary, last: its presence says the output is whole.
+    // The marker and summary, last: its presence says the output is whole (every scene listed
+    // under "scenes" fogged in every beta; those under "failed" left out).
     Json summary{{"command", "parmg fog"},
                  {"input", input.string()},
                  {"version", options.version},
@@ -323,10 +397,12 @@ FogRootReport FogDataroot(const FogRootOptions& options, const FogRootProgress& 
                    {"random_scatter_share", options.model.random_scatter_share},
                    {"attenuation", "one way, I exp(-beta d), as the reference code"}}},
                  {"scenes", report.scenes},
+                 {"failed", Json::array()},
                  {"lidar_files", report.files},
                  {"key_frames", report.key_frames},
                  {"betas", Json::array()},
                  {"pictures", Json::array()}};
+    for (const auto& [scene, error] : report.failed) summary["failed"].push_back({{"scene", scene}, {"error", error}});
     for (const FogRootBeta& b : report.betas) summary["betas"].push_back(StatsJson(b, options.model));
     for (const fs::path& p : report.pictures) summary["pictures"].push_back(p.string());
     WriteFileAtomically(root / kFogMarker, [&](std::ostream& o) { o << summary.dump(2) << "\n"; });

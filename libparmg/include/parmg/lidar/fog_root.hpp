@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "parmg/io/derived_root.hpp"
@@ -57,25 +58,32 @@ struct FogRootBeta {
 };
 
 struct FogRootReport {
-  std::vector<std::string> scenes;
-  std::size_t files = 0;  ///< LIDAR_TOP files fogged (per beta)
+  std::vector<std::string> scenes;                          ///< fogged, in the order asked
+  std::vector<std::pair<std::string, std::string>> failed;  ///< scene, its one-line error
+  std::size_t files = 0;                                    ///< LIDAR_TOP files fogged (per beta), of the scenes fogged
   std::size_t key_frames = 0;
-  std::vector<FogRootBeta> betas;
+  std::vector<FogRootBeta> betas;               ///< statistics over the scenes fogged
   std::vector<std::filesystem::path> pictures;  ///< relative to out
 };
 
-/// Progress: 'file' after each input file (all its betas written; from any thread, one at a
-/// time), 'scene' when the last file of a scene is done.
+/// Progress: 'file' after each input file (all its betas written, or the file failed or was
+/// skipped; from any thread, one at a time), 'scene' when the last file of a scene is done (and
+/// its pictures), 'failed' instead when the scene failed (its files removed again).
 struct FogRootProgress {
   std::function<void(std::size_t done, std::size_t files)> file;
   std::function<void(const std::string& scene, std::size_t files)> scene;
+  std::function<void(const std::string& scene, const std::string& error)> failed;
 };
 
 /// Makes the foggy dataroots. The whole output folder is written under a staging name and moved
-/// into place at the end, so a failure (a truncated .pcd.bin, a full disk) leaves it as it was
-/// (absent, or a previous output). InputError, before anything is written, for bad betas or
-/// options, an output inside the input (CheckDerivedRoot), a root whose chosen scenes have no
-/// LIDAR_TOP sweeps; during the run, naming the file, for one that cannot be read or written.
+/// into place at the end, so a failure of the run (a folder that cannot be made, a kill) leaves it
+/// as it was (absent, or a previous output). InputError, before anything is written, for bad betas
+/// or options, an output inside the input (CheckDerivedRoot), an unknown scene, a root whose chosen
+/// scenes have no LIDAR_TOP sweeps. A scene one of whose files cannot be read (missing, truncated,
+/// not finite) or written, or whose pictures cannot be made, fails on its own: it is listed in
+/// 'failed' and parmg_fog.json's "failed" with its error (naming the file), its LIDAR_TOP files are
+/// left out of every beta root (no half scene), its statistics and pictures are left out, and the
+/// other scenes are fogged and published (even when every scene failed, as `parmg fuse` does).
 /// The LIDAR_TOP files of scenes not chosen are left out of the output (a foggy root never holds
 /// clear LiDAR); so is every other file under samples/LIDAR_TOP* and sweeps/LIDAR_TOP*.
 FogRootReport FogDataroot(const FogRootOptions& options, const FogRootProgress& progress = {});
