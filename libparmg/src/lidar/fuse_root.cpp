@@ -137,6 +137,8 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
   std::vector<std::string> errors(names.size());
   std::mutex lines;
   std::atomic<std::size_t> next{0};
+  std::atomic<bool> cleanup_failed{false};
+  std::string cleanup_error;  // written once, by the thread that set cleanup_failed
   const auto say = [&](const std::string& line) {
     if (!r.on_line) return;
     const std::lock_guard<std::mutex> lock(lines);
@@ -159,7 +161,8 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
           q.on_progress = [&, k](std::size_t done, std::size_t total) { r.on_progress(names[k], done, total); };
         SceneFusion f = FuseScene(q);
         const fs::path dir = root / "parmg_fusion" / names[k];
-        fs::create_directories(dir, ec);
+        std::error_code made;  // this thread's
+        fs::create_directories(dir, made);
         WriteFileAtomically(dir / "alignment.csv", [&](std::ostream& o) { o << AlignmentCsv(f); });
         pictures[k] = Pictures(f, lidar[k], root, r);
         double dt_max = 0.0, offset_max = 0.0;
@@ -175,8 +178,15 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
         fused[k] = std::move(f);
       } catch (const std::exception& e) {
         errors[k] = Renamed(e.what(), root.string(), r.out.string());
-        // What it wrote of its sweeps goes: a loader must not read half a scene fused.
-        for (const NuScenesSweep& s : lidar[k]) fs::remove(root / s.filename, ec);
+        // What it wrote goes (its sweeps, alignment.csv, pictures): a loader must not read half a
+        // scene fused. If that fails, nothing is published (below).
+        std::error_code rm;
+        for (const NuScenesSweep& s : lidar[k]) {
+          if (!fs::remove(root / s.filename, rm) && rm && !cleanup_failed.exchange(true)) {
+            cleanup_error = (root / s.filename).string() + ": cannot remove a failed scene's sweep: " + rm.message();
+          }
+        }
+        fs::remove_all(root / "parmg_fusion" / names[k], rm);
         say(fmt::format("parmg: error: scene {}: {}", names[k], errors[k]));
       }
     }
@@ -186,6 +196,7 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
   for (int t = 1; t < n; ++t) threads.emplace_back(worker);
   worker();
   for (std::thread& t : threads) t.join();
+  if (cleanup_failed) throw InputError(Renamed(cleanup_error, root.string(), r.out.string()));
 
   Json doc;
   doc["schema"] = "parmg.fusion/1";
