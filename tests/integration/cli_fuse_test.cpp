@@ -122,6 +122,13 @@ TEST_F(CliFuse, EveryLidarSweepGetsTheMapAndEverythingElseIsShared) {
   EXPECT_EQ(fusion["sync"], "causal");
   ASSERT_EQ(fusion["scenes"].size(), 2U);
   EXPECT_EQ(fusion["scenes"][1]["lidar_sweeps"], 60);
+  // What was measured is under "timings" (which tools/compare-outputs leaves aside), and only there.
+  EXPECT_GT(fusion["scenes"][1]["timings"]["stages_s"]["map_points"].get<double>(), 0.0);
+  EXPECT_GT(fusion["scenes"][1]["timings"]["sweeps_per_s"].get<double>(), 0.0);
+  EXPECT_GT(fusion["timings"]["total_s"].get<double>(), 0.0);
+  for (const auto& [key, value] : fusion["scenes"][1].items()) {
+    EXPECT_FALSE(key.size() > 2 && key.compare(key.size() - 2, 2, "_s") == 0) << key << ": a time outside timings";
+  }
   EXPECT_EQ(fusion["config"]["grid"]["resolution_m"], 0.15);
   EXPECT_TRUE(fusion["failed"].empty());
   EXPECT_EQ(ReadCsv(dir_ / "fused" / "parmg_fusion" / "scene-0001" / "alignment.csv").size(), 60U);

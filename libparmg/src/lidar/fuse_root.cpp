@@ -56,10 +56,18 @@ Json SceneJson(const SceneFusion& f) {
   j["nearest_offset_m_mean"] = offset_sum / n;
   j["causal_age_ms_max"] = age_max;
   j["alignment_csv"] = "parmg_fusion/" + f.scene + "/alignment.csv";
-  j["timings_s"] = {{"radar_read", t.radar_read},   {"integrate", t.integrate}, {"map_points", t.map_points},
-                    {"intensity", t.intensity},     {"transform", t.transform}, {"lidar_read", t.lidar_read},
-                    {"lidar_write", t.lidar_write}, {"other", t.other},         {"total", t.total}};
-  j["sweeps_per_s"] = t.total > 0.0 ? static_cast<double>(f.frames.size()) / t.total : 0.0;
+  // Measured times, under "timings" as summary.json has them (tools/compare-outputs leaves them aside).
+  j["timings"] = {{"stages_s",
+                   {{"radar_read", t.radar_read},
+                    {"integrate", t.integrate},
+                    {"map_points", t.map_points},
+                    {"intensity", t.intensity},
+                    {"transform", t.transform},
+                    {"lidar_read", t.lidar_read},
+                    {"lidar_write", t.lidar_write},
+                    {"other", t.other}}},
+                  {"total_s", t.total},
+                  {"sweeps_per_s", t.total > 0.0 ? static_cast<double>(f.frames.size()) / t.total : 0.0}};
   return j;
 }
 
