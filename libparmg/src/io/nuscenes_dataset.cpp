@@ -7,6 +7,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <type_traits>
 #include <unordered_map>
 
@@ -126,6 +127,25 @@ Eigen::Isometry3d NuScenesPose(const std::vector<double>& translation, const std
 struct NuScenesDataset::Tables {
   fs::path dataroot;
   Table scene, sample, sample_data, ego_pose, calibrated_sensor, sensor, log;
+  // sample_data's rows by scene token, made once on the first Scene() (a dataset of 850 scenes
+  // would otherwise walk all of sample_data for each): every row's sample is resolved then, so a
+  // broken row fails every scene's lookup, as a walk of the table did.
+  std::once_flag indexed;
+  std::unordered_map<std::string, std::vector<std::size_t>> rows_by_scene;
+
+  void Index() {
+    std::call_once(indexed, [this] {
+      std::unordered_map<std::string, std::vector<std::size_t>> index;
+      for (std::size_t i = 0; i < sample_data.rows.size(); ++i) {
+        const Json& row = sample_data.rows[i];
+        const std::string token = Field<std::string>(sample_data, row, "token");
+        const std::string sample_token = Field<std::string>(sample_data, row, "sample_token");
+        const Json& s = sample.Row(sample_token, "sample_data '" + token + "'");
+        index[Field<std::string>(sample, s, "scene_token")].push_back(i);
+      }
+      rows_by_scene = std::move(index);
+    });
+  }
 };
 
 NuScenesDataset::NuScenesDataset(const fs::path& dataroot, const std::string& version)
@@ -190,11 +210,12 @@ NuScenesScene NuScenesDataset::Scene(const std::string& name, const std::string&
 
   // Every sample_data row whose sample belongs to this scene and whose channel has the prefix.
   std::map<std::string, std::string> channel_of_calibration;
-  for (const Json& row : t.sample_data.rows) {
+  tables_->Index();
+  const auto rows = t.rows_by_scene.find(scene.token);
+  static const std::vector<std::size_t> kNone;
+  for (const std::size_t index : rows == t.rows_by_scene.end() ? kNone : rows->second) {
+    const Json& row = t.sample_data.rows[index];
     const std::string token = Field<std::string>(t.sample_data, row, "token");
-    const std::string sample_token = Field<std::string>(t.sample_data, row, "sample_token");
-    const Json& sample = t.sample.Row(sample_token, "sample_data '" + token + "'");
-    if (Field<std::string>(t.sample, sample, "scene_token") != scene.token) continue;
     const std::string calibration_token = Field<std::string>(t.sample_data, row, "calibrated_sensor_token");
     const Json& calibration = t.calibrated_sensor.Row(calibration_token, "sample_data '" + token + "'");
     auto channel = channel_of_calibration.find(calibration_token);
