@@ -21,6 +21,7 @@
 #include "parmg/io/map_writers.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
 #include "parmg/lidar/fog.hpp"
+#include "parmg/lidar/fog_root.hpp"
 #include "parmg/lidar/fusion.hpp"
 #include "parmg/pipeline/scene_run.hpp"
 #include "parmg/sim/simulate.hpp"
@@ -132,7 +133,7 @@ struct LidarDemo {
 
 // Fuses the scene as `parmg fuse` does into <out>/fused, draws its middle key frame
 // (fused_frame.png), and that frame's LiDAR clear and at the thesis's four fog densities
-// (foggy_frames.png, figure 5.12); the radar's points go through the fog untouched.
+// (foggy_frames.png, figure 5.12).
 LidarDemo FuseAndFog(const fs::path& dataset, const fs::path& out, const ConfigFile& config,
                      const std::shared_ptr<const SensorModel>& model, const std::string& scene_name,
                      const std::string& version) {
@@ -170,7 +171,7 @@ LidarDemo FuseAndFog(const fs::path& dataset, const fs::path& out, const ConfigF
                               r.points.resolution_m * r.points.downsample);
   WriteLidarBevPng(out / "fused_frame.png", fused_points, style);
 
-  const std::vector<double> betas = {0.05, 0.067, 0.084, 0.1};
+  const std::vector<double>& betas = lidar::kThesisBetas;
   std::vector<std::vector<LidarPoint>> foggy(betas.size());
   std::vector<const std::vector<LidarPoint>*> shown = {&clear};
   std::vector<std::string> captions = {"clear"};

@@ -60,6 +60,7 @@ int RunLidarBench(const LidarBenchOptions& o) {
   r.config = &config;
   r.config_model = MakeSensorModel(config.model);
   r.points = points;
+  r.pictures = lidar::KeyFramePictures::kNone;  // the command's work on the sweeps, not a PNG
   r.jobs = 1;
   // The best of the runs: the whole command's work (sharing the files, every sweep, fusion.json),
   // and the scene's stages.
@@ -67,6 +68,7 @@ int RunLidarBench(const LidarBenchOptions& o) {
   for (int run = 0; run < std::max(1, o.runs); ++run) {
     r.out = tmp.path / fmt::format("fused{}", run);
     lidar::FuseRootResult result = lidar::FuseDataroot(r);
+    if (!result.failed.empty()) throw InputError("bench --lidar: " + result.failed.front().second);
     if (run == 0 || result.total_s < best.total_s) best = std::move(result);
     std::error_code ec;
     fs::remove_all(r.out, ec);

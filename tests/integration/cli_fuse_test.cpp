@@ -133,6 +133,12 @@ TEST_F(CliFuse, EveryLidarSweepGetsTheMapAndEverythingElseIsShared) {
   EXPECT_TRUE(fusion["failed"].empty());
   EXPECT_EQ(ReadCsv(dir_ / "fused" / "parmg_fusion" / "scene-0001" / "alignment.csv").size(), 60U);
 
+  // An output given with a trailing separator is the same folder.
+  const CommandResult slash = RunParmg("fuse " + Q(Sim()) + " --out " + Q(dir_ / "slash") + "/ --bev none");
+  ASSERT_EQ(slash.exit_code, 0) << slash.err;
+  EXPECT_TRUE(fs::is_regular_file(dir_ / "slash" / "parmg_fusion" / "fusion.json"));
+  fs::remove_all(dir_ / "slash");
+
   // Again, one scene at a time, over the old output: the same bytes.
   const CommandResult again = RunParmg("fuse " + Q(Sim()) + " --out " + Q(dir_ / "fused"));
   ASSERT_EQ(again.exit_code, 0) << again.err;
@@ -176,7 +182,10 @@ TEST_F(CliFuse, TheNearestRuleIsOffByTheMotionSinceTheNearestScan) {
     }
     // The simulated vehicle cruises at 8 m/s at most (docs/simulator.md).
     EXPECT_LE(std::stod(row.at("nearest_offset_m")), 8.0 * std::abs(dt_ms) / 1000.0 + 1e-3) << row.at("lidar_token");
-    EXPECT_EQ(std::stod(row.at("causal_offset_m")), 0.0);
+    // The causal map is drawn at the LiDAR's pose; the vehicle moved this far since its newest scan.
+    if (!row.at("causal_age_ms").empty()) {
+      EXPECT_LE(std::stod(row.at("causal_offset_m")), 8.0 * std::stod(row.at("causal_age_ms")) / 1000.0 + 1e-3);
+    }
     EXPECT_EQ(row.at("nearest_channel"), "RADAR_FRONT");
     worst = std::max(worst, std::stod(row.at("nearest_offset_m")));
   }
@@ -194,6 +203,20 @@ TEST_F(CliFuse, TheNearestRuleIsOffByTheMotionSinceTheNearestScan) {
   // The unfused scene's sweeps are the input's own.
   const auto fusion = nlohmann::json::parse(Slurp(dir_ / "near" / "parmg_fusion" / "fusion.json"));
   ASSERT_EQ(fusion["scenes"].size(), 1U);
+  const nlohmann::json samples = nlohmann::json::parse(Slurp(Sim() / "v1.0-mini" / "sample.json"));
+  const nlohmann::json scenes = nlohmann::json::parse(Slurp(Sim() / "v1.0-mini" / "scene.json"));
+  std::set<std::string> scene2_samples;
+  for (const auto& s : samples) {
+    if (s["scene_token"] == scenes[1]["token"]) scene2_samples.insert(s["token"]);
+  }
+  std::size_t own = 0;
+  for (const auto& row : sd) {
+    const std::string f = row["filename"];
+    if (f.find("LIDAR_TOP") == std::string::npos || scene2_samples.count(row["sample_token"]) == 0) continue;
+    EXPECT_EQ(Inode(dir_ / "near" / f), Inode(Sim() / f)) << f;
+    ++own;
+  }
+  EXPECT_EQ(own, 60U);
 }
 
 // Fusion reads whatever LiDAR the root holds: a foggy root gives the foggy LR-fused set, the fog's
@@ -209,7 +232,7 @@ TEST_F(CliFuse, AFoggyRootGivesTheFoggyFusedSet) {
     const std::string clear = Slurp(Sim() / f);
     const std::string foggy = Slurp(dir_ / "foggy" / "beta_0.1" / f);
     const std::string fused = Slurp(dir_ / "ff" / f);
-    ASSERT_GT(fused.size(), foggy.size() - 1) << f;
+    ASSERT_GE(fused.size(), foggy.size()) << f;
     EXPECT_EQ(fused.compare(0, foggy.size(), foggy), 0) << f;
     fewer += foggy.size() < clear.size() ? 1 : 0;
   }
@@ -252,6 +275,8 @@ TEST_F(CliFuse, BadInputIsOneLineAndWritesNothing) {
   expect_refused(Q(Sim()) + " --out " + Q(out) + " --resolution -1", "--resolution -1", out);
   expect_refused(Q(Sim()) + " --out " + Q(out) + " --scene scene-9", "no scene named 'scene-9'", out);
   expect_refused(Q(Sim()) + " --out " + Q(out) + " --bev some", "--bev some: must be none, middle", out);
+  expect_refused(Q(Sim()) + " --out " + Q(out) + " --scene scene-0001 --scene scene-0001",
+                 "--scene scene-0001: given twice", out);
   // CLI11's own check (its message, then its hint to run --help).
   const CommandResult sync = RunParmg("fuse " + Q(Sim()) + " --out " + Q(out) + " --sync soon");
   EXPECT_NE(sync.exit_code, 0);
@@ -284,7 +309,32 @@ TEST_F(CliFuse, ABrokenSweepFailsItsSceneOnly) {
   }
   ASSERT_FALSE(broken.empty());
   fs::resize_file(copy / broken, fs::file_size(copy / broken) - 7);
-  // And a sweep of the first scene's gone: that scene fails too, naming it.
+  const CommandResult r = RunParmg("fuse " + Q(copy) + " --out " + Q(dir_ / "out") + " --jobs 2");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("parmg: error: scene scene-0002: " + (dir_ / "copy" / broken).string() + ": "),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("not a whole number of 20-byte points"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("fused 1 of 2 scene(s)"), std::string::npos) << r.out;
+  for (const std::string& f : scene2_lidar) EXPECT_FALSE(fs::exists(dir_ / "out" / f)) << f;
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "parmg_fusion" / "scene-0002"));
+  nlohmann::json fusion = nlohmann::json::parse(Slurp(dir_ / "out" / "parmg_fusion" / "fusion.json"));
+  ASSERT_EQ(fusion["failed"].size(), 1U);
+  EXPECT_EQ(fusion["failed"][0]["scene"], "scene-0002");
+  // The healthy scene is fused as a run without the broken one fuses it.
+  ASSERT_EQ(RunParmg("fuse " + Q(Sim()) + " --out " + Q(dir_ / "clean") + " --scene scene-0001").exit_code, 0);
+  std::size_t same = 0;
+  for (const auto& row : sd) {
+    const std::string f = row["filename"];
+    if (f.find("LIDAR_TOP") == std::string::npos || scene_of_sample[row["sample_token"]] != scenes[0]["token"])
+      continue;
+    EXPECT_EQ(Slurp(dir_ / "out" / f), Slurp(dir_ / "clean" / f)) << f;
+    ++same;
+  }
+  EXPECT_EQ(same, 60U);
+
+  // And a sweep of the first scene gone as well: both scenes fail, each naming its file; the
+  // shared files are there all the same.
   std::string gone;
   for (const auto& row : sd) {
     const std::string f = row["filename"];
@@ -292,21 +342,21 @@ TEST_F(CliFuse, ABrokenSweepFailsItsSceneOnly) {
       gone = f;
   }
   fs::remove(copy / gone);
-  const CommandResult r = RunParmg("fuse " + Q(copy) + " --out " + Q(dir_ / "out"));
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("parmg: error: scene scene-0002: " + (copy / broken).string() + ": "), std::string::npos)
-      << r.err;
-  EXPECT_NE(r.err.find("not a whole number of 20-byte points"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("parmg: error: scene scene-0001: " + (copy / gone).string() + ": cannot open LiDAR sweep"),
+  const CommandResult both = RunParmg("fuse " + Q(copy) + " --out " + Q(dir_ / "out"));
+  EXPECT_EQ(both.exit_code, 1);
+  EXPECT_NE(both.err.find("parmg: error: scene scene-0001: " + (copy / gone).string() + ": cannot open LiDAR sweep"),
             std::string::npos)
-      << r.err;
-  EXPECT_NE(r.out.find("fused 0 of 2 scene(s)"), std::string::npos) << r.out;
-  for (const std::string& f : scene2_lidar) EXPECT_FALSE(fs::exists(dir_ / "out" / f)) << f;
-  const nlohmann::json fusion = nlohmann::json::parse(Slurp(dir_ / "out" / "parmg_fusion" / "fusion.json"));
+      << both.err;
+  EXPECT_NE(both.out.find("fused 0 of 2 scene(s)"), std::string::npos) << both.out;
+  fusion = nlohmann::json::parse(Slurp(dir_ / "out" / "parmg_fusion" / "fusion.json"));
   ASSERT_EQ(fusion["failed"].size(), 2U);
-  EXPECT_EQ(fusion["failed"][1]["scene"], "scene-0002");
-  // The radar files are shared all the same.
   EXPECT_EQ(Inode(dir_ / "out" / "v1.0-mini" / "scene.json"), Inode(copy / "v1.0-mini" / "scene.json"));
+  for (const auto& row : sd) {
+    const std::string f = row["filename"];
+    if (f.find("LIDAR_TOP") != std::string::npos) {
+      EXPECT_FALSE(fs::exists(dir_ / "out" / f)) << f;
+    }
+  }
 
   // Fixed, one scene fused on its own: the other is left as the input has it.
   fs::copy_file(Sim() / gone, copy / gone);

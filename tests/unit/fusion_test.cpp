@@ -47,8 +47,6 @@ TEST(MapPoints, BlocksByHand) {
   // Block (-9, 8): occupied but outside the 12 m view (its centre at x = -8.5 m).
   for (int gx = -18; gx <= -17; ++gx)
     for (int gy = 16; gy <= 17; ++gy) Set(layers, gx, gy, 3.0F);
-  // The window's last column is cell 19: block (9, ·) holds 18-19 (inside), block (10, ·) would
-  // need cell 20. Nothing is set there; the view below is narrow enough anyway.
 
   // The vehicle at (1, 0) facing +y (yaw 90°); the reference view 0.5 m ahead of it, 1.5 m up.
   Eigen::Isometry3d world_from_ego = Eigen::Isometry3d::Identity();
@@ -123,6 +121,38 @@ TEST(MapPoints, DynamicMarksShowAndCutBlocksDoNot) {
   ASSERT_NE(At(points, 0.75, 0.75), nullptr);  // block (0, 0): cells 0-2, centre 0.75 m
   EXPECT_NEAR(At(points, 0.75, 0.75)->probability, (Probability(6.0) + 8 * 0.5) / 9.0, 1e-4);
   EXPECT_NE(At(points, -8.25, 0.75), nullptr);  // block (-6, 0): cells -18 … -16
+}
+
+// The view turns with the vehicle: at 45° a cell near the turned square's corner is in and one
+// near the unturned square's corner is out; a block the window's upper edge cuts gives nothing.
+TEST(MapPoints, TheViewTurnsWithTheVehicleAndTheWindowsUpperEdgeCuts) {
+  ScrollingLayers layers = Layers();
+  Set(layers, 15, -1, 3.0F);  // centre (7.75, -0.25): 7.5/√2 = 5.30 ahead, 8/√2 = 5.66 right at 45°
+  Set(layers, 11, 11, 3.0F);  // centre (5.75, 5.75): 11.5/√2 = 8.13 ahead at 45°, out of the 12 m view
+  MapPointOptions options;
+  options.downsample = 1;
+  std::vector<MapPoint> points;
+  Eigen::Isometry3d turned = Eigen::Isometry3d::Identity();
+  turned.linear() = Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  MapPoints(layers, turned, Eigen::Vector3d::Zero(), 12.0, 1.0F, options, points);
+  ASSERT_EQ(points.size(), 1U);
+  EXPECT_NEAR(points[0].world_x_m, 7.75, 1e-9);
+  EXPECT_NEAR(points[0].x_m, 7.5 / std::sqrt(2.0), 1e-5);
+  EXPECT_NEAR(points[0].y_m, -8.0 / std::sqrt(2.0), 1e-5);
+  MapPoints(layers, Eigen::Isometry3d::Identity(), Eigen::Vector3d::Zero(), 12.0, 1.0F, options, points);
+  ASSERT_EQ(points.size(), 1U);
+  EXPECT_NEAR(points[0].world_x_m, 5.75, 1e-9);
+  // The window's last cell is 19: with blocks of 3, block 6 (cells 18 … 20) is cut, block 5 not.
+  ScrollingLayers edge = Layers();
+  Set(edge, 18, 0, 5.0F);
+  Set(edge, 17, 0, 5.0F);
+  options.downsample = 3;
+  MapPoints(edge, Eigen::Isometry3d::Identity(), Eigen::Vector3d::Zero(), 100.0, 1.0F, options, points);
+  ASSERT_EQ(points.size(), 1U);
+  EXPECT_NEAR(points[0].world_x_m, 8.25, 1e-9);  // block 5: cells 15 … 17
+  options.downsample = 17;
+  EXPECT_THROW(MapPoints(edge, Eigen::Isometry3d::Identity(), Eigen::Vector3d::Zero(), 100.0, 1.0F, options, points),
+               std::invalid_argument);
 }
 
 TEST(MapIntensities, QuantilesByRankTiesShareTheirMeanRank) {

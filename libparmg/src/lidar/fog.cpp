@@ -58,7 +58,7 @@ void CheckFogOptions(const FogOptions& o, const std::string& what) {
   };
   if (!(o.beta > 0.0) || !std::isfinite(o.beta)) fail("beta", o.beta, "must be a number > 0 [1/m]");
   if (!(o.noise_floor > 0.0) || !std::isfinite(o.noise_floor)) fail("noise floor n", o.noise_floor, "must be > 0");
-  if (!(o.gain >= 0.0) || !std::isfinite(o.gain)) fail("gain g", o.gain, "must be >= 0");
+  if (!(o.gain > 0.0) || !std::isfinite(o.gain)) fail("gain g", o.gain, "must be > 0");
   if (!(o.near_drop_m >= 0.0) || !std::isfinite(o.near_drop_m)) fail("near drop", o.near_drop_m, "must be >= 0 m");
   if (!(o.random_scatter_share >= 0.0 && o.random_scatter_share <= 1.0)) {
     fail("random scatter share", o.random_scatter_share, "must be in [0, 1]");
@@ -226,7 +226,7 @@ void Fogger::ApplyWithStream(const std::vector<LidarPoint>& in, std::uint64_t st
     double log_ratio = 0.0, survive = 1.0;
     Formula(p.intensity, log_ratio, survive);
     const double r_max = log_ratio / (2.0 * beta);
-    const double scatter_range = kLn2 / beta;  // where the fog's back-scatter peaks; <= r_max always
+    const double scatter_range = kLn2 / beta;  // where the fog's back-scatter peaks; <= r_max when (I + g) / n >= 4
     const bool loses = random.Uniform() < 1.0 - survive;
     if (d < r_max) {
       LidarPoint q = p;

@@ -26,6 +26,7 @@ constexpr const char* kMarker = "parmg_fusion/fusion.json";
 
 // A message naming a file in the staging folder names it where it will be.
 std::string Renamed(std::string text, const std::string& from, const std::string& to) {
+  if (from.empty()) return text;
   for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
     text.replace(at, from.size(), to);
   return text;
@@ -112,8 +113,17 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
     throw InputError(r.input.string() + ": is a fused root already (" + kMarker +
                      "): fuse the root it was made from (a foggy root is fine)");
   }
+  // The output as a folder name ("fused/" is "fused"): StagedFolder stages beside it.
+  fs::path out = fs::absolute(r.out, ec).lexically_normal();
+  if (out.filename().empty()) out = out.parent_path();
   const NuScenesDataset data(r.input, r.version);
   std::vector<std::string> names = r.scenes.empty() ? data.SceneNames() : r.scenes;
+  {
+    std::set<std::string> seen;
+    for (const std::string& n : names) {
+      if (!seen.insert(n).second) throw InputError("--scene " + n + ": given twice");
+    }
+  }
   // The scenes' LiDAR sweeps, read before anything is written: unknown scenes and a root
   // without LiDAR fail here.
   std::vector<std::vector<NuScenesSweep>> lidar(names.size());
@@ -123,7 +133,17 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
     // A missing file fails its scene when it is read, not the whole run.
     lidar[i] = data.Scene(names[i], "LIDAR_TOP", false).sweeps;
     with_lidar += lidar[i].empty() ? 0 : 1;
-    for (const NuScenesSweep& s : lidar[i]) rewritten.insert(fs::path(s.filename).lexically_normal());
+    for (const NuScenesSweep& s : lidar[i]) {
+      // The sweep is written at its table filename under the output: it must name a file inside
+      // the dataroot, once (else the output could overwrite or remove a file outside it).
+      const fs::path relative = fs::path(s.filename).lexically_normal();
+      if (relative.is_absolute() || relative.empty() || *relative.begin() == ".." || !relative.has_filename()) {
+        throw InputError(s.file.string() + ": sample_data '" + s.token + "' has a filename outside the dataroot");
+      }
+      if (!rewritten.insert(relative).second) {
+        throw InputError(s.file.string() + ": listed twice in sample_data (a second time by '" + s.token + "')");
+      }
+    }
   }
   if (with_lidar == 0) {
     throw InputError(
@@ -131,114 +151,119 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
         (names.size() == 1 ? "scene " + names.front() : fmt::format("any of its {} scene(s)", names.size())) +
         ": nothing to fuse the radar maps into");
   }
-  CheckDerivedRoot(r.input, r.out, kMarker);
+  CheckDerivedRoot(r.input, out, kMarker);
 
   FuseRootResult result;
-  StagedFolder staged(r.out);
+  StagedFolder staged(out);
   const fs::path root = staged.staging();
-  const MirrorStats mirror = MirrorDataroot(
-      r.input, root, [&](const fs::path& relative) { return rewritten.count(relative.lexically_normal()) > 0; });
-  result.shared_files = mirror.linked + mirror.copied + mirror.symlinks;
+  try {
+    const MirrorStats mirror = MirrorDataroot(
+        r.input, root, [&](const fs::path& relative) { return rewritten.count(relative.lexically_normal()) > 0; });
+    result.shared_files = mirror.linked + mirror.copied + mirror.symlinks;
 
-  std::vector<std::optional<SceneFusion>> fused(names.size());
-  std::vector<std::vector<fs::path>> pictures(names.size());
-  std::vector<std::string> errors(names.size());
-  std::mutex lines;
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> cleanup_failed{false};
-  std::string cleanup_error;  // written once, by the thread that set cleanup_failed
-  const auto say = [&](const std::string& line) {
-    if (!r.on_line) return;
-    const std::lock_guard<std::mutex> lock(lines);
-    r.on_line(line);
-  };
-  auto worker = [&] {
-    for (std::size_t k = next++; k < names.size(); k = next++) {
-      try {
-        const pipeline::SceneInput in = pipeline::FromNuScenes(data, names[k]);
-        FusionRequest q;
-        q.radar = &in;
-        q.lidar = &lidar[k];
-        q.config = r.config;
-        q.config_model = r.config_model;
-        q.sensor_models = r.sensor_models;
-        q.sync = r.sync;
-        q.points = r.points;
-        q.out_root = root;
-        if (r.on_progress)
-          q.on_progress = [&, k](std::size_t done, std::size_t total) { r.on_progress(names[k], done, total); };
-        SceneFusion f = FuseScene(q);
-        const fs::path dir = root / "parmg_fusion" / names[k];
-        std::error_code made;  // this thread's
-        fs::create_directories(dir, made);
-        WriteFileAtomically(dir / "alignment.csv", [&](std::ostream& o) { o << AlignmentCsv(f); });
-        pictures[k] = Pictures(f, lidar[k], root, r);
-        double dt_max = 0.0, offset_max = 0.0;
-        for (const FrameAlignment& a : f.frames) {
-          dt_max = std::max(dt_max, std::abs(a.nearest_dt_ms));
-          offset_max = std::max(offset_max, a.nearest_offset_m);
-        }
-        say(fmt::format(
-            "scene {}: {} LiDAR sweeps fused with {} radar scans ({} sync), {:.0f} sweeps/s; the "
-            "nearest rule would be off by up to {:.0f} ms, {:.2f} m",
-            names[k], f.frames.size(), f.radar_scans, SyncName(r.sync),
-            f.timings.total > 0 ? static_cast<double>(f.frames.size()) / f.timings.total : 0.0, dt_max, offset_max));
-        fused[k] = std::move(f);
-      } catch (const std::exception& e) {
-        errors[k] = Renamed(e.what(), root.string(), r.out.string());
-        // What it wrote goes (its sweeps, alignment.csv, pictures): a loader must not read half a
-        // scene fused. If that fails, nothing is published (below).
-        std::error_code rm;
-        for (const NuScenesSweep& s : lidar[k]) {
-          if (!fs::remove(root / s.filename, rm) && rm && !cleanup_failed.exchange(true)) {
-            cleanup_error = (root / s.filename).string() + ": cannot remove a failed scene's sweep: " + rm.message();
+    std::vector<std::optional<SceneFusion>> fused(names.size());
+    std::vector<std::vector<fs::path>> pictures(names.size());
+    std::vector<std::string> errors(names.size());
+    std::mutex lines;
+    std::atomic<std::size_t> next{0};
+    std::atomic<bool> cleanup_failed{false};
+    std::string cleanup_error;  // written once, by the thread that set cleanup_failed
+    const auto say = [&](const std::string& line) {
+      if (!r.on_line) return;
+      const std::lock_guard<std::mutex> lock(lines);
+      r.on_line(line);
+    };
+    auto worker = [&] {
+      for (std::size_t k = next++; k < names.size(); k = next++) {
+        try {
+          const pipeline::SceneInput in = pipeline::FromNuScenes(data, names[k]);
+          FusionRequest q;
+          q.radar = &in;
+          q.lidar = &lidar[k];
+          q.config = r.config;
+          q.config_model = r.config_model;
+          q.sensor_models = r.sensor_models;
+          q.sync = r.sync;
+          q.points = r.points;
+          q.out_root = root;
+          if (r.on_progress)
+            q.on_progress = [&, k](std::size_t done, std::size_t total) { r.on_progress(names[k], done, total); };
+          SceneFusion f = FuseScene(q);
+          const fs::path dir = root / "parmg_fusion" / names[k];
+          std::error_code made;  // this thread's
+          fs::create_directories(dir, made);
+          WriteFileAtomically(dir / "alignment.csv", [&](std::ostream& o) { o << AlignmentCsv(f); });
+          pictures[k] = Pictures(f, lidar[k], root, r);
+          double dt_max = 0.0, offset_max = 0.0;
+          for (const FrameAlignment& a : f.frames) {
+            dt_max = std::max(dt_max, std::abs(a.nearest_dt_ms));
+            offset_max = std::max(offset_max, a.nearest_offset_m);
           }
+          say(fmt::format(
+              "scene {}: {} LiDAR sweeps fused with {} radar scans ({} sync), {:.0f} sweeps/s; the "
+              "nearest rule would be off by up to {:.0f} ms, {:.2f} m",
+              names[k], f.frames.size(), f.radar_scans, SyncName(r.sync),
+              f.timings.total > 0 ? static_cast<double>(f.frames.size()) / f.timings.total : 0.0, dt_max, offset_max));
+          fused[k] = std::move(f);
+        } catch (const std::exception& e) {
+          errors[k] = Renamed(e.what(), root.string(), out.string());
+          // What it wrote goes (its sweeps, alignment.csv, pictures): a loader must not read half a
+          // scene fused. If that fails, nothing is published (below).
+          std::error_code rm;
+          for (const NuScenesSweep& s : lidar[k]) {
+            if (!fs::remove(root / s.filename, rm) && rm && !cleanup_failed.exchange(true)) {
+              cleanup_error = (root / s.filename).string() + ": cannot remove a failed scene's sweep: " + rm.message();
+            }
+          }
+          fs::remove_all(root / "parmg_fusion" / names[k], rm);
+          say(fmt::format("parmg: error: scene {}: {}", names[k], errors[k]));
         }
-        fs::remove_all(root / "parmg_fusion" / names[k], rm);
-        say(fmt::format("parmg: error: scene {}: {}", names[k], errors[k]));
       }
-    }
-  };
-  std::vector<std::thread> threads;
-  const int n = std::min<int>(std::max(1, r.jobs), static_cast<int>(names.size()));
-  for (int t = 1; t < n; ++t) threads.emplace_back(worker);
-  worker();
-  for (std::thread& t : threads) t.join();
-  if (cleanup_failed) throw InputError(Renamed(cleanup_error, root.string(), r.out.string()));
+    };
+    std::vector<std::thread> threads;
+    const int n = std::min<int>(std::max(1, r.jobs), static_cast<int>(names.size()));
+    for (int t = 1; t < n; ++t) threads.emplace_back(worker);
+    worker();
+    for (std::thread& t : threads) t.join();
+    if (cleanup_failed) throw InputError(cleanup_error);
 
-  Json doc;
-  doc["schema"] = "parmg.fusion/1";
-  doc["input"] = fs::absolute(r.input, ec).lexically_normal().string();
-  doc["version"] = r.version;
-  doc["sync"] = SyncName(r.sync);
-  doc["points"] = {{"resolution_m", r.points.resolution_m},
-                   {"downsample", r.points.downsample},
-                   {"band", {r.points.band_low, r.points.band_high}},
-                   {"keep_empty", r.points.keep_empty},
-                   {"intensity", r.points.intensity == IntensityRule::kQuantile ? "quantile" : "median"},
-                   {"radar_ring", kRadarRing}};
-  doc["config"] = r.config_json;
-  doc["shared_files"] = result.shared_files;
-  doc["scenes"] = Json::array();
-  doc["failed"] = Json::array();
-  for (std::size_t k = 0; k < names.size(); ++k) {
-    if (fused[k]) {
-      doc["scenes"].push_back(SceneJson(*fused[k]));
-      doc["scenes"].back()["pictures"] = Json::array();
-      for (const fs::path& p : pictures[k]) {
-        doc["scenes"].back()["pictures"].push_back(p.string());
-        result.pictures.push_back(p);
+    Json doc;
+    doc["schema"] = "parmg.fusion/1";
+    doc["input"] = fs::absolute(r.input, ec).lexically_normal().string();
+    doc["version"] = r.version;
+    doc["sync"] = SyncName(r.sync);
+    doc["points"] = {{"resolution_m", r.points.resolution_m},
+                     {"downsample", r.points.downsample},
+                     {"band", {r.points.band_low, r.points.band_high}},
+                     {"keep_empty", r.points.keep_empty},
+                     {"intensity", r.points.intensity == IntensityRule::kQuantile ? "quantile" : "median"},
+                     {"radar_ring", kRadarRing}};
+    doc["config"] = r.config_json;
+    doc["shared_files"] = result.shared_files;
+    doc["scenes"] = Json::array();
+    doc["failed"] = Json::array();
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      if (fused[k]) {
+        doc["scenes"].push_back(SceneJson(*fused[k]));
+        doc["scenes"].back()["pictures"] = Json::array();
+        for (const fs::path& p : pictures[k]) {
+          doc["scenes"].back()["pictures"].push_back(p.string());
+          result.pictures.push_back(p);
+        }
+        result.scenes.push_back(std::move(*fused[k]));
+      } else {
+        doc["failed"].push_back({{"scene", names[k]}, {"error", errors[k]}});
+        result.failed.emplace_back(names[k], errors[k]);
       }
-      result.scenes.push_back(std::move(*fused[k]));
-    } else {
-      doc["failed"].push_back({{"scene", names[k]}, {"error", errors[k]}});
-      result.failed.emplace_back(names[k], errors[k]);
     }
+    result.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    doc["timings"] = {{"total_s", result.total_s}};
+    fs::create_directories(root / "parmg_fusion", ec);
+    WriteFileAtomically(root / kMarker, [&](std::ostream& o) { o << doc.dump(2) << "\n"; });
+  } catch (const InputError& e) {
+    // A message naming a file of the staging folder names it where it would have been.
+    throw InputError(Renamed(e.what(), root.string(), out.string()));
   }
-  result.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  doc["timings"] = {{"total_s", result.total_s}};
-  fs::create_directories(root / "parmg_fusion", ec);
-  WriteFileAtomically(root / kMarker, [&](std::ostream& o) { o << doc.dump(2) << "\n"; });
   staged.Commit();
   return result;
 }

@@ -66,6 +66,9 @@ void MapPoints(const ScrollingLayers& layers, const Eigen::Isometry3d& world_fro
                const Eigen::Vector3d& reference_view_in_ego, double edge_m, float occupied_z_m,
                const MapPointOptions& options, std::vector<MapPoint>& out) {
   out.clear();
+  if (options.downsample < 1 || options.downsample > 16) {
+    throw std::invalid_argument("MapPoints: downsample must be 1 to 16");  // row_slot below
+  }
   const std::int64_t d = options.downsample;
   const std::int64_t side = layers.side_cells();
   const double res = layers.resolution_m();
@@ -301,13 +304,16 @@ class SceneFuser {
     a.causal_radar_us = after == 0 ? std::numeric_limits<std::int64_t>::min() : stamps_[after - 1];
     a.causal_age_ms =
         after == 0 ? std::numeric_limits<double>::quiet_NaN() : static_cast<double>(t - stamps_[after - 1]) / 1000.0;
-    a.causal_offset_m = PlanarDistance(sweep.world_from_ego, sweep.world_from_ego);
-    {
+    // How far the vehicle moved since the causal map's newest scan (the map is drawn at the
+    // LiDAR's pose, so static structure is in place; this is how old its newest evidence is, in metres).
+    a.causal_offset_m = after == 0 ? std::numeric_limits<double>::quiet_NaN()
+                                   : PlanarDistance(in.cycles[after - 1].world_from_ego, sweep.world_from_ego);
+    if (stamps_.size() > 1) {
       // The vehicle's speed from the radar poses on either side of the sweep (or the two nearest).
       const std::size_t hi = std::clamp<std::size_t>(after, 1, stamps_.size() - 1);
       const std::size_t lo = hi - 1;
       const double dt = static_cast<double>(stamps_[hi] - stamps_[lo]) / 1e6;
-      if (stamps_.size() > 1 && dt > 0.0) {
+      if (dt > 0.0) {
         a.ego_speed_mps = PlanarDistance(in.cycles[hi].world_from_ego, in.cycles[lo].world_from_ego) / dt;
       }
     }
@@ -396,11 +402,12 @@ std::string AlignmentCsv(const SceneFusion& fusion) {
       "nearest_offset_m,nearest_yaw_deg,causal_radar_us,causal_age_ms,causal_offset_m,ego_speed_mps\n";
   for (const FrameAlignment& a : fusion.frames) {
     const bool none = a.causal_radar_us == std::numeric_limits<std::int64_t>::min();
-    csv += fmt::format("{},{},{},{},{},{},{},{:.3f},{:.4f},{:.4f},{},{},{:.4f},{:.3f}\n", a.token, a.stamp_us,
-                       a.key_frame ? 1 : 0, a.lidar_points, a.radar_points, a.nearest_radar_us, a.nearest_channel,
-                       a.nearest_dt_ms, a.nearest_offset_m, a.nearest_yaw_deg,
-                       none ? "" : std::to_string(a.causal_radar_us),
-                       none ? "" : fmt::format("{:.3f}", a.causal_age_ms), a.causal_offset_m, a.ego_speed_mps);
+    csv +=
+        fmt::format("{},{},{},{},{},{},{},{:.3f},{:.4f},{:.4f},{},{},{},{:.3f}\n", a.token, a.stamp_us,
+                    a.key_frame ? 1 : 0, a.lidar_points, a.radar_points, a.nearest_radar_us, a.nearest_channel,
+                    a.nearest_dt_ms, a.nearest_offset_m, a.nearest_yaw_deg,
+                    none ? "" : std::to_string(a.causal_radar_us), none ? "" : fmt::format("{:.3f}", a.causal_age_ms),
+                    none ? "" : fmt::format("{:.4f}", a.causal_offset_m), a.ego_speed_mps);
   }
   return csv;
 }

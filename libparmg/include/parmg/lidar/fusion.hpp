@@ -73,7 +73,8 @@ struct MapPoint {
 /// world-aligned cells (block (bx, by) holds cells bx·d … bx·d + d − 1, likewise in y, so blocks do
 /// not move between sweeps) that lies wholly inside the layers' window, whose centre lies in the
 /// ego view (the square of 'edge_m' around the reference view, aligned with the vehicle) and whose
-/// probability is outside the band (or above it, unless keep_empty). Occupied blocks get
+/// probability is outside the band (or above it, unless keep_empty). options.downsample must be 1 …
+/// 16 (std::invalid_argument else; ValidateMapPointOptions says so for a user's value). Occupied blocks get
 /// z = 'occupied_z_m' (the two-slice height of section 4.3.1), empty ones z = 0. Clears 'out'.
 void MapPoints(const ScrollingLayers& layers, const Eigen::Isometry3d& world_from_ego,
                const Eigen::Vector3d& reference_view_in_ego, double edge_m, float occupied_z_m,
@@ -97,8 +98,9 @@ struct FrameAlignment {
   std::int64_t nearest_radar_us = 0;
   std::string nearest_channel;
   double nearest_dt_ms = 0.0, nearest_offset_m = 0.0, nearest_yaw_deg = 0.0;
-  /// The causal rule: the last radar scan integrated (INT64_MIN: none yet), how old it is, and the
-  /// offset of the pose the map is drawn at from the LiDAR's (0: drawn at the LiDAR's own pose).
+  /// The causal rule: the last radar scan integrated (INT64_MIN: none yet), how old it is, and how
+  /// far the vehicle moved since (NaN: none). The map is drawn at the LiDAR's own pose, so static
+  /// structure is in place; this is how stale its newest evidence is.
   std::int64_t causal_radar_us = 0;
   double causal_age_ms = 0.0, causal_offset_m = 0.0;
   double ego_speed_mps = 0.0;  ///< from the radar poses around the sweep
