@@ -50,12 +50,6 @@ struct MapOptions {
   bool json = false;
 };
 
-std::string Replaced(std::string text, const std::string& from, const std::string& to) {
-  for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
-    text.replace(at, from.size(), to);
-  return text;
-}
-
 // Runs 'map' into a staging folder beside 'dir' and moves it into place when it returns. An error
 // names the file where it would have been (in 'dir'), and leaves 'dir' as it was. While it runs,
 // the staging folder's marker says which host and process map it (--status reads it).
@@ -70,7 +64,7 @@ pipeline::SceneSummary RunStaged(const fs::path& dir, const Shard& shard,
     staged.Commit();
     return s;
   } catch (const InputError& e) {
-    throw InputError(Replaced(e.what(), staged.staging().string(), dir.string()));
+    throw InputError(staged.AtFinalPlace(e.what()));
   }
 }
 

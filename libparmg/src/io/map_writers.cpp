@@ -135,6 +135,14 @@ StagedFolder::~StagedFolder() {
   fs::remove_all(staging_, ec);
 }
 
+std::string StagedFolder::AtFinalPlace(std::string message) const {
+  const std::string from = staging_.string(), to = path_.string();
+  if (from.empty()) return message;
+  for (std::size_t at = message.find(from); at != std::string::npos; at = message.find(from, at + to.size()))
+    message.replace(at, from.size(), to);
+  return message;
+}
+
 void StagedFolder::Commit() {
   std::error_code ec;
   const fs::path old = path_.parent_path() / ("." + path_.filename().string() + ".old." + UniqueSuffix());

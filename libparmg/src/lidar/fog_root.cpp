@@ -32,13 +32,6 @@ std::string Trimmed(const std::string& text) {
   return text.substr(a, text.find_last_not_of(" \t") - a + 1);
 }
 
-std::string Replaced(std::string text, const std::string& from, const std::string& to) {
-  if (from.empty()) return text;
-  for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
-    text.replace(at, from.size(), to);
-  return text;
-}
-
 // Whether a file (relative to the dataroot) is LiDAR the output must not share: under
 // samples/LIDAR_TOP* or sweeps/LIDAR_TOP*.
 bool UnderLidarFolder(const fs::path& relative) {
@@ -239,7 +232,7 @@ FogRootReport FogDataroot(const FogRootOptions& options, const FogRootProgress& 
       SceneState& st = state[s];
       if (!st.failed || at < st.error_at) {
         st.error_at = at;
-        st.error = Replaced(what, root.string(), out.string());
+        st.error = staged.AtFinalPlace(what);
       }
       st.failed = true;
     };
@@ -408,7 +401,7 @@ FogRootReport FogDataroot(const FogRootOptions& options, const FogRootProgress& 
     WriteFileAtomically(root / kFogMarker, [&](std::ostream& o) { o << summary.dump(2) << "\n"; });
     staged.Commit();
   } catch (const InputError& e) {
-    throw InputError(Replaced(e.what(), root.string(), out.string()));
+    throw InputError(staged.AtFinalPlace(e.what()));
   }
   return report;
 }

@@ -24,14 +24,6 @@ using Json = nlohmann::ordered_json;
 
 constexpr const char* kMarker = "parmg_fusion/fusion.json";
 
-// A message naming a file in the staging folder names it where it will be.
-std::string Renamed(std::string text, const std::string& from, const std::string& to) {
-  if (from.empty()) return text;
-  for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
-    text.replace(at, from.size(), to);
-  return text;
-}
-
 const char* SyncName(SyncRule rule) {
   return rule == SyncRule::kCausal ? "causal" : "nearest";
 }
@@ -206,7 +198,7 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
               f.timings.total > 0 ? static_cast<double>(f.frames.size()) / f.timings.total : 0.0, dt_max, offset_max));
           fused[k] = std::move(f);
         } catch (const std::exception& e) {
-          errors[k] = Renamed(e.what(), root.string(), out.string());
+          errors[k] = staged.AtFinalPlace(e.what());
           // What it wrote goes (its sweeps, alignment.csv, pictures): a loader must not read half a
           // scene fused. If that fails, nothing is published (below).
           std::error_code rm;
@@ -262,7 +254,7 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
     WriteFileAtomically(root / kMarker, [&](std::ostream& o) { o << doc.dump(2) << "\n"; });
   } catch (const InputError& e) {
     // A message naming a file of the staging folder names it where it would have been.
-    throw InputError(Renamed(e.what(), root.string(), out.string()));
+    throw InputError(staged.AtFinalPlace(e.what()));
   }
   staged.Commit();
   return result;

@@ -40,6 +40,9 @@ class StagedFolder {
 
   /// Where to write.
   [[nodiscard]] const std::filesystem::path& staging() const { return staging_; }
+  /// 'message' with the staging folder's path replaced by the final one: an error naming a file
+  /// being written names it where it would have been.
+  [[nodiscard]] std::string AtFinalPlace(std::string message) const;
   /// Replaces 'path' (and whatever it held) with the staging folder; InputError if it cannot.
   void Commit();
 
