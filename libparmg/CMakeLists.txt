@@ -132,3 +132,13 @@ add_library(parmg::lidar ALIAS parmg_lidar)
 parmg_target_defaults(parmg_lidar)
 target_link_libraries(parmg_lidar PUBLIC parmg_pipeline PRIVATE fmt::fmt pcl_common)
 target_include_directories(parmg_lidar SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+
+# Image quality of maps for `parmg study` (docs/image-quality.md): SSIM and PIQE. OpenCV filters,
+# private: the header has only core types.
+add_library(parmg_study
+  src/study/image_quality.cpp
+)
+add_library(parmg::study ALIAS parmg_study)
+parmg_target_defaults(parmg_study)
+target_link_libraries(parmg_study PUBLIC parmg_core PRIVATE opencv_core opencv_imgproc)
+target_include_directories(parmg_study SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -43,17 +43,27 @@ add_executable(parmg_unit_tests
   unit/umrr_ism_test.cpp
   unit/ground_truth_test.cpp
   unit/scene_run_test.cpp
+  unit/image_quality_test.cpp
 )
 parmg_target_defaults(parmg_unit_tests)
 # Hand-computed expectations mix int and float freely; -Wconversion guards the library, not these.
 target_compile_options(parmg_unit_tests PRIVATE -Wno-conversion)
-target_link_libraries(parmg_unit_tests PRIVATE parmg_test_support parmg::io parmg::sim parmg::pipeline parmg::lidar GTest::gtest_main fmt::fmt nlohmann_json::nlohmann_json pcl_common pcl_io opencv_core opencv_imgcodecs opencv_videoio octomap mrpt::maps)
+target_link_libraries(parmg_unit_tests PRIVATE parmg_test_support parmg::io parmg::sim parmg::pipeline parmg::lidar parmg::study GTest::gtest_main fmt::fmt nlohmann_json::nlohmann_json pcl_common pcl_io opencv_core opencv_imgcodecs opencv_videoio octomap mrpt::maps)
 target_include_directories(parmg_unit_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(parmg_unit_tests PRIVATE PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
                                                     PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}")
 add_dependencies(parmg_unit_tests parmg_plugin_radar_ism parmg_plugin_umrr_ism parmg_plugin_bad_abi parmg_plugin_no_entry
                  parmg_plugin_throwing)
 gtest_discover_tests(parmg_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# SSIM and PIQE of images from files, for the cross-check against scikit-image and pypiqe.
+add_executable(parmg_image_quality_tool unit/image_quality_tool.cpp)
+parmg_target_defaults(parmg_image_quality_tool)
+target_link_libraries(parmg_image_quality_tool PRIVATE parmg::study)
+add_test(NAME image_quality_crosscheck
+         COMMAND "${PROJECT_SOURCE_DIR}/tools/run-python-test" "${CMAKE_CURRENT_SOURCE_DIR}/python/test_image_quality.py"
+                 "$<TARGET_FILE:parmg_image_quality_tool>")
+set_tests_properties(image_quality_crosscheck PROPERTIES LABELS crosscheck)
 
 # Every stored fuzz input replayed (tests/fuzz; the fuzz build makes libFuzzer targets of them instead).
 if(NOT PARMG_FUZZ)

@@ -50,15 +50,17 @@ if [ $want_test_venv -eq 1 ]; then
   # Test-only Python readers: the official nuScenes devkit is the reference reader of the format.
   venv=.venv
   requirements=tools/requirements-test.txt
+  nodeps=tools/requirements-test-nodeps.txt  # installed without their declared dependencies
   stamp="$venv/.parmg-requirements"
   if [ ! -x "$venv/bin/python" ]; then
     echo "setup: creating $venv"
     python3 -m venv "$venv"
   fi
-  if ! cmp -s "$requirements" "$stamp"; then
+  if ! cat "$requirements" "$nodeps" | cmp -s - "$stamp"; then
     echo "setup: installing test requirements into $venv"
     "$venv/bin/pip" install -q --disable-pip-version-check -r "$requirements"
-    cp "$requirements" "$stamp"
+    "$venv/bin/pip" install -q --disable-pip-version-check --no-deps -r "$nodeps"
+    cat "$requirements" "$nodeps" >"$stamp"
   else
     echo "setup: $venv up to date"
   fi
