@@ -13,6 +13,7 @@ add_executable(parmg
   map_command.cpp
   progress.cpp
   simulate_command.cpp
+  study_command.cpp
   plugins_command.cpp
   lidar_bench.cpp
   pipeline_bench.cpp
@@ -20,7 +21,7 @@ add_executable(parmg
   report.cpp
 )
 parmg_target_defaults(parmg)
-target_link_libraries(parmg PRIVATE parmg::pipeline parmg::lidar parmg::sim CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+target_link_libraries(parmg PRIVATE parmg::pipeline parmg::lidar parmg::study parmg::sim CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
                                     octomap mrpt::maps mrpt::obs mrpt::poses)
 target_include_directories(parmg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The bench loads the reference model as the application does.

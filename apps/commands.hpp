@@ -44,5 +44,6 @@ Action RegisterSimulate(CLI::App& app);
 Action RegisterPlugins(CLI::App& app);
 Action RegisterFuse(CLI::App& app);
 Action RegisterFog(CLI::App& app);
+Action RegisterStudy(CLI::App& app);
 
 }  // namespace parmg::cli

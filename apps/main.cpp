@@ -70,6 +70,7 @@ int main(int argc, char** argv) {
   add(&parmg::cli::RegisterPlugins);
   add(&parmg::cli::RegisterFuse);
   add(&parmg::cli::RegisterFog);
+  add(&parmg::cli::RegisterStudy);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -22,12 +22,14 @@ for arg in "$@"; do
 done
 
 # Build tools and libraries. PCL's CMake config drags in VTK, which needs MPI's C bindings.
+# gnuplot-nox draws `parmg study`'s plots.
 packages=(
   build-essential cmake ninja-build pkg-config ccache clang-format
   libeigen3-dev libpcl-dev mpi-default-dev liboctomap-dev libmrpt-dev libopencv-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   googletest libgtest-dev catch2
   python3 python3-venv
+  gnuplot-nox
 )
 [ $want_cross -eq 0 ] || packages+=(g++-aarch64-linux-gnu qemu-user)
 [ $want_fuzz -eq 0 ] || packages+=(clang-14 libfuzzer-14-dev llvm-14)
