@@ -266,6 +266,13 @@ Action RegisterStudy(CLI::App& app) {
       sets.insert(sets.end(), opt->sets.begin(), opt->sets.end());
       configs.push_back(LoadConfig(opt->config, sets));
       ValidateMapperConfig(configs.back().mapper);
+      const double cells = std::round(configs.back().mapper.edge_m / r) + 1.0;
+      if (cells < 11.0) {
+        throw InputError(
+            fmt::format("--resolutions {}: a {:g} m view would be {:g} cells wide; SSIM's window needs "
+                        "at least 11",
+                        Res(r), configs.back().mapper.edge_m, cells));
+      }
     }
     const fs::path out = opt->out;
     {

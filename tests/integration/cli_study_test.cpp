@@ -117,6 +117,7 @@ TEST_F(CliStudy, BadInputIsOneLineAndWritesNothing) {
            {"--resolutions 1,a", "'a' is not a number of metres"},
            {"--resolutions 1,1", "1 is given twice"},
            {"--resolutions 1,", "an empty item after the last comma"},
+           {"--resolutions 20", "a 100 m view would be 6 cells wide"},
            {"--duration 0", "--duration 0: must lie in [1, 600] s"},
            {"--set grid.no_such_key=1", "grid.no_such_key"}}) {
     const CommandResult r = RunParmg("study --out " + Q(out) + " " + args);
