@@ -101,11 +101,8 @@ int Spawn(const std::vector<std::string>& args, const fs::path& log) {
 }
 
 // gnuplot is on PATH and draws PNG: else one line naming it and how to install it.
-void CheckGnuplot(const fs::path& scratch) {
-  const fs::path log = scratch / "gnuplot-check.log";
-  const int rc = Spawn({"gnuplot", "-e", "set terminal pngcairo"}, log);
-  std::error_code ec;
-  fs::remove(log, ec);
+void CheckGnuplot() {
+  const int rc = Spawn({"gnuplot", "-e", "set terminal pngcairo"}, "/dev/null");
   if (rc == 127) {
     throw InputError(
         "gnuplot: not found on PATH; parmg study draws its plots with it: install it with `sudo apt-get install "
@@ -279,7 +276,7 @@ Action RegisterStudy(CLI::App& app) {
       std::error_code ec;
       const fs::path parent = fs::absolute(out, ec).parent_path();
       if (!fs::is_directory(parent, ec)) throw InputError("--out " + opt->out + ": its folder does not exist");
-      CheckGnuplot(parent);
+      CheckGnuplot();
     }
     if (!opt->input.empty()) (void)NuScenesDataset(opt->input, opt->version);  // a bad root fails here
     if (opt->input.empty() && !(opt->duration_s >= 1.0 && opt->duration_s <= 600.0)) {
