@@ -21,24 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<std::map<std::string, std::string>> ReadCsv(const fs::path& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream hs(line);
-  for (std::string f; std::getline(hs, f, ',');) header.push_back(f);
-  std::vector<std::map<std::string, std::string>> rows;
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::map<std::string, std::string> row;
-    std::size_t i = 0;
-    for (std::string f; std::getline(ls, f, ',');) row[header.at(i++)] = f;
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 ino_t Inode(const fs::path& p) {
   struct stat s {};
   return ::stat(p.c_str(), &s) == 0 ? s.st_ino : 0;

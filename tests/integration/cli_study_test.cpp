@@ -17,25 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using Rows = std::vector<std::map<std::string, std::string>>;
-
-Rows ReadCsv(const fs::path& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream hs(line);
-  for (std::string f; std::getline(hs, f, ',');) header.push_back(f);
-  Rows rows;
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::map<std::string, std::string> row;
-    std::size_t i = 0;
-    for (std::string f; std::getline(ls, f, ',');) row[header.at(i++)] = f;
-    rows.push_back(row);
-  }
-  return rows;
-}
+using Rows = CsvRows;
 
 class CliStudy : public ::testing::Test {
  protected:

@@ -18,25 +18,14 @@
 #include "parmg/core/rules.hpp"
 #include "parmg/io/radar_pcd.hpp"
 #include "parmg/mapping/mapper.hpp"
+#include "parmg/pipeline/stage_clock.hpp"
 
 namespace parmg::lidar {
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-// Adds the time since the last lap to a stage.
-class StageClock {
- public:
-  void Lap(double& stage_s) {
-    const Clock::time_point now = Clock::now();
-    stage_s += std::chrono::duration<double>(now - last_).count();
-    last_ = now;
-  }
-
- private:
-  Clock::time_point last_ = Clock::now();
-};
+using pipeline::StageClock;
 
 double PlanarDistance(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return (a.translation() - b.translation()).head<2>().norm();

@@ -20,6 +20,7 @@
 #include "parmg/io/radar_pcd.hpp"
 #include "parmg/mapping/mapper.hpp"
 #include "parmg/pipeline/fingerprint.hpp"
+#include "parmg/pipeline/stage_clock.hpp"
 #include "parmg/sim/radar_sim.hpp"
 
 namespace parmg::pipeline {
@@ -93,19 +94,6 @@ void WriteFrame(const fs::path& dir, const std::string& stem, const EgoGrid& vie
     for (const char* ext : {".pcd", ".bt", ".ot"}) written.push_back(dir / (stem + ext));
   }
 }
-
-// Adds the time since the last lap to a stage's total.
-class StageClock {
- public:
-  void Lap(double& stage_s) {
-    const Clock::time_point now = Clock::now();
-    stage_s += std::chrono::duration<double>(now - last_).count();
-    last_ = now;
-  }
-
- private:
-  Clock::time_point last_ = Clock::now();
-};
 
 // What one cycle's step decided and measured, for its metrics.csv row.
 struct Step {
