@@ -3,7 +3,7 @@
 # Installs what PARMG needs on Debian 12, idempotently: Debian packages that are missing and,
 # with --test, the Python virtual environment (.venv) for the third-party cross-checks, and
 # with --cross, the aarch64 cross compiler and qemu-user for the cross-compiled SDK build (CI), and
-# with --fuzz, clang 14 and libFuzzer for the fuzz preset (tests/fuzz; llvm-14 symbolizes reports).
+# with --fuzz, clang 14, its sanitizer runtimes and libFuzzer for the fuzz preset (tests/fuzz; llvm-14 symbolizes reports).
 # Usage: tools/setup.sh [--test] [--cross] [--fuzz]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -32,7 +32,9 @@ packages=(
   gnuplot-nox
 )
 [ $want_cross -eq 0 ] || packages+=(g++-aarch64-linux-gnu qemu-user)
-[ $want_fuzz -eq 0 ] || packages+=(clang-14 libfuzzer-14-dev llvm-14)
+# libclang-rt-14-dev holds clang's ASan, UBSan and libFuzzer runtimes: only a Recommends of
+# clang-14's packages, which --no-install-recommends below leaves out.
+[ $want_fuzz -eq 0 ] || packages+=(clang-14 libclang-rt-14-dev libfuzzer-14-dev llvm-14)
 
 missing=()
 for p in "${packages[@]}"; do
