@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -186,30 +187,6 @@ std::string Res(double r) {
   return fmt::format("{:g}", r);
 }
 
-// A coarser map on a finer grid of the same extent: each fine cell takes the coarse cell whose
-// centre is nearest its own (both grids are centred on the reference view; a tie, which only an
-// even ratio makes, goes away from the centre). So one SSIM window covers the same metres whatever
-// the resolution compared (docs/image-quality.md).
-study::GrayImage OnFinerGrid(const study::GrayImage& coarse, int fine_rows, int fine_cols, double ratio) {
-  study::GrayImage fine;
-  fine.rows = fine_rows;
-  fine.cols = fine_cols;
-  fine.pixels.resize(static_cast<std::size_t>(fine_rows) * static_cast<std::size_t>(fine_cols));
-  const auto index = [ratio](int j, int fine_n, int coarse_n) {
-    const double centre_f = (fine_n - 1) / 2.0, centre_c = (coarse_n - 1) / 2.0;
-    const double i = centre_c + std::round((j - centre_f) / ratio);
-    return static_cast<int>(std::clamp(i, 0.0, static_cast<double>(coarse_n - 1)));
-  };
-  for (int r = 0; r < fine_rows; ++r) {
-    const int cr = index(r, fine_rows, coarse.rows);
-    for (int c = 0; c < fine_cols; ++c) {
-      fine.pixels[static_cast<std::size_t>(r) * static_cast<std::size_t>(fine_cols) + static_cast<std::size_t>(c)] =
-          coarse.at(cr, index(c, fine_cols, coarse.cols));
-    }
-  }
-  return fine;
-}
-
 // A gnuplot script that draws 'png' from CSVs; its lines refer to files relative to 'dir'.
 void Plot(const fs::path& dir, const std::string& name, const std::string& body) {
   const fs::path script = dir / "plots" / (name + ".gp");
@@ -226,8 +203,14 @@ void Plot(const fs::path& dir, const std::string& name, const std::string& body)
   const int rc = Spawn({"sh", "-c", "cd \"$0\" && gnuplot \"$1\"", dir.string(), ("plots/" + name + ".gp")},
                        dir / "plots" / (name + ".log"));
   if (rc != 0) {
-    throw InputError((dir / "plots" / (name + ".gp")).string() + ": gnuplot failed (exit " + std::to_string(rc) +
-                     "); its messages are in plots/" + name + ".log");
+    // The log goes with the staging folder: its last line goes into the message.
+    std::ifstream log(dir / "plots" / (name + ".log"));
+    std::string last;
+    for (std::string line; std::getline(log, line);) {
+      if (line.find_first_not_of(" \t") != std::string::npos) last = line;
+    }
+    throw InputError((dir / "plots" / (name + ".gp")).string() + ": gnuplot failed (exit " + std::to_string(rc) + ")" +
+                     (last.empty() ? "" : ": " + last));
   }
   std::error_code ec;
   fs::remove(dir / "plots" / (name + ".log"), ec);
@@ -271,7 +254,8 @@ Action RegisterStudy(CLI::App& app) {
                         Res(r), configs.back().mapper.edge_m, cells));
       }
     }
-    const fs::path out = opt->out;
+    fs::path out = fs::path(opt->out).lexically_normal();
+    if (out.filename().empty()) out = out.parent_path();  // a trailing separator
     {
       std::error_code ec;
       const fs::path parent = fs::absolute(out, ec).parent_path();
@@ -287,430 +271,453 @@ Action RegisterStudy(CLI::App& app) {
     const fs::path dir = staged.staging();
     std::error_code ec;
     fs::create_directories(dir / "plots", ec);
-    Progress progress;
-    // 1. The input: the dataroot, or the demo's scene simulated into <out>/dataset.
-    fs::path root = opt->input;
-    std::string truth_base;
-    if (root.empty()) {
-      sim::SimulateOptions so;
-      so.out = dir / "dataset";
-      so.seed = opt->seed;
-      so.duration_s = opt->duration_s;
-      so.lidar = false;
-      so.radars = RadarsFromConfig(configs.front());
-      progress.Line(fmt::format("study: simulating the demo's scene ({:.0f} s, seed {})", opt->duration_s, opt->seed));
-      (void)sim::SimulateDataset(so);
-      root = so.out;
-    }
-    const NuScenesDataset data(root, opt->version);
-    const std::vector<std::string> names = opt->scenes.empty() ? data.SceneNames() : opt->scenes;
-    std::vector<pipeline::SceneInput> inputs;
-    for (const std::string& n : names) inputs.push_back(pipeline::FromNuScenes(data, n));
+    // What goes wrong from here names the files at their final place, not the staging folder's.
+    try {
+      Progress progress;
+      // 1. The input: the dataroot, or the demo's scene simulated into <out>/dataset.
+      fs::path root = opt->input;
+      std::string truth_base;
+      if (root.empty()) {
+        sim::SimulateOptions so;
+        so.out = dir / "dataset";
+        so.seed = opt->seed;
+        so.duration_s = opt->duration_s;
+        so.lidar = false;
+        so.radars = RadarsFromConfig(configs.front());
+        progress.Line(
+            fmt::format("study: simulating the demo's scene ({:.0f} s, seed {})", opt->duration_s, opt->seed));
+        (void)sim::SimulateDataset(so);
+        root = so.out;
+      }
+      const NuScenesDataset data(root, opt->version);
+      const std::vector<std::string> names = opt->scenes.empty() ? data.SceneNames() : opt->scenes;
+      if (names.empty()) throw InputError(root.string() + ": its scene table lists no scene: nothing to study");
+      std::vector<pipeline::SceneInput> inputs;
+      for (const std::string& n : names) inputs.push_back(pipeline::FromNuScenes(data, n));
 
-    // 2. Every scene at every resolution, as parmg map maps it (with the ground truth where the
-    // root has it), into maps/<resolution>/<scene>/.
-    std::vector<Run> runs;
-    for (std::size_t k = 0; k < resolutions.size(); ++k) {
-      const ConfigFile& config = configs[k];
-      const std::shared_ptr<const SensorModel> model = MakeSensorModel(config.model);
-      for (const pipeline::SceneInput& in : inputs) {
-        Run run;
-        run.resolution_m = resolutions[k];
-        run.scene = in.name;
-        SceneExtras extras;
-        const fs::path truth = root / "parmg_ground_truth" / in.name;
-        if (fs::is_directory(truth, ec)) {
-          extras.ground_truth_path = truth.string();
-          extras.ground_truth = std::make_shared<const GroundTruth>(truth);
+      // 2. Every scene at every resolution, as parmg map maps it (with the ground truth where the
+      // root has it), into maps/<resolution>/<scene>/.
+      std::vector<Run> runs;
+      for (std::size_t k = 0; k < resolutions.size(); ++k) {
+        const ConfigFile& config = configs[k];
+        const std::shared_ptr<const SensorModel> model = MakeSensorModel(config.model);
+        for (const pipeline::SceneInput& in : inputs) {
+          Run run;
+          run.resolution_m = resolutions[k];
+          run.scene = in.name;
+          SceneExtras extras;
+          const fs::path truth = root / "parmg_ground_truth" / in.name;
+          if (fs::is_directory(truth, ec)) {
+            extras.ground_truth_path = truth.string();
+            extras.ground_truth = std::make_shared<const GroundTruth>(truth);
+          }
+          std::string key_channel;
+          for (const Cycle& c : in.cycles) {
+            if (c.key_frame) {
+              key_channel = c.sensor;
+              break;
+            }
+          }
+          const auto is_key = [&in, key_channel](const Cycle& c) { return c.key_frame && c.sensor == key_channel; };
+          extras.view_wanted = [&in, is_key](const Cycle& c) { return &c == &in.cycles.back() || is_key(c); };
+          extras.on_view = [&in, &run, is_key](const EgoGrid& view, const Cycle& c) {
+            if (&c == &in.cycles.back()) run.final_view = view;
+            if (is_key(c)) {
+              run.key_views.emplace_back(static_cast<double>(c.stamp_us - in.cycles.front().stamp_us) * 1e-6, view);
+            }
+          };
+          extras.on_progress = progress.For(fmt::format("{} at {} m", in.name, Res(resolutions[k])));
+          const fs::path maps = dir / "maps" / Res(resolutions[k]) / in.name;
+          fs::create_directories(maps, ec);
+          pipeline::SceneRunOptions options;
+          options.input_path = root.string();
+          options.version = opt->version;
+          run.summary = pipeline::RunScene(in, config, model, maps, options, extras);
+          run.rows = ReadMetrics(maps / "metrics.csv");
+          const std::string clock = in.cycles.front().sensor;
+          for (const Cycle& c : in.cycles) run.fused_frames += c.sensor == "RADAR_FRONT" ? 1 : 0;
+          if (run.fused_frames == 0) {
+            for (const Cycle& c : in.cycles) run.fused_frames += c.sensor == clock ? 1 : 0;
+          }
+          progress.Line(fmt::format("study: {} at {} m: {} scans in {:.2f} s", in.name, Res(resolutions[k]),
+                                    run.summary.counts.scans, run.summary.timings.total_s));
+          runs.push_back(std::move(run));
         }
-        std::string key_channel;
-        for (const Cycle& c : in.cycles) {
-          if (c.key_frame) {
-            key_channel = c.sensor;
-            break;
+      }
+      const auto of = [&](double r) {
+        std::vector<const Run*> v;
+        for (const Run& run : runs) {
+          if (run.resolution_m == r) v.push_back(&run);
+        }
+        return v;
+      };
+
+      // 3. The analyses, one CSV each (every figure of the report is a column of one).
+      // 3.1 Cell states over time.
+      std::ostringstream states, states_summary;
+      states << "resolution_m,scene,t_s,occupied,empty,unknown,raw_occupied\n";
+      states_summary << "resolution_m,empty_overtakes_unknown_s,mean_occupied,mean_raw_occupied,information_gain\n";
+      std::map<double, std::vector<double>> crossing, gain;
+      for (const double r : resolutions) {
+        std::vector<double> occ, raw, cross;
+        for (const Run* run : of(r)) {
+          double when = std::numeric_limits<double>::quiet_NaN();
+          for (const ScanRow& s : run->rows) {
+            states << fmt::format("{},{},{:.6f},{:.0f},{:.0f},{:.0f},{:.0f}\n", Res(r), run->scene, s.t_s, s.occupied,
+                                  s.empty, s.unknown, s.raw_occupied);
+            occ.push_back(s.occupied);
+            raw.push_back(s.raw_occupied);
+            if (std::isnan(when) && s.empty > s.unknown) when = s.t_s;
+          }
+          cross.push_back(when);
+        }
+        // Over the scenes: the mean of the crossing times of those where empty overtakes unknown.
+        std::vector<double> seen;
+        for (const double c : cross) {
+          if (std::isfinite(c)) seen.push_back(c);
+        }
+        const double mo = Mean(occ), mr = Mean(raw);
+        crossing[r] = {Mean(seen)};
+        gain[r] = {mo / mr};
+        states_summary << fmt::format("{},{},{:.3f},{:.3f},{:.4f}\n", Res(r), Num(Mean(seen), 3), mo, mr, mo / mr);
+      }
+      WriteFileAtomically(dir / "cell_states.csv", [&](std::ostream& o) { o << states.str(); });
+      WriteFileAtomically(dir / "cell_states_summary.csv", [&](std::ostream& o) { o << states_summary.str(); });
+
+      // 3.2 Sparsity and 3.3 entropy over time, raw against mapped.
+      std::ostringstream series, sparsity_summary, entropy_summary;
+      series << "resolution_m,scene,t_s,sparsity,raw_sparsity,entropy,raw_entropy\n";
+      sparsity_summary << "resolution_m,raw_sparsity_min,raw_sparsity_mean,mapped_sparsity_t0,mapped_sparsity_2s,"
+                          "reduction_2s\n";
+      entropy_summary << "resolution_m,raw_entropy_mean,mapped_entropy_mean,reduction\n";
+      std::map<double, std::array<double, 5>> sp;
+      std::map<double, std::array<double, 3>> en;
+      for (const double r : resolutions) {
+        std::vector<double> raw_s, raw_h, map_h, t0s, at2s, raw2s;
+        double raw_min = 1.0;
+        for (const Run* run : of(r)) {
+          const ScanRow* at2 = nullptr;
+          for (const ScanRow& s : run->rows) {
+            series << fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}\n", Res(r), run->scene, s.t_s, s.sparsity,
+                                  s.raw_sparsity, s.entropy, s.raw_entropy);
+            raw_s.push_back(s.raw_sparsity);
+            raw_h.push_back(s.raw_entropy);
+            map_h.push_back(s.entropy);
+            raw_min = std::min(raw_min, s.raw_sparsity);
+            if (s.t_s <= 2.0) at2 = &s;
+          }
+          if (!run->rows.empty()) t0s.push_back(run->rows.front().sparsity);
+          if (at2 != nullptr) {
+            at2s.push_back(at2->sparsity);
+            raw2s.push_back(at2->raw_sparsity);
           }
         }
-        const auto is_key = [&in, key_channel](const Cycle& c) { return c.key_frame && c.sensor == key_channel; };
-        extras.view_wanted = [&in, is_key](const Cycle& c) { return &c == &in.cycles.back() || is_key(c); };
-        extras.on_view = [&in, &run, is_key](const EgoGrid& view, const Cycle& c) {
-          if (&c == &in.cycles.back()) run.final_view = view;
-          if (is_key(c)) {
-            run.key_views.emplace_back(static_cast<double>(c.stamp_us - in.cycles.front().stamp_us) * 1e-6, view);
+        const double reduction = 1.0 - Mean(at2s) / Mean(raw2s);
+        sp[r] = {raw_min, Mean(raw_s), Mean(t0s), Mean(at2s), reduction};
+        sparsity_summary << fmt::format("{},{:.6f},{:.6f},{:.6f},{:.6f},{:.4f}\n", Res(r), raw_min, Mean(raw_s),
+                                        Mean(t0s), Mean(at2s), reduction);
+        const double h_red = 1.0 - Mean(map_h) / Mean(raw_h);
+        en[r] = {Mean(raw_h), Mean(map_h), h_red};
+        entropy_summary << fmt::format("{},{:.6f},{:.6f},{:.4f}\n", Res(r), Mean(raw_h), Mean(map_h), h_red);
+      }
+      WriteFileAtomically(dir / "sparsity_entropy.csv", [&](std::ostream& o) { o << series.str(); });
+      WriteFileAtomically(dir / "sparsity_summary.csv", [&](std::ostream& o) { o << sparsity_summary.str(); });
+      WriteFileAtomically(dir / "entropy_summary.csv", [&](std::ostream& o) { o << entropy_summary.str(); });
+
+      // 3.4 Agreement across resolutions, at every key frame as the thesis's figures 5.3 and 5.4:
+      // each map against the finest one's at the same time, on the finest grid (study::NearestOnFinerGrid), and
+      // PIQE of each map as an image.
+      const double finest = resolutions.back();
+      std::ostringstream agreement, agreement_summary;
+      agreement << "resolution_m,scene,t_s,ssim_vs_finest,piqe\n";
+      agreement_summary << "resolution_m,frames,ssim_mean,ssim_min,ssim_share_above_0.85,piqe_mean,piqe_last\n";
+      std::map<double, std::array<double, 5>> ag;
+      for (const double r : resolutions) {
+        std::vector<double> ssims, piqes;
+        double ssim_min = 1.0, last_piqe = std::numeric_limits<double>::quiet_NaN();
+        std::size_t above = 0;
+        for (const Run* run : of(r)) {
+          const Run* fine = nullptr;
+          for (const Run* f : of(finest)) {
+            if (f->scene == run->scene) fine = f;
           }
-        };
-        extras.on_progress = progress.For(fmt::format("{} at {} m", in.name, Res(resolutions[k])));
-        const fs::path maps = dir / "maps" / Res(resolutions[k]) / in.name;
-        fs::create_directories(maps, ec);
-        pipeline::SceneRunOptions options;
-        options.input_path = root.string();
-        options.version = opt->version;
-        run.summary = pipeline::RunScene(in, config, model, maps, options, extras);
-        run.rows = ReadMetrics(maps / "metrics.csv");
-        const std::string clock = in.cycles.front().sensor;
-        for (const Cycle& c : in.cycles) run.fused_frames += c.sensor == "RADAR_FRONT" ? 1 : 0;
-        if (run.fused_frames == 0) {
-          for (const Cycle& c : in.cycles) run.fused_frames += c.sensor == clock ? 1 : 0;
+          for (std::size_t i = 0; i < run->key_views.size() && i < fine->key_views.size(); ++i) {
+            const study::GrayImage image = study::MapImage(run->key_views[i].second);
+            const study::GrayImage reference = study::MapImage(fine->key_views[i].second);
+            const double s =
+                study::Ssim(study::NearestOnFinerGrid(image, reference.rows, reference.cols, r / finest), reference);
+            const double q = study::Piqe(image);
+            ssims.push_back(s);
+            piqes.push_back(q);
+            ssim_min = std::min(ssim_min, s);
+            above += s > 0.85 ? 1 : 0;
+            last_piqe = q;
+            agreement << fmt::format("{},{},{:.6f},{:.6f},{:.4f}\n", Res(r), run->scene, run->key_views[i].first, s, q);
+          }
         }
-        progress.Line(fmt::format("study: {} at {} m: {} scans in {:.2f} s", in.name, Res(resolutions[k]),
-                                  run.summary.counts.scans, run.summary.timings.total_s));
-        runs.push_back(std::move(run));
+        const double share = ssims.empty() ? 0.0 : static_cast<double>(above) / static_cast<double>(ssims.size());
+        ag[r] = {Mean(ssims), ssim_min, share, Mean(piqes), last_piqe};
+        agreement_summary << fmt::format("{},{},{:.6f},{:.6f},{:.4f},{:.4f},{:.4f}\n", Res(r), ssims.size(),
+                                         Mean(ssims), ssim_min, share, Mean(piqes), last_piqe);
       }
-    }
-    const auto of = [&](double r) {
-      std::vector<const Run*> v;
-      for (const Run& run : runs) {
-        if (run.resolution_m == r) v.push_back(&run);
-      }
-      return v;
-    };
+      WriteFileAtomically(dir / "agreement.csv", [&](std::ostream& o) { o << agreement.str(); });
+      WriteFileAtomically(dir / "agreement_summary.csv", [&](std::ostream& o) { o << agreement_summary.str(); });
 
-    // 3. The analyses, one CSV each (every figure of the report is a column of one).
-    // 3.1 Cell states over time.
-    std::ostringstream states, states_summary;
-    states << "resolution_m,scene,t_s,occupied,empty,unknown,raw_occupied\n";
-    states_summary << "resolution_m,empty_overtakes_unknown_s,mean_occupied,mean_raw_occupied,information_gain\n";
-    std::map<double, std::vector<double>> crossing, gain;
-    for (const double r : resolutions) {
-      std::vector<double> occ, raw, cross;
-      for (const Run* run : of(r)) {
-        double when = std::numeric_limits<double>::quiet_NaN();
-        for (const ScanRow& s : run->rows) {
-          states << fmt::format("{},{},{:.6f},{:.0f},{:.0f},{:.0f},{:.0f}\n", Res(r), run->scene, s.t_s, s.occupied,
-                                s.empty, s.unknown, s.raw_occupied);
-          occ.push_back(s.occupied);
-          raw.push_back(s.raw_occupied);
-          if (std::isnan(when) && s.empty > s.unknown) when = s.t_s;
+      // 3.5 Runtime: per map and per fused frame, and maps at once with 1 … jobs workers.
+      std::ostringstream runtime, scaling;
+      runtime << "resolution_m,view_cells,map_s,ms_per_scan_median,ms_per_fused_frame\n";
+      scaling << "resolution_m,workers,maps,wall_s,maps_per_s,speedup\n";
+      std::map<double, std::array<double, 3>> rt;
+      std::map<double, std::vector<std::pair<int, double>>> speedups;
+      for (std::size_t k = 0; k < resolutions.size(); ++k) {
+        const double r = resolutions[k];
+        std::vector<double> map_s, per_scan, per_frame;
+        for (const Run* run : of(r)) {
+          map_s.push_back(run->summary.timings.total_s);
+          per_scan.push_back(run->summary.timings.update_ms_median);
+          per_frame.push_back(run->summary.timings.update_ms_total /
+                              static_cast<double>(std::max<std::size_t>(1, run->fused_frames)));
         }
-        cross.push_back(when);
+        rt[r] = {Mean(map_s), Mean(per_scan), Mean(per_frame)};
+        runtime << fmt::format("{},{},{:.4f},{:.4f},{:.4f}\n", Res(r), of(r).front()->summary.size_cells, Mean(map_s),
+                               Mean(per_scan), Mean(per_frame));
+        // The first scene mapped by 1 … jobs workers at once (scores only, nothing written).
+        const std::shared_ptr<const SensorModel> model = MakeSensorModel(configs[k].model);
+        double one = 0.0;
+        for (int w = 1; w <= opt->jobs; ++w) {
+          pipeline::SceneRunOptions options;
+          options.scores_only = true;
+          const auto t_w = std::chrono::steady_clock::now();
+          std::vector<std::thread> threads;
+          std::vector<std::exception_ptr> errors(static_cast<std::size_t>(w));
+          for (int i = 0; i < w; ++i) {
+            threads.emplace_back([&, i] {
+              try {
+                (void)pipeline::RunScene(inputs.front(), configs[k], model, dir, options, SceneExtras{});
+              } catch (...) {
+                errors[static_cast<std::size_t>(i)] = std::current_exception();
+              }
+            });
+          }
+          for (std::thread& t : threads) t.join();
+          for (const std::exception_ptr& e : errors) {
+            if (e) std::rethrow_exception(e);
+          }
+          const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_w).count();
+          const double rate = static_cast<double>(w) / wall;
+          if (w == 1) one = rate;
+          speedups[r].push_back({w, rate / one});
+          scaling << fmt::format("{},{},{},{:.4f},{:.4f},{:.3f}\n", Res(r), w, w, wall, rate, rate / one);
+        }
+        progress.Line(fmt::format("study: scaling at {} m measured with 1 to {} worker(s)", Res(r), opt->jobs));
       }
-      // Over the scenes: the mean of the crossing times of those where empty overtakes unknown.
-      std::vector<double> seen;
-      for (const double c : cross) {
-        if (std::isfinite(c)) seen.push_back(c);
-      }
-      const double mo = Mean(occ), mr = Mean(raw);
-      crossing[r] = {Mean(seen)};
-      gain[r] = {mo / mr};
-      states_summary << fmt::format("{},{},{:.3f},{:.3f},{:.4f}\n", Res(r), Num(Mean(seen), 3), mo, mr, mo / mr);
-    }
-    WriteFileAtomically(dir / "cell_states.csv", [&](std::ostream& o) { o << states.str(); });
-    WriteFileAtomically(dir / "cell_states_summary.csv", [&](std::ostream& o) { o << states_summary.str(); });
+      WriteFileAtomically(dir / "runtime.csv", [&](std::ostream& o) { o << runtime.str(); });
+      WriteFileAtomically(dir / "scaling.csv", [&](std::ostream& o) { o << scaling.str(); });
 
-    // 3.2 Sparsity and 3.3 entropy over time, raw against mapped.
-    std::ostringstream series, sparsity_summary, entropy_summary;
-    series << "resolution_m,scene,t_s,sparsity,raw_sparsity,entropy,raw_entropy\n";
-    sparsity_summary << "resolution_m,raw_sparsity_min,raw_sparsity_mean,mapped_sparsity_t0,mapped_sparsity_2s,"
-                        "reduction_2s\n";
-    entropy_summary << "resolution_m,raw_entropy_mean,mapped_entropy_mean,reduction\n";
-    std::map<double, std::array<double, 5>> sp;
-    std::map<double, std::array<double, 3>> en;
-    for (const double r : resolutions) {
-      std::vector<double> raw_s, raw_h, map_h, t0s, at2s, raw2s;
-      double raw_min = 1.0;
-      for (const Run* run : of(r)) {
-        const ScanRow* at2 = nullptr;
-        for (const ScanRow& s : run->rows) {
-          series << fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}\n", Res(r), run->scene, s.t_s, s.sparsity,
-                                s.raw_sparsity, s.entropy, s.raw_entropy);
-          raw_s.push_back(s.raw_sparsity);
-          raw_h.push_back(s.raw_entropy);
-          map_h.push_back(s.entropy);
-          raw_min = std::min(raw_min, s.raw_sparsity);
-          if (s.t_s <= 2.0) at2 = &s;
-        }
-        if (!run->rows.empty()) t0s.push_back(run->rows.front().sparsity);
-        if (at2 != nullptr) {
-          at2s.push_back(at2->sparsity);
-          raw2s.push_back(at2->raw_sparsity);
-        }
-      }
-      const double reduction = 1.0 - Mean(at2s) / Mean(raw2s);
-      sp[r] = {raw_min, Mean(raw_s), Mean(t0s), Mean(at2s), reduction};
-      sparsity_summary << fmt::format("{},{:.6f},{:.6f},{:.6f},{:.6f},{:.4f}\n", Res(r), raw_min, Mean(raw_s),
-                                      Mean(t0s), Mean(at2s), reduction);
-      const double h_red = 1.0 - Mean(map_h) / Mean(raw_h);
-      en[r] = {Mean(raw_h), Mean(map_h), h_red};
-      entropy_summary << fmt::format("{},{:.6f},{:.6f},{:.4f}\n", Res(r), Mean(raw_h), Mean(map_h), h_red);
-    }
-    WriteFileAtomically(dir / "sparsity_entropy.csv", [&](std::ostream& o) { o << series.str(); });
-    WriteFileAtomically(dir / "sparsity_summary.csv", [&](std::ostream& o) { o << sparsity_summary.str(); });
-    WriteFileAtomically(dir / "entropy_summary.csv", [&](std::ostream& o) { o << entropy_summary.str(); });
-
-    // 3.4 Agreement across resolutions, at every key frame as the thesis's figures 5.3 and 5.4:
-    // each map against the finest one's at the same time, on the finest grid (OnFinerGrid), and
-    // PIQE of each map as an image.
-    const double finest = resolutions.back();
-    std::ostringstream agreement, agreement_summary;
-    agreement << "resolution_m,scene,t_s,ssim_vs_finest,piqe\n";
-    agreement_summary << "resolution_m,frames,ssim_mean,ssim_min,ssim_share_above_0.85,piqe_mean,piqe_last\n";
-    std::map<double, std::array<double, 5>> ag;
-    for (const double r : resolutions) {
-      std::vector<double> ssims, piqes;
-      double ssim_min = 1.0, last_piqe = std::numeric_limits<double>::quiet_NaN();
-      std::size_t above = 0;
-      for (const Run* run : of(r)) {
-        const Run* fine = nullptr;
-        for (const Run* f : of(finest)) {
-          if (f->scene == run->scene) fine = f;
-        }
-        for (std::size_t i = 0; i < run->key_views.size() && i < fine->key_views.size(); ++i) {
-          const study::GrayImage image = study::MapImage(run->key_views[i].second);
-          const study::GrayImage reference = study::MapImage(fine->key_views[i].second);
-          const double s = study::Ssim(OnFinerGrid(image, reference.rows, reference.cols, r / finest), reference);
-          const double q = study::Piqe(image);
-          ssims.push_back(s);
-          piqes.push_back(q);
-          ssim_min = std::min(ssim_min, s);
-          above += s > 0.85 ? 1 : 0;
-          last_piqe = q;
-          agreement << fmt::format("{},{},{:.6f},{:.6f},{:.4f}\n", Res(r), run->scene, run->key_views[i].first, s, q);
-        }
-      }
-      const double share = ssims.empty() ? 0.0 : static_cast<double>(above) / static_cast<double>(ssims.size());
-      ag[r] = {Mean(ssims), ssim_min, share, Mean(piqes), last_piqe};
-      agreement_summary << fmt::format("{},{},{:.6f},{:.6f},{:.4f},{:.4f},{:.4f}\n", Res(r), ssims.size(), Mean(ssims),
-                                       ssim_min, share, Mean(piqes), last_piqe);
-    }
-    WriteFileAtomically(dir / "agreement.csv", [&](std::ostream& o) { o << agreement.str(); });
-    WriteFileAtomically(dir / "agreement_summary.csv", [&](std::ostream& o) { o << agreement_summary.str(); });
-
-    // 3.5 Runtime: per map and per fused frame, and maps at once with 1 … jobs workers.
-    std::ostringstream runtime, scaling;
-    runtime << "resolution_m,view_cells,map_s,ms_per_scan_median,ms_per_fused_frame\n";
-    scaling << "resolution_m,workers,maps,wall_s,maps_per_s,speedup\n";
-    std::map<double, std::array<double, 3>> rt;
-    std::map<double, std::vector<std::pair<int, double>>> speedups;
-    for (std::size_t k = 0; k < resolutions.size(); ++k) {
-      const double r = resolutions[k];
-      std::vector<double> map_s, per_scan, per_frame;
-      for (const Run* run : of(r)) {
-        map_s.push_back(run->summary.timings.total_s);
-        per_scan.push_back(run->summary.timings.update_ms_median);
-        per_frame.push_back(run->summary.timings.update_ms_total /
-                            static_cast<double>(std::max<std::size_t>(1, run->fused_frames)));
-      }
-      rt[r] = {Mean(map_s), Mean(per_scan), Mean(per_frame)};
-      runtime << fmt::format("{},{},{:.4f},{:.4f},{:.4f}\n", Res(r), of(r).front()->summary.size_cells, Mean(map_s),
-                             Mean(per_scan), Mean(per_frame));
-      // The first scene mapped by 1 … jobs workers at once (scores only, nothing written).
-      const std::shared_ptr<const SensorModel> model = MakeSensorModel(configs[k].model);
-      double one = 0.0;
-      for (int w = 1; w <= opt->jobs; ++w) {
-        pipeline::SceneRunOptions options;
-        options.scores_only = true;
-        const auto t_w = std::chrono::steady_clock::now();
-        std::vector<std::thread> threads;
-        for (int i = 0; i < w; ++i) {
-          threads.emplace_back(
-              [&] { (void)pipeline::RunScene(inputs.front(), configs[k], model, dir, options, SceneExtras{}); });
-        }
-        for (std::thread& t : threads) t.join();
-        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_w).count();
-        const double rate = static_cast<double>(w) / wall;
-        if (w == 1) one = rate;
-        speedups[r].push_back({w, rate / one});
-        scaling << fmt::format("{},{},{},{:.4f},{:.4f},{:.3f}\n", Res(r), w, w, wall, rate, rate / one);
-      }
-      progress.Line(fmt::format("study: scaling at {} m measured with 1 to {} worker(s)", Res(r), opt->jobs));
-    }
-    WriteFileAtomically(dir / "runtime.csv", [&](std::ostream& o) { o << runtime.str(); });
-    WriteFileAtomically(dir / "scaling.csv", [&](std::ostream& o) { o << scaling.str(); });
-
-    // 3.6 Accuracy where the root has ground truth.
-    const bool scored = runs.front().summary.accuracy.has_value();
-    if (scored) {
-      std::ostringstream acc;
-      acc << "resolution_m,scene,frames_scored";
-      for (const auto& [name, field] : pipeline::AccuracyScores()) acc << ",mean_" << name << ",final_" << name;
-      acc << "\n";
-      for (const Run& run : runs) {
-        acc << fmt::format("{},{},{}", Res(run.resolution_m), run.scene, run.summary.accuracy->frames_scored);
-        for (const auto& [name, field] : pipeline::AccuracyScores()) {
-          acc << "," << Num(run.summary.accuracy->mean_over_frames.*field, 6) << ","
-              << Num(run.summary.accuracy->final.*field, 6);
-        }
+      // 3.6 Accuracy where the root has ground truth.
+      // Only the scenes with a ground truth folder have scores.
+      const bool scored =
+          std::any_of(runs.begin(), runs.end(), [](const Run& run) { return run.summary.accuracy.has_value(); });
+      if (scored) {
+        std::ostringstream acc;
+        acc << "resolution_m,scene,frames_scored";
+        for (const auto& [name, field] : pipeline::AccuracyScores()) acc << ",mean_" << name << ",final_" << name;
         acc << "\n";
+        for (const Run& run : runs) {
+          if (!run.summary.accuracy) continue;
+          acc << fmt::format("{},{},{}", Res(run.resolution_m), run.scene, run.summary.accuracy->frames_scored);
+          for (const auto& [name, field] : pipeline::AccuracyScores()) {
+            acc << "," << Num(run.summary.accuracy->mean_over_frames.*field, 6) << ","
+                << Num(run.summary.accuracy->final.*field, 6);
+          }
+          acc << "\n";
+        }
+        WriteFileAtomically(dir / "accuracy.csv", [&](std::ostream& o) { o << acc.str(); });
       }
-      WriteFileAtomically(dir / "accuracy.csv", [&](std::ostream& o) { o << acc.str(); });
-    }
 
-    // 4. The plots, by gnuplot from the CSVs (plots/*.gp say how).
-    std::string per_res_states, per_res_sparsity, per_res_entropy;
-    for (std::size_t k = 0; k < resolutions.size(); ++k) {
-      const std::string sel =
-          fmt::format("(strcol(1) eq '{}' && strcol(2) eq '{}' ? ", Res(resolutions[k]), names.front());
-      const std::string sep = k + 1 < resolutions.size() ? ", \\\n     " : "\n";
-      per_res_states += fmt::format(
-          "'cell_states.csv' every ::1 using 3:{}$4 : 1/0) with lines lw 2 lc {} dt 1 title '{} m occupied', \\\n"
-          "     '' every ::1 using 3:{}$5 : 1/0) with lines lw 2 lc {} dt 2 title '{} m empty', \\\n"
-          "     '' every ::1 using 3:{}$6 : 1/0) with lines lw 2 lc {} dt 3 title '{} m unknown'{}",
-          sel, k + 1, Res(resolutions[k]), sel, k + 1, Res(resolutions[k]), sel, k + 1, Res(resolutions[k]), sep);
-      per_res_sparsity += fmt::format(
-          "'sparsity_entropy.csv' every ::1 using 3:{}100*$4 : 1/0) with lines lw 2 lc {} title '{} m mapped', \\\n"
-          "     '' every ::1 using 3:{}100*$5 : 1/0) with lines lw 1 lc {} dt 2 title '{} m raw'{}",
-          sel, k + 1, Res(resolutions[k]), sel, k + 1, Res(resolutions[k]), sep);
-      per_res_entropy += fmt::format(
-          "'sparsity_entropy.csv' every ::1 using 3:{}$6 : 1/0) with lines lw 2 lc {} title '{} m mapped', \\\n"
-          "     '' every ::1 using 3:{}$7 : 1/0) with lines lw 1 lc {} dt 2 title '{} m raw'{}",
-          sel, k + 1, Res(resolutions[k]), sel, k + 1, Res(resolutions[k]), sep);
-    }
-    Plot(dir, "cell_states",
-         fmt::format("set title 'Cell states over time ({})'\nset xlabel 'time [s]'\nset ylabel 'cells in the ego "
-                     "view'\nset logscale y\nplot {}",
-                     names.front(), per_res_states));
-    Plot(dir, "sparsity",
-         fmt::format("set title 'Sparsity over time, raw detections against the map ({})'\nset xlabel 'time [s]'\n"
-                     "set ylabel 'sparsity (share of unknown cells) [%]'\nplot {}",
-                     names.front(), per_res_sparsity));
-    Plot(dir, "entropy",
-         fmt::format("set title 'Entropy over time, raw detections against the map ({})'\nset xlabel 'time [s]'\n"
-                     "set ylabel 'mean binary entropy [bit per cell]'\nplot {}",
-                     names.front(), per_res_entropy));
-    std::string per_res_ssim, per_res_piqe;
-    for (std::size_t k = 0; k < resolutions.size(); ++k) {
-      const std::string sel =
-          fmt::format("(strcol(1) eq '{}' && strcol(2) eq '{}' ? ", Res(resolutions[k]), names.front());
-      const std::string sep = k + 1 < resolutions.size() ? ", \\\n     " : "";
-      per_res_ssim +=
-          fmt::format("'agreement.csv' every ::1 using 3:{}$4 : 1/0) with linespoints lw 2 lc {} title '{} m'{}", sel,
-                      k + 1, Res(resolutions[k]), sep);
-      per_res_piqe +=
-          fmt::format("'agreement.csv' every ::1 using 3:{}$5 : 1/0) with linespoints lw 2 lc {} title '{} m'{}", sel,
-                      k + 1, Res(resolutions[k]), sep);
-    }
-    Plot(dir, "agreement",
-         fmt::format("set key inside right top\nset multiplot layout 1,2 title 'Agreement across resolutions at every "
-                     "key frame ({})'\n"
-                     "set xlabel 'time [s]'\nset ylabel 'SSIM against the {} m map'\nset yrange [0:1.05]\n"
-                     "plot {}, 0.85 with lines dt 2 lc rgb 'gray' title 'thesis: > 0.85'\n"
-                     "set ylabel 'PIQE (lower is better)'\nset yrange [0:100]\nplot {}\nunset multiplot\n",
-                     names.front(), Res(finest), per_res_ssim, per_res_piqe));
-    Plot(
-        dir, "runtime",
-        "set key inside left top\nset title 'Runtime: one map and its scaling with workers'\nset multiplot layout 1,2\n"
-        "set xlabel 'cell size [m]'\nset logscale x 2\nset logscale y\nset ylabel 'seconds per map (scene)'\n"
-        "plot 'runtime.csv' every ::1 using 1:3 with linespoints lw 2 pt 7 title 'per map', \\\n"
-        "     '' every ::1 using 1:($5/1000) with linespoints lw 2 pt 5 title 'per fused frame'\n"
-        "unset logscale\nset xlabel 'workers (maps at once)'\nset ylabel 'speed-up over one worker'\n"
-        "plot 'scaling.csv' every ::1 using 2:6 with linespoints lw 2 pt 7 title 'all resolutions', "
-        "x with lines dt 2 lc rgb 'gray' title 'linear'\nunset multiplot\n");
-    if (scored) {
-      Plot(dir, "accuracy",
-           "set title 'Accuracy against the visible ground truth (mean over scored key frames)'\n"
-           "set xlabel 'cell size [m]'\nset logscale x 2\nset ylabel 'score'\nset yrange [0:1]\n"
-           "plot 'accuracy.csv' every ::1 using 1:4 with linespoints lw 2 title 'occupied precision', \\\n"
-           "     '' every ::1 using 1:6 with linespoints lw 2 title 'occupied recall', \\\n"
-           "     '' every ::1 using 1:10 with linespoints lw 2 title 'free precision', \\\n"
-           "     '' every ::1 using 1:12 with linespoints lw 2 title 'free recall', \\\n"
-           "     '' every ::1 using 1:20 with linespoints lw 2 title 'mIoU', \\\n"
-           "     '' every ::1 using 1:22 with linespoints lw 2 title 'ROC AUC'\n");
-    }
-
-    // 5. The report: our figure beside the thesis's, with where it comes from.
-    const std::map<double, std::array<const char*, 4>> thesis = {
-        // empty overtakes unknown, information gain, raw entropy, -
-        {1.0, {"0.38 s", "1.8", "0.9812", ""}},
-        {0.5, {"0.41 s", "15.3", "0.9952", ""}},
-        {0.25, {"0.61 s", "70.1", "0.9988", ""}},
-        {0.125, {"1 s", "306.5", "0.9997", ""}}};
-    const auto thesis_of = [&](double r, int i) -> std::string {
-      const auto it = thesis.find(r);
-      return it == thesis.end() ? "–" : it->second[static_cast<std::size_t>(i)];
-    };
-    std::ostringstream md;
-    md << "# PARMG study of " << (opt->input.empty() ? "the demo's simulated scene" : opt->input) << "\n\n"
-       << fmt::format(
-              "Scenes: {}. Resolutions: {} m. Config: {} (docs/study.md says how each figure is measured "
-              "and where it departs from the thesis's procedure).\n\n",
-              fmt::join(names, ", "), fmt::join(resolutions, ", "), opt->config);
-    md << "## 1. Cell states over time\n\n![cell states](cell_states.png)\n\n"
-       << "| figure | resolution | thesis | PARMG on this data | how measured |\n|---|---|---|---|---|\n";
-    for (const double r : resolutions) {
-      md << fmt::format(
-          "| empty cells overtake unknown ones | {} m | {} | {} | first scan with empty > unknown, "
-          "`cell_states_summary.csv` empty_overtakes_unknown_s |\n",
-          Res(r), thesis_of(r, 0),
-          std::isfinite(crossing[r][0]) ? Num(crossing[r][0], 2) + " s" : "not within the scene");
-      md << fmt::format(
-          "| information gain | {} m | {} | {} | mean occupied ÷ mean raw-detection cells over all "
-          "scans, `cell_states_summary.csv` information_gain |\n",
-          Res(r), thesis_of(r, 1), Num(gain[r][0], 1));
-    }
-    md << "\n## 2. Sparsity over time\n\n![sparsity](sparsity.png)\n\n"
-       << "| figure | resolution | thesis | PARMG on this data | how measured |\n|---|---|---|---|---|\n";
-    for (const double r : resolutions) {
-      md << fmt::format(
-          "| raw sparsity | {} m | > 98.7 % | {} % (lowest {} %) | mean over scans, "
-          "`sparsity_summary.csv` raw_sparsity_mean (raw_sparsity_min) |\n",
-          Res(r), Num(100 * sp[r][1], 2), Num(100 * sp[r][0], 2));
-      md << fmt::format(
-          "| mapped sparsity at t = 0 | {} m | < 75 % | {} % | first scan, `sparsity_summary.csv` "
-          "mapped_sparsity_t0 |\n",
-          Res(r), Num(100 * sp[r][2], 2));
-      md << fmt::format(
-          "| reduction by t = 2 s | {} m | > 60 % | {} % | 1 − mapped ÷ raw at the last scan by 2 s, "
-          "`sparsity_summary.csv` reduction_2s |\n",
-          Res(r), Num(100 * sp[r][4], 1));
-    }
-    md << "\n## 3. Entropy over time\n\n![entropy](entropy.png)\n\n"
-       << "| figure | resolution | thesis | PARMG on this data | how measured |\n|---|---|---|---|---|\n";
-    for (const double r : resolutions) {
-      md << fmt::format("| raw entropy | {} m | {} | {} | mean over scans, `entropy_summary.csv` raw_entropy_mean |\n",
-                        Res(r), thesis_of(r, 2), Num(en[r][0], 4));
-      md << fmt::format(
-          "| mapped entropy against raw | {} m | −22 % | {} % | 1 − mapped ÷ raw means, "
-          "`entropy_summary.csv` reduction |\n",
-          Res(r), Num(-100 * en[r][2], 1));
-    }
-    md << "\n## 4. Agreement across resolutions\n\n![agreement](agreement.png)\n\n"
-       << "| figure | resolution | thesis | PARMG on this data | how measured |\n|---|---|---|---|---|\n";
-    for (const double r : resolutions) {
-      md << fmt::format(
-          "| SSIM against the finest ({} m) | {} m | > 0.85 (the 0.25 m maps, mostly) | mean {}, "
-          "lowest {}, {} % of key frames above 0.85 | every key frame, on the finest grid (the nearest coarse cell); "
-          "Gaussian window σ 1.5, `agreement_summary.csv` ssim_mean, ssim_min, ssim_share_above_0.85 |\n",
-          Res(finest), Res(r), Num(ag[r][0], 4), Num(ag[r][1], 4), Num(100 * ag[r][2], 0));
-      md << fmt::format(
-          "| PIQE | {} m | lower (better) the smaller the cell, lowest at 0.125 m | mean {}, "
-          "last {} | every key frame's map as an 8-bit image, `agreement_summary.csv` piqe_mean, "
-          "piqe_last |\n",
-          Res(r), Num(ag[r][3], 2), Num(ag[r][4], 2));
-    }
-    md << "\n## 5. Runtime\n\n![runtime](runtime.png)\n\n"
-       << "| figure | resolution | thesis | PARMG on this data | how measured |\n|---|---|---|---|---|\n";
-    for (const double r : resolutions) {
-      md << fmt::format(
-          "| time per map | {} m | {} | {} s | the scene mapped with every output written, "
-          "`runtime.csv` map_s |\n",
-          Res(r), r == 0.125 ? "166.54 s (801 × 801, one process, i9-10900X)" : "–", Num(rt[r][0], 2));
-      md << fmt::format(
-          "| time per fused frame | {} m | – | {} ms | integration per RADAR_FRONT cycle, "
-          "`runtime.csv` ms_per_fused_frame |\n",
-          Res(r), Num(rt[r][2], 3));
-      const auto& s = speedups[r];
-      md << fmt::format(
-          "| speed-up with {} workers | {} m | – | {}× | maps at once over one, `scaling.csv` "
-          "speedup |\n",
-          s.back().first, Res(r), Num(s.back().second, 2));
-    }
-    if (scored) {
-      md << "\n## 6. Accuracy against the visible ground truth\n\n![accuracy](accuracy.png)\n\n"
-         << "The thesis reports none (its data has no ground truth). Mean over the scored key frames, `accuracy.csv` "
-            "mean_<score>.\n\n| resolution | occupied precision | occupied recall | free precision | free recall | "
-            "mIoU | ROC AUC |\n|---|---|---|---|---|---|---|\n";
-      for (const Run& run : runs) {
-        const AccuracyMetrics& a = run.summary.accuracy->mean_over_frames;
-        md << fmt::format("| {} m ({}) | {} | {} | {} | {} | {} | {} |\n", Res(run.resolution_m), run.scene,
-                          Num(a.occupied_precision, 3), Num(a.occupied_recall, 3), Num(a.free_precision, 3),
-                          Num(a.free_recall, 3), Num(a.miou, 3), Num(a.roc_auc, 3));
+      // 4. The plots, by gnuplot from the CSVs (plots/*.gp say how).
+      std::string per_res_states, per_res_sparsity, per_res_entropy;
+      for (std::size_t k = 0; k < resolutions.size(); ++k) {
+        const std::string sel =
+            fmt::format("(strcol(1) eq '{}' && strcol(2) eq '{}' ? ", Res(resolutions[k]), names.front());
+        const std::string sep = k + 1 < resolutions.size() ? ", \\\n     " : "\n";
+        per_res_states += fmt::format(
+            "'cell_states.csv' every ::1 using 3:{}$4 : 1/0) with lines lw 2 lc {} dt 1 title '{} m occupied', \\\n"
+            "     '' every ::1 using 3:{}$5 : 1/0) with lines lw 2 lc {} dt 2 title '{} m empty', \\\n"
+            "     '' every ::1 using 3:{}$6 : 1/0) with lines lw 2 lc {} dt 3 title '{} m unknown'{}",
+            sel, k + 1, Res(resolutions[k]), sel, k + 1, Res(resolutions[k]), sel, k + 1, Res(resolutions[k]), sep);
+        per_res_sparsity += fmt::format(
+            "'sparsity_entropy.csv' every ::1 using 3:{}100*$4 : 1/0) with lines lw 2 lc {} title '{} m mapped', \\\n"
+            "     '' every ::1 using 3:{}100*$5 : 1/0) with lines lw 1 lc {} dt 2 title '{} m raw'{}",
+            sel, k + 1, Res(resolutions[k]), sel, k + 1, Res(resolutions[k]), sep);
+        per_res_entropy += fmt::format(
+            "'sparsity_entropy.csv' every ::1 using 3:{}$6 : 1/0) with lines lw 2 lc {} title '{} m mapped', \\\n"
+            "     '' every ::1 using 3:{}$7 : 1/0) with lines lw 1 lc {} dt 2 title '{} m raw'{}",
+            sel, k + 1, Res(resolutions[k]), sel, k + 1, Res(resolutions[k]), sep);
       }
+      Plot(dir, "cell_states",
+           fmt::format("set title 'Cell states over time ({})'\nset xlabel 'time [s]'\nset ylabel 'cells in the ego "
+                       "view'\nset logscale y\nplot {}",
+                       names.front(), per_res_states));
+      Plot(dir, "sparsity",
+           fmt::format("set title 'Sparsity over time, raw detections against the map ({})'\nset xlabel 'time [s]'\n"
+                       "set ylabel 'sparsity (share of unknown cells) [%]'\nplot {}",
+                       names.front(), per_res_sparsity));
+      Plot(dir, "entropy",
+           fmt::format("set title 'Entropy over time, raw detections against the map ({})'\nset xlabel 'time [s]'\n"
+                       "set ylabel 'mean binary entropy [bit per cell]'\nplot {}",
+                       names.front(), per_res_entropy));
+      std::string per_res_ssim, per_res_piqe;
+      for (std::size_t k = 0; k < resolutions.size(); ++k) {
+        const std::string sel =
+            fmt::format("(strcol(1) eq '{}' && strcol(2) eq '{}' ? ", Res(resolutions[k]), names.front());
+        const std::string sep = k + 1 < resolutions.size() ? ", \\\n     " : "";
+        per_res_ssim +=
+            fmt::format("'agreement.csv' every ::1 using 3:{}$4 : 1/0) with linespoints lw 2 lc {} title '{} m'{}", sel,
+                        k + 1, Res(resolutions[k]), sep);
+        per_res_piqe +=
+            fmt::format("'agreement.csv' every ::1 using 3:{}$5 : 1/0) with linespoints lw 2 lc {} title '{} m'{}", sel,
+                        k + 1, Res(resolutions[k]), sep);
+      }
+      Plot(
+          dir, "agreement",
+          fmt::format("set key inside right top\nset multiplot layout 1,2 title 'Agreement across resolutions at every "
+                      "key frame ({})'\n"
+                      "set xlabel 'time [s]'\nset ylabel 'SSIM against the {} m map'\nset yrange [0:1.05]\n"
+                      "plot {}, 0.85 with lines dt 2 lc rgb 'gray' title 'thesis: > 0.85'\n"
+                      "set ylabel 'PIQE (lower is better)'\nset yrange [0:100]\nplot {}\nunset multiplot\n",
+                      names.front(), Res(finest), per_res_ssim, per_res_piqe));
+      Plot(dir, "runtime",
+           "set key inside left top\nset title 'Runtime: one map and its scaling with workers'\nset multiplot layout "
+           "1,2\n"
+           "set xlabel 'cell size [m]'\nset logscale x 2\nset logscale y\nset ylabel 'seconds per map (scene)'\n"
+           "plot 'runtime.csv' every ::1 using 1:3 with linespoints lw 2 pt 7 title 'per map', \\\n"
+           "     '' every ::1 using 1:($5/1000) with linespoints lw 2 pt 5 title 'per fused frame'\n"
+           "unset logscale\nset xlabel 'workers (maps at once)'\nset ylabel 'speed-up over one worker'\n"
+           "plot 'scaling.csv' every ::1 using 2:6 with linespoints lw 2 pt 7 title 'all resolutions', "
+           "x with lines dt 2 lc rgb 'gray' title 'linear'\nunset multiplot\n");
+      if (scored) {
+        Plot(dir, "accuracy",
+             "set title 'Accuracy against the visible ground truth (mean over scored key frames)'\n"
+             "set xlabel 'cell size [m]'\nset logscale x 2\nset ylabel 'score'\nset yrange [0:1]\n"
+             "plot 'accuracy.csv' every ::1 using 1:4 with linespoints lw 2 title 'occupied precision', \\\n"
+             "     '' every ::1 using 1:6 with linespoints lw 2 title 'occupied recall', \\\n"
+             "     '' every ::1 using 1:10 with linespoints lw 2 title 'free precision', \\\n"
+             "     '' every ::1 using 1:12 with linespoints lw 2 title 'free recall', \\\n"
+             "     '' every ::1 using 1:20 with linespoints lw 2 title 'mIoU', \\\n"
+             "     '' every ::1 using 1:22 with linespoints lw 2 title 'ROC AUC'\n");
+      }
+
+      // 5. The report: our figure beside the thesis's, with where it comes from.
+      const std::map<double, std::array<const char*, 4>> thesis = {
+          // empty overtakes unknown, information gain, raw entropy, -
+          {1.0, {"0.38 s", "1.8", "0.9812", ""}},
+          {0.5, {"0.41 s", "15.3", "0.9952", ""}},
+          {0.25, {"0.61 s", "70.1", "0.9988", ""}},
+          {0.125, {"1 s", "306.5", "0.9997", ""}}};
+      const auto thesis_of = [&](double r, int i) -> std::string {
+        const auto it = thesis.find(r);
+        return it == thesis.end() ? "–" : it->second[static_cast<std::size_t>(i)];
+      };
+      std::ostringstream md;
+      md << "# PARMG study of " << (opt->input.empty() ? "the demo's simulated scene" : opt->input) << "\n\n"
+         << fmt::format(
+                "Scenes: {}. Resolutions: {} m. Config: {} (docs/study.md says how each figure is measured "
+                "and where it departs from the thesis's procedure).\n\n",
+                fmt::join(names, ", "), fmt::join(resolutions, ", "), opt->config);
+      md << "## 1. Cell states over time\n\n![cell states](cell_states.png)\n\n"
+         << "| figure | resolution | thesis | PARMG on this data | how measured |\n|---|---|---|---|---|\n";
+      for (const double r : resolutions) {
+        md << fmt::format(
+            "| empty cells overtake unknown ones | {} m | {} | {} | first scan with empty > unknown, "
+            "`cell_states_summary.csv` empty_overtakes_unknown_s |\n",
+            Res(r), thesis_of(r, 0),
+            std::isfinite(crossing[r][0]) ? Num(crossing[r][0], 2) + " s" : "not within the scene");
+        md << fmt::format(
+            "| information gain | {} m | {} | {} | mean occupied ÷ mean raw-detection cells over all "
+            "scans, `cell_states_summary.csv` information_gain |\n",
+            Res(r), thesis_of(r, 1), Num(gain[r][0], 1));
+      }
+      md << "\n## 2. Sparsity over time\n\n![sparsity](sparsity.png)\n\n"
+         << "| figure | resolution | thesis | PARMG on this data | how measured |\n|---|---|---|---|---|\n";
+      for (const double r : resolutions) {
+        md << fmt::format(
+            "| raw sparsity | {} m | > 98.7 % | {} % (lowest {} %) | mean over scans, "
+            "`sparsity_summary.csv` raw_sparsity_mean (raw_sparsity_min) |\n",
+            Res(r), Num(100 * sp[r][1], 2), Num(100 * sp[r][0], 2));
+        md << fmt::format(
+            "| mapped sparsity at t = 0 | {} m | < 75 % | {} % | first scan, `sparsity_summary.csv` "
+            "mapped_sparsity_t0 |\n",
+            Res(r), Num(100 * sp[r][2], 2));
+        md << fmt::format(
+            "| reduction by t = 2 s | {} m | > 60 % | {} % | 1 − mapped ÷ raw at the last scan by 2 s, "
+            "`sparsity_summary.csv` reduction_2s |\n",
+            Res(r), Num(100 * sp[r][4], 1));
+      }
+      md << "\n## 3. Entropy over time\n\n![entropy](entropy.png)\n\n"
+         << "| figure | resolution | thesis | PARMG on this data | how measured |\n|---|---|---|---|---|\n";
+      for (const double r : resolutions) {
+        md << fmt::format(
+            "| raw entropy | {} m | {} | {} | mean over scans, `entropy_summary.csv` raw_entropy_mean |\n", Res(r),
+            thesis_of(r, 2), Num(en[r][0], 4));
+        md << fmt::format(
+            "| mapped entropy against raw | {} m | −22 % | {} % | mapped ÷ raw means − 1, "
+            "−`entropy_summary.csv` reduction |\n",
+            Res(r), Num(-100 * en[r][2], 1));
+      }
+      md << "\n## 4. Agreement across resolutions\n\n![agreement](agreement.png)\n\n"
+         << "| figure | resolution | thesis | PARMG on this data | how measured |\n|---|---|---|---|---|\n";
+      for (const double r : resolutions) {
+        md << fmt::format(
+            "| SSIM against the finest ({} m) | {} m | > 0.85 (the 0.25 m maps, mostly) | mean {}, "
+            "lowest {}, {} % of key frames above 0.85 | every key frame, on the finest grid (the nearest coarse cell); "
+            "Gaussian window σ 1.5, `agreement_summary.csv` ssim_mean, ssim_min, ssim_share_above_0.85 |\n",
+            Res(finest), Res(r), Num(ag[r][0], 4), Num(ag[r][1], 4), Num(100 * ag[r][2], 0));
+        md << fmt::format(
+            "| PIQE | {} m | lower (better) the smaller the cell, lowest at 0.125 m | mean {}, "
+            "last {} | every key frame's map as an 8-bit image, `agreement_summary.csv` piqe_mean, "
+            "piqe_last |\n",
+            Res(r), Num(ag[r][3], 2), Num(ag[r][4], 2));
+      }
+      md << "\n## 5. Runtime\n\n![runtime](runtime.png)\n\n"
+         << "| figure | resolution | thesis | PARMG on this data | how measured |\n|---|---|---|---|---|\n";
+      for (const double r : resolutions) {
+        md << fmt::format(
+            "| time per map | {} m | {} | {} s | the scene mapped with every output written, "
+            "`runtime.csv` map_s |\n",
+            Res(r), r == 0.125 ? "166.54 s (801 × 801, one process, i9-10900X)" : "–", Num(rt[r][0], 2));
+        md << fmt::format(
+            "| time per fused frame | {} m | – | {} ms | integration per RADAR_FRONT cycle, "
+            "`runtime.csv` ms_per_fused_frame |\n",
+            Res(r), Num(rt[r][2], 3));
+        const auto& s = speedups[r];
+        md << fmt::format(
+            "| speed-up with {} workers | {} m | – | {}× | maps at once over one, `scaling.csv` "
+            "speedup |\n",
+            s.back().first, Res(r), Num(s.back().second, 2));
+      }
+      if (scored) {
+        md << "\n## 6. Accuracy against the visible ground truth\n\n![accuracy](accuracy.png)\n\n"
+           << "The thesis reports none (its data has no ground truth). Mean over the scored key frames, `accuracy.csv` "
+              "mean_<score>.\n\n| resolution | occupied precision | occupied recall | free precision | free recall | "
+              "mIoU | ROC AUC |\n|---|---|---|---|---|---|---|\n";
+        for (const Run& run : runs) {
+          if (!run.summary.accuracy) continue;
+          const AccuracyMetrics& a = run.summary.accuracy->mean_over_frames;
+          md << fmt::format("| {} m ({}) | {} | {} | {} | {} | {} | {} |\n", Res(run.resolution_m), run.scene,
+                            Num(a.occupied_precision, 3), Num(a.occupied_recall, 3), Num(a.free_precision, 3),
+                            Num(a.free_recall, 3), Num(a.miou, 3), Num(a.roc_auc, 3));
+        }
+      }
+      WriteFileAtomically(dir / "report.md", [&](std::ostream& o) { o << md.str(); });
+      staged.Commit();
+      const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::cout << fmt::format(
+          "studied {} scene(s) at {} resolution(s) into {} in {:.1f} s: report.md, {} CSVs, {} plots\n", names.size(),
+          resolutions.size(), opt->out, total, scored ? 10 : 9, scored ? 6 : 5);
+    } catch (const InputError& e) {
+      throw InputError(staged.AtFinalPlace(e.what()));
     }
-    WriteFileAtomically(dir / "report.md", [&](std::ostream& o) { o << md.str(); });
-    staged.Commit();
-    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::cout << fmt::format(
-        "studied {} scene(s) at {} resolution(s) into {} in {:.1f} s: report.md, {} CSVs, {} plots\n", names.size(),
-        resolutions.size(), opt->out, total, scored ? 10 : 9, scored ? 6 : 5);
     return 0;
   };
 }

@@ -28,7 +28,9 @@ class CliStudy : public ::testing::Test {
 
 TEST_F(CliStudy, WritesEveryAnalysisAsCsvPlotAndReportSection) {
   const fs::path d = dir_ / "study";
-  const CommandResult r = RunParmg("study --out " + Q(d) + " --duration 3 --resolutions 0.5,1 --jobs 2");
+  // --out with a trailing separator names the same folder (the staging goes beside it, not in it).
+  const CommandResult r =
+      RunParmg("study --out " + ShellQuote(d.string() + "/") + " --duration 3 --resolutions 0.5,1 --jobs 2");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("studied 1 scene(s) at 2 resolution(s)"), std::string::npos) << r.out;
   for (const char* f :
@@ -88,6 +90,21 @@ TEST_F(CliStudy, WritesEveryAnalysisAsCsvPlotAndReportSection) {
   }
   // Nothing but the study folder was left beside it.
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+}
+
+TEST_F(CliStudy, OnlyTheScenesWithAGroundTruthAreScored) {
+  const fs::path root = dir_ / "root";
+  ASSERT_EQ(RunParmg("simulate --out " + Q(root) + " --scenes 2 --duration 2 --no-lidar").exit_code, 0);
+  fs::remove_all(root / "parmg_ground_truth" / "scene-0002");
+  const fs::path d = dir_ / "study";
+  const CommandResult r = RunParmg("study " + Q(root) + " --out " + Q(d) + " --resolutions 1,0.5 --jobs 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Rows accuracy = ReadCsv(d / "accuracy.csv");
+  ASSERT_EQ(accuracy.size(), 2U);  // scene-0001 at each resolution
+  for (const auto& row : accuracy) EXPECT_EQ(row.at("scene"), "scene-0001");
+  const std::string report = Slurp(d / "report.md");
+  EXPECT_NE(report.find("| 1 m (scene-0001) |"), std::string::npos);
+  EXPECT_EQ(report.find("(scene-0002) |"), std::string::npos);
 }
 
 TEST_F(CliStudy, BadInputIsOneLineAndWritesNothing) {

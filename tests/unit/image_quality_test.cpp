@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 namespace {
 
@@ -110,6 +111,34 @@ TEST(ResampleTest, ShrinkingAveragesBlocksAndGrowingRepeats) {
   EXPECT_THROW((void)parmg::study::ResampleTo(coarse, 5, 6), std::invalid_argument);  // 2 to 5: not integer
   EXPECT_THROW((void)parmg::study::ResampleTo(coarse, 1, 6), std::invalid_argument);  // mixed
   EXPECT_THROW((void)parmg::study::ResampleTo(coarse, 0, 3), std::invalid_argument);
+}
+
+// The coarse cell a fine one takes, by hand: fine cell j of n sits (j - (n - 1) / 2) / ratio coarse
+// cells from the common centre.
+TEST(NearestOnFinerGridTest, EachFineCellTakesTheCoarseCellNearestItsCentre) {
+  const auto row = [](int n) { return Make(1, n, [](int, int c) { return static_cast<double>(c); }); };
+  const auto indices = [](const GrayImage& g) {
+    std::vector<int> v;
+    for (int c = 0; c < g.cols; ++c) v.push_back(static_cast<int>(g.at(0, c)));
+    return v;
+  };
+  // Even: 2 cells (centres at -0.5, +0.5) onto 4 at half the size (-0.75, -0.25, 0.25, 0.75).
+  EXPECT_EQ(indices(parmg::study::NearestOnFinerGrid(row(2), 1, 4, 2.0)), (std::vector<int>{0, 0, 1, 1}));
+  // Odd: 3 cells onto 5; fine cells 1 and 3 lie on a coarse edge, and go away from the centre.
+  EXPECT_EQ(indices(parmg::study::NearestOnFinerGrid(row(3), 1, 5, 2.0)), (std::vector<int>{0, 0, 1, 2, 2}));
+  // A 99 m view: 100 cells of 1 m onto 793 of 0.125 m. Fine cell 405 is 9 × 0.125 = 1.125 m past
+  // the centre; coarse cell 51's centre is 1.5 m past it, cell 50's 0.5 m: 51 is nearer.
+  const GrayImage wide = parmg::study::NearestOnFinerGrid(row(100), 1, 793, 8.0);
+  EXPECT_EQ(static_cast<int>(wide.at(0, 405)), 51);
+  EXPECT_EQ(static_cast<int>(wide.at(0, 396)), 50);  // the centre, on the edge of 49 and 50: the upper
+  EXPECT_EQ(static_cast<int>(wide.at(0, 392)), 49);  // 0.5 m before it: cell 49's centre
+  EXPECT_EQ(static_cast<int>(wide.at(0, 400)), 50);  // 0.5 m past it: cell 50's centre
+  EXPECT_EQ(static_cast<int>(wide.at(0, 0)), 0);
+  EXPECT_EQ(static_cast<int>(wide.at(0, 792)), 99);
+  // The same size: itself.
+  EXPECT_EQ(indices(parmg::study::NearestOnFinerGrid(row(5), 1, 5, 1.0)), (std::vector<int>{0, 1, 2, 3, 4}));
+  EXPECT_THROW((void)parmg::study::NearestOnFinerGrid(row(2), 1, 4, 0.0), std::invalid_argument);
+  EXPECT_THROW((void)parmg::study::NearestOnFinerGrid(row(2), 0, 4, 2.0), std::invalid_argument);
 }
 
 TEST(MapImageTest, ProbabilityTimes255) {

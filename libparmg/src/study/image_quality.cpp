@@ -164,6 +164,34 @@ GrayImage ResampleTo(const GrayImage& image, int rows, int cols) {
                               " is neither a shrink nor a growth by integer factors");
 }
 
+GrayImage NearestOnFinerGrid(const GrayImage& coarse, int rows, int cols, double ratio) {
+  CheckImage(coarse, "NearestOnFinerGrid");
+  if (rows <= 0 || cols <= 0 || !(ratio > 0.0) || !std::isfinite(ratio)) {
+    throw std::invalid_argument("NearestOnFinerGrid: " + std::to_string(rows) + "×" + std::to_string(cols) +
+                                " cells at a ratio of " + std::to_string(ratio));
+  }
+  // The fine cell j's centre in coarse cells, from the common centre; rounded to the nearest
+  // index, a tie away from the centre (floor(v + 0.5) above it, ceil(v - 0.5) below).
+  const auto index = [ratio](int j, int fine_n, int coarse_n) {
+    const double centre_f = (fine_n - 1) / 2.0, centre_c = (coarse_n - 1) / 2.0;
+    const double v = centre_c + (j - centre_f) / ratio;
+    const double i = v >= centre_c ? std::floor(v + 0.5) : std::ceil(v - 0.5);
+    return static_cast<int>(std::clamp(i, 0.0, static_cast<double>(coarse_n - 1)));
+  };
+  GrayImage fine;
+  fine.rows = rows;
+  fine.cols = cols;
+  fine.pixels.resize(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols));
+  for (int r = 0; r < rows; ++r) {
+    const int cr = index(r, rows, coarse.rows);
+    for (int c = 0; c < cols; ++c) {
+      fine.pixels[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(c)] =
+          coarse.at(cr, index(c, cols, coarse.cols));
+    }
+  }
+  return fine;
+}
+
 PiqeResult PiqeDetails(const GrayImage& image) {
   CheckImage(image, "Piqe");
   constexpr int kBlock = 16;

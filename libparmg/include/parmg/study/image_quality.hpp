@@ -62,6 +62,13 @@ struct SsimOptions {
 /// 1, 0.5, 0.25 and 0.125 m have sizes in power-of-two ratios, so both directions are exact.
 [[nodiscard]] GrayImage ResampleTo(const GrayImage& image, int rows, int cols);
 
+/// A coarser map on a finer grid of the same centre: each of the rows × cols fine cells takes the
+/// coarse cell whose centre is nearest its own, `ratio` being the coarse cell size over the fine
+/// one (> 0). A tie goes to the cell farther from the common centre (at the centre, the upper). Exact for any sizes,
+/// odd or even (a 100-cell 1 m map onto a 793-cell 0.125 m one); cells beyond the coarse map's edge take its edge cell.
+/// std::invalid_argument if a size is not positive or the ratio is not.
+[[nodiscard]] GrayImage NearestOnFinerGrid(const GrayImage& coarse, int rows, int cols, double ratio);
+
 /// PIQE and where it found what (pypiqe's masks, one entry per 16×16 block, row-major over the
 /// image padded to multiples of 16).
 struct PiqeResult {
