@@ -10,7 +10,7 @@
 namespace parmg {
 namespace {
 
-// A grid from two pictures. Truth: '#' visible surface, '.' visible free, 'x' unseen. Map: 'O'
+// A grid from two pictures. Truth: '#' visible surface, '.' visible free, 'h' hidden, 'x' unseen. Map: 'O'
 // occupied (0.9), 'E' empty (0.1), '?' unknown (0.5), 'w' weakly occupied (0.6), 'e' weakly empty (0.4).
 struct Case {
   std::vector<float> p;
@@ -20,7 +20,9 @@ struct Case {
 Case Make(const std::vector<std::string>& truth, const std::vector<std::string>& map) {
   Case c;
   for (const std::string& row : truth) {
-    for (const char ch : row) c.labels.push_back(ch == '#' ? kVisibleSurface : ch == '.' ? kVisibleFree : kUnseen);
+    for (const char ch : row) {
+      c.labels.push_back(ch == '#' ? kVisibleSurface : ch == '.' ? kVisibleFree : ch == 'h' ? kHidden : kUnseen);
+    }
   }
   for (const std::string& row : map) {
     for (const char ch : row) {
@@ -87,6 +89,21 @@ TEST(Accuracy, AnAllUnknownMapCoversNothingAndRanksAtChance) {
   EXPECT_DOUBLE_EQ(m.occupied_f1, 0.0);  // surfaces to find and none found: the worst, not undefined
   EXPECT_TRUE(std::isnan(m.free_precision));
   EXPECT_DOUBLE_EQ(m.miou, 0.0);
+}
+
+TEST(Accuracy, FreeEvidenceBehindTheSurfaceLeaksAndIsScoredNowhereElse) {
+  // The wall of EveryScoreByHand with the cells behind it hidden (in the radar's reach, never
+  // seen); the map paints two of them empty and leaves one unknown.
+  const Case c = Make({"..#h", "..#h", "..#h", "...."},  //
+                      {"EEOE", "EE?e", "EEE?", "OEE?"});
+  const AccuracyMetrics m = ScoreAgainstVisibleTruth(c.p, c.labels, 4);
+  EXPECT_EQ(m.hidden_empty, 2U);  // 'e' (0.4) is below empty_below (0.45) too
+  EXPECT_EQ(m.map_empty, 9U);     // the visible cells as before: hidden ones are not in V
+  EXPECT_DOUBLE_EQ(m.leaked_free, 2.0 / 11.0);
+  EXPECT_DOUBLE_EQ(m.free_precision, 8.0 / 9.0);
+  EXPECT_DOUBLE_EQ(m.coverage, 11.0 / 13.0);
+  // No empty cell at all: undefined.
+  EXPECT_TRUE(std::isnan(ScoreAgainstVisibleTruth(std::vector<float>(4, 0.5F), {kHidden, 1, 1, 2}, 2).leaked_free));
 }
 
 TEST(Accuracy, UnseenCellsAreNotScoredAndSizesAreChecked) {

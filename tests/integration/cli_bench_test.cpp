@@ -68,7 +68,7 @@ TEST(CliBench, QualityComparesTheThreeConfigurationsOverScenes) {
   EXPECT_EQ(j["configs"][2]["name"], "nuscenes");
   for (const auto& c : j["configs"]) {
     for (const char* key : {"occupied_precision", "occupied_recall", "occupied_f1", "free_precision", "free_recall",
-                            "coverage", "iou_occupied", "iou_free", "miou", "roc_auc"}) {
+                            "leaked_free", "coverage", "iou_occupied", "iou_free", "miou", "roc_auc"}) {
       const auto& s = c["scores"][key];
       ASSERT_EQ(s["per_scene"].size(), 2U) << key;
       EXPECT_EQ(s["scenes"], 2) << key;

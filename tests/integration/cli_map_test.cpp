@@ -51,7 +51,8 @@ TEST_F(CliMap, SequenceDirectoryToMapsMetricsAndExports) {
   EXPECT_EQ(line,
             "timestamp_us,sensor,points_in,points_kept,dynamic,occupied,empty,unknown,sparsity,entropy,raw_occupied,"
             "raw_sparsity,raw_entropy,emitted,gt_occupied_precision,gt_occupied_recall,gt_occupied_f1,"
-            "gt_free_precision,gt_free_recall,gt_coverage,gt_iou_occupied,gt_iou_free,gt_miou,gt_roc_auc,update_ms");
+            "gt_free_precision,gt_free_recall,gt_leaked_free,gt_coverage,gt_iou_occupied,gt_iou_free,gt_miou,gt_roc_"
+            "auc,update_ms");
   int rows = 0, emitted = 0;
   double first_sparsity = 0, last_sparsity = 0;
   while (std::getline(csv, line)) {
@@ -59,8 +60,8 @@ TEST_F(CliMap, SequenceDirectoryToMapsMetricsAndExports) {
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-    ASSERT_EQ(f.size(), 25U) << line;
-    for (int k = 14; k < 24; ++k) EXPECT_TRUE(f[k].empty()) << line;  // no ground truth here
+    ASSERT_EQ(f.size(), 26U) << line;
+    for (int k = 14; k < 25; ++k) EXPECT_TRUE(f[k].empty()) << line;  // no ground truth here
     EXPECT_EQ(std::stoll(f[5]) + std::stoll(f[6]) + std::stoll(f[7]), 401LL * 401LL);
     EXPECT_GT(std::stod(f[11]), std::stod(f[8]));  // raw detections are sparser than the map
     (rows == 1 ? first_sparsity : last_sparsity) = std::stod(f[8]);

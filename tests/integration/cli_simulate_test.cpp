@@ -80,8 +80,9 @@ TEST_F(CliSimulate, MapScoresEveryKeyFrameAgainstTheGroundTruth) {
   const auto thesis = map("thesis", "--config thesis");
   ASSERT_TRUE(def["accuracy"].is_object());
   EXPECT_EQ(def["accuracy"]["frames_scored"], 24);  // 2 Hz key frames over 12 s
-  const char* scores[] = {"occupied_precision", "occupied_recall", "occupied_f1", "free_precision", "free_recall",
-                          "coverage",           "iou_occupied",    "iou_free",    "miou",           "roc_auc"};
+  const char* scores[] = {
+      "occupied_precision", "occupied_recall", "occupied_f1", "free_precision", "free_recall", "leaked_free",
+      "coverage",           "iou_occupied",    "iou_free",    "miou",           "roc_auc"};
   for (const auto* s : {&def, &thesis}) {
     const auto& f = (*s)["accuracy"]["final"];
     for (const char* key : scores) {

@@ -101,7 +101,7 @@ TEST_F(GroundTruthFiles, RaysFromTheRadarLabelVisibleFreeAndSurfaceCellsAndTheLa
   EXPECT_EQ(ahead(0), kVisibleFree);
   EXPECT_EQ(ahead(1), kVisibleFree);
   EXPECT_EQ(ahead(2), kVisibleSurface);  // the box holds the centre of row 405
-  EXPECT_EQ(ahead(3), kUnseen);          // hidden behind it
+  EXPECT_EQ(ahead(3), kHidden);          // hidden behind it
   view.stamp_us = 200000;                // 0.2 s later, with no ray since: where the box was is unseen
   visible.Label(view, labels);
   EXPECT_EQ(ahead(2), kUnseen);

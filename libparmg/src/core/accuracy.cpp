@@ -106,6 +106,7 @@ AccuracyMetrics ScoreAgainstVisibleTruth(const std::vector<float>& probability, 
   std::vector<std::uint64_t> scored;
   for (std::size_t i = 0; i < cells; ++i) {
     const std::uint8_t label = labels[i];
+    if (label == kHidden) m.hidden_empty += probability[i] < thresholds.empty_below ? 1 : 0;
     if (label != kVisibleFree && label != kVisibleSurface) continue;
     const float p = probability[i];
     const bool occ = map_occ[i] != 0;
@@ -140,6 +141,7 @@ AccuracyMetrics ScoreAgainstVisibleTruth(const std::vector<float>& probability, 
                       : 2.0 * m.occupied_precision * m.occupied_recall / (m.occupied_precision + m.occupied_recall);
   m.free_precision = Ratio(free_hits, m.map_empty);
   m.free_recall = Ratio(free_hits, m.visible_free);
+  m.leaked_free = Ratio(m.hidden_empty, m.hidden_empty + m.map_empty);
   m.coverage = Ratio(m.map_known, m.visible_surface + m.visible_free);
   // IoU over V without tolerance: |A ∩ B| / |A ∪ B|; for free, A ∪ B = map-empty ∪ visible free.
   m.iou_occupied = Ratio(occ_and_surface, occ_and_surface + occ_on_free + (m.visible_surface - occ_and_surface));

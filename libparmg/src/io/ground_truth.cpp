@@ -286,15 +286,21 @@ void VisibleGroundTruth::AddScan(std::int64_t stamp_us, double x_m, double y_m, 
     if (Inside(bx, by)) mark(bx, by);
   }
 
-  // Each ray through the grid cell by cell, up to its range or the grid's edge.
+  // Each ray through the grid cell by cell, up to its range or the grid's edge. Past its first
+  // occupied cell a ray sees nothing: the cells there that no ray has seen are hidden.
   const double cyaw = std::cos(yaw_rad), syaw = std::sin(yaw_rad);
   for (std::size_t k = 0; k < ray_range_.size(); ++k) {
     const double dx = cyaw * ray_cos_[k] - syaw * ray_sin_[k];
     const double dy = syaw * ray_cos_[k] + cyaw * ray_sin_[k];
+    bool blocked = false;
     WalkGridCells(x_m, y_m, dx, dy, res_, 0.0, ray_range_[k], [&](std::int64_t gx, std::int64_t gy, double, double) {
       const std::int64_t cx = gx - gx0_, cy = gy - gy0_;
       if (!Inside(cx, cy)) return true;
       const auto i = static_cast<std::size_t>(cy * w_ + cx);
+      if (blocked) {
+        if (labels_[i] == kUnseen) labels_[i] = kHidden;
+        return false;
+      }
       if (occupied_[i] == 0) {
         labels_[i] = kVisibleFree;
         return false;
@@ -305,7 +311,8 @@ void VisibleGroundTruth::AddScan(std::int64_t stamp_us, double x_m, double y_m, 
         labels_[i] = kMovingSurface;
         seen_us_[i] = stamp_us;
       }
-      return true;  // the first occupied cell ends the ray
+      blocked = true;  // the first occupied cell ends what the ray sees
+      return false;
     });
   }
   for (const std::size_t i : box_cells_) occupied_[i] &= 1U;

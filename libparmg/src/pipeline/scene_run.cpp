@@ -35,6 +35,7 @@ const std::vector<std::pair<const char*, double AccuracyMetrics::*>>& AccuracySc
       {"occupied_f1", &AccuracyMetrics::occupied_f1},
       {"free_precision", &AccuracyMetrics::free_precision},
       {"free_recall", &AccuracyMetrics::free_recall},
+      {"leaked_free", &AccuracyMetrics::leaked_free},
       {"coverage", &AccuracyMetrics::coverage},
       {"iou_occupied", &AccuracyMetrics::iou_occupied},
       {"iou_free", &AccuracyMetrics::iou_free},

@@ -15,6 +15,9 @@ enum VisibleLabel : std::uint8_t {
   kUnseen = 0,          ///< no ray reached it: not scored
   kVisibleFree = 1,     ///< a ray passed through it before its first occupied cell
   kVisibleSurface = 2,  ///< the first occupied cell on a ray
+  /// Within a ray's reach but never seen: behind the first occupied cell of every ray that reached
+  /// it, or inside an object. Not scored, except by leaked_free. (3 is the ground truth's own.)
+  kHidden = 4,
 };
 
 /// How a probability grid scores against the visible ground truth. V = the visible cells
@@ -26,6 +29,7 @@ struct AccuracyMetrics {
   std::size_t map_empty = 0;        ///< cells of V with p < empty_below
   std::size_t map_known = 0;        ///< cells of V that are occupied or empty in the map
   std::size_t surface_empty = 0;    ///< surface cells the map calls empty (the worst error)
+  std::size_t hidden_empty = 0;     ///< hidden cells the map calls empty
   /// Map-occupied cells of V with a surface cell within 'tolerance' cells (Chebyshev).
   double occupied_precision = 0.0;
   /// Surface cells with a map-occupied cell (anywhere) within the tolerance.
@@ -35,6 +39,10 @@ struct AccuracyMetrics {
   double free_precision = 0.0;
   /// Visible free cells that are map-empty.
   double free_recall = 0.0;
+  /// Free evidence where no sensor could see: hidden_empty / (hidden_empty + map_empty), the share
+  /// of the map's empty cells within the radars' reach that lie behind surfaces or inside objects.
+  /// Free precision cannot see these: it counts visible cells only.
+  double leaked_free = 0.0;
   /// map_known / |V|.
   double coverage = 0.0;
   /// Intersection over union per class over V, no tolerance: occupied = map-occupied vs surface,
