@@ -22,6 +22,10 @@ layers:
   shield_max_drop_log_odds: 0.0  # ... this much to the free evidence of one scan
   occlusion_above_log_odds: 1.0  # [Q] drop detections behind a cell at least this sure (ghosts, through-car returns; 0: off)
   occlusion_margin_m: 1.5        # ... unless that cell lies within this of the detection (its own surface)
+  evidence: bayes                # bayes: one log-odds layer [T 4.3]; evidential: occupied and free evidence summed apart
+  free_discount_log_odds: 2.0    # evidential: a cell's free evidence counts exp(-O / this) for its occupied evidence O
+  negative_stop_above_log_odds: 0.0  # free evidence past line of sight stops at a static cell at least this sure (0: off)
+  negative_stop_margin_m: 0.5    # ... this short of it
 
 split:
   method: velocity          # velocity: |v_comp| > v_dynamic_mps is dynamic; dyn_prop: by class [ISM 2]
@@ -68,6 +72,12 @@ sensor_model:
     accuracy: datasheet               # datasheet | rms_codes (sigma from x_rms/y_rms; measured, rejected)
     penetration: 1.0                  # weight of free evidence past a nearer target: 1 thesis, 0 LiDAR-style
     empty_area: line_of_sight         # [Q] penetrating (the thesis) | line_of_sight (LiDAR-style, forces penetration 0)
+    detection_probability: 0.0        # negative information: P_d of a surface in view, no detection -> log(1 - P_d(r)) free (0: off; needs line_of_sight)
+    detection_range_m: 70.0           # ... P_d(r) = detection_probability * logistic(40 log10(this / r) / detection_slope_db) [DS near range 70 m]
+    detection_slope_db: 3.0
+    negative_window_deg: 2.0          # ... a detection within max(this, negative_window_m / r) of a direction ends its negative information
+    negative_window_m: 1.0
+    negative_margin_m: 1.0            # ... this short of the detection
     block_rcs_dbsm: .inf              # with penetrating: targets at least this strong block the wave (measured, rejected)
     beam_min_rcs_dbsm: -.inf          # targets weaker than this free nothing (no beam, no cone; measured, rejected)
     p_min: 0.0009                     # per-scan probability clamp [T 4.3.1]

@@ -73,6 +73,18 @@ struct RadarIsmParams {
   // datasheet: σ from the datasheet tables; rms_codes: from the detection's x_rms / y_rms codes
   // where they are present (valid and not all zero), rotated into range and azimuth.
   bool accuracy_from_rms = false;
+  // Negative information (docs/radar-ism.md, "Negative information"): where a line-of-sight scan
+  // has no detection in a direction, free evidence log(1 - P_d(r)) out to the field of view, with
+  // P_d(r) = detection_probability · logistic(40 log10(detection_range_m / r) / detection_slope_db)
+  // the chance that a surface cell in view returns a detection in one scan. 0 (the default, the
+  // thesis): off. Detections within max(negative_window_deg, negative_window_m / r) of a direction
+  // end its negative information negative_margin_m short of them.
+  double detection_probability = 0.0;
+  double detection_range_m = 70.0;
+  double detection_slope_db = 3.0;
+  double negative_window_deg = 2.0;
+  double negative_window_m = 1.0;
+  double negative_margin_m = 1.0;
   double p_min = 9e-4;
   double p_max = 0.9991;
   double azimuth_step_deg = 0.1;
@@ -96,6 +108,8 @@ class RadarIsmModel final : public SensorModel {
       const double p_free = 0.5 - (0.5 - p_.p_free_near) * std::exp(-r / p_.free_range_scale_m);
       free_los_[k] = static_cast<float>(Logit(std::clamp(p_free, p_.p_min, p_.p_max)));
       free_nlos_[k] = static_cast<float>(p_.penetration * free_los_[k]);
+      // With negative information the table past line of sight is the evidence of no detection.
+      if (p_.detection_probability > 0.0) free_nlos_[k] = static_cast<float>(NoDetectionLogOdds(r));
     }
     patch_bins_ = ism::PatchBins(p_.k_sigma, p_.patch_bins_per_sigma);
     profile_.resize(patch_bins_);
@@ -213,6 +227,10 @@ class RadarIsmModel final : public SensorModel {
         cone_los[k] = std::max(cone_los[k], los);
       });
     }
+    if (p_.detection_probability > 0.0) {
+      NegativeInformation(targets, block, cone_los, out);
+      return;
+    }
     // Line of sight ends at the first target in a direction; everything stays in the field of view.
     for (std::uint32_t k = 0; k < bins; ++k) {
       const bool beam = std::isfinite(block[k]);
@@ -232,6 +250,40 @@ class RadarIsmModel final : public SensorModel {
     bool blocks;  // rcs >= block_rcs_dbsm
     bool frees;   // rcs >= beam_min_rcs_dbsm
   };
+
+  // The evidence of no detection at range r: log(1 - P_d(r)) (RadarIsmParams), within the clamp.
+  [[nodiscard]] double NoDetectionLogOdds(double r) const {
+    const double snr_db = 40.0 * std::log10(p_.detection_range_m / std::max(r, 1e-3));
+    const double pd = p_.detection_probability * Probability(snr_db / p_.detection_slope_db);
+    return std::max(std::log1p(-pd), Logit(p_.p_min));
+  }
+
+  // The empty area with negative information. A direction a beam or cone covers is free in line
+  // of sight up to its reach and no further (a detection hides what lies behind it). Any other
+  // direction gets the evidence of no detection (the table past line of sight) from the sensor out
+  // to the field of view, cut short of every detection within the window around it.
+  void NegativeInformation(const std::vector<Target>& targets, const std::vector<float>& block,
+                           const std::vector<float>& cone_los, PolarEvidence& out) const {
+    thread_local std::vector<float> reach;
+    reach = coverage_m_;
+    const double window_rad = Radians(p_.negative_window_deg);
+    for (const Target& t : targets) {
+      const auto end = static_cast<float>(std::max(0.0, t.range_m - p_.negative_margin_m));
+      const double half = std::max(window_rad, p_.negative_window_m / std::max(t.range_m, 0.1));
+      ism::ForAzimuthBins(grid_, t.azimuth_rad - half, t.azimuth_rad + half,
+                          [&](std::uint32_t k) { reach[k] = std::min(reach[k], end); });
+    }
+    for (std::uint32_t k = 0; k < grid_.azimuth_bins; ++k) {
+      const bool beam = std::isfinite(block[k]);
+      const float los = beam ? std::min(std::max(block[k], cone_los[k]), block[k]) : cone_los[k];
+      if (los > 0.0F) {
+        out.los_reach_m[k] = out.free_reach_m[k] = std::min(los, coverage_m_[k]);
+      } else {
+        out.los_reach_m[k] = 0.0F;
+        out.free_reach_m[k] = reach[k];
+      }
+    }
+  }
 
   static RadarIsmParams Read(const ModelParams& in) {
     RadarIsmParams p;
@@ -275,6 +327,13 @@ class RadarIsmModel final : public SensorModel {
       in.Throw("accuracy", "must be 'datasheet' or 'rms_codes', got '" + accuracy + "'");
     }
     ism::ReadNumbers(in, p,
+                     {{"detection_probability", &P::detection_probability},
+                      {"detection_range_m", &P::detection_range_m},
+                      {"detection_slope_db", &P::detection_slope_db},
+                      {"negative_window_deg", &P::negative_window_deg},
+                      {"negative_window_m", &P::negative_window_m},
+                      {"negative_margin_m", &P::negative_margin_m}});
+    ism::ReadNumbers(in, p,
                      {{"p_min", &P::p_min},
                       {"p_max", &P::p_max},
                       {"azimuth_step_deg", &P::azimuth_step_deg},
@@ -306,6 +365,18 @@ class RadarIsmModel final : public SensorModel {
     ism::RequireHitProbability(in, "p_hit", p.p_hit);
     ism::RequireFreeProbability(in, "p_free_near", p.p_free_near);
     if (!(p.penetration >= 0.0 && p.penetration <= 1.0)) in.Throw("penetration", "must lie in [0, 1]");
+    if (!(p.detection_probability >= 0.0 && p.detection_probability < 1.0))
+      in.Throw("detection_probability", "must lie in [0, 1) (0: no negative information)");
+    if (p.detection_probability > 0.0 && p.penetration != 0.0)
+      in.Throw("detection_probability", "negative information needs empty_area: line_of_sight");
+    ism::RequirePositive(in,
+                         {{"detection_range_m", p.detection_range_m}, {"detection_slope_db", p.detection_slope_db}});
+    if (!(std::isfinite(p.negative_window_deg) && p.negative_window_deg >= 0.0))
+      in.Throw("negative_window_deg", "must be a finite number of degrees >= 0");
+    if (!(std::isfinite(p.negative_window_m) && p.negative_window_m >= 0.0))
+      in.Throw("negative_window_m", "must be a finite number of metres >= 0");
+    if (!(std::isfinite(p.negative_margin_m) && p.negative_margin_m >= 0.0))
+      in.Throw("negative_margin_m", "must be a finite number of metres >= 0");
     if (!(p.p_min > 0.0 && p.p_min < 0.5 && p.p_max > 0.5 && p.p_max < 1.0))
       in.Throw("p_min", "p_min, p_max must bracket 0.5 within (0, 1)");
     if (!std::isfinite(p.rcs_0_dbsm)) in.Throw("rcs_0_dbsm", "must be finite");

@@ -164,5 +164,25 @@ TEST(Rules, UpdateClampDecayAndTheOutputRule) {
   EXPECT_NEAR(Probability(Logit(0.7)), 0.7, 1e-12);
 }
 
+// The evidential rules by hand (limit 7, kappa 2): free and occupied evidence each summed and
+// clamped on its own side of 0; the discount e^(-O/kappa); the shown value O + d·F, clamped.
+TEST(Rules, EvidentialSumsEachSideApartAndDiscountsFreeByOccupied) {
+  EXPECT_EQ(AddFreeEvidence(-1.0F, -0.5F, 7.0F), -1.5F);
+  EXPECT_EQ(AddFreeEvidence(-6.75F, -0.5F, 7.0F), -7.0F);  // clamped at -limit
+  EXPECT_EQ(AddFreeEvidence(-0.25F, 0.5F, 7.0F), 0.0F);    // never above 0
+  EXPECT_EQ(AddOccupiedEvidence(1.0F, 0.5F, 7.0F), 1.5F);
+  EXPECT_EQ(AddOccupiedEvidence(6.75F, 0.5F, 7.0F), 7.0F);   // clamped at limit
+  EXPECT_EQ(AddOccupiedEvidence(0.25F, -0.5F, 7.0F), 0.0F);  // never below 0
+  EXPECT_EQ(FreeDiscount(0.0F, 2.0F), 1.0F);                 // never hit: free counts in full
+  EXPECT_FLOAT_EQ(FreeDiscount(2.0F, 2.0F), 0.36787944F);    // e^-1
+  EXPECT_FLOAT_EQ(FreeDiscount(4.0F, 2.0F), 0.13533528F);    // e^-2
+  // Hit once with 2 (d = e^-1), then missed by four scans of -1: S = 2 - 4/e = 0.5285, still
+  // occupied; the Bayes layer would show 2 - 4 = -2, free.
+  EXPECT_FLOAT_EQ(EvidentialLogOdds(2.0F, FreeDiscount(2.0F, 2.0F), -4.0F, 7.0F), 0.52848224F);
+  EXPECT_EQ(EvidentialLogOdds(7.0F, 1.0F, 0.0F, 7.0F), 7.0F);
+  EXPECT_EQ(EvidentialLogOdds(0.0F, 1.0F, -7.0F, 7.0F), -7.0F);  // never hit: S = F
+  EXPECT_EQ(EvidentialLogOdds(7.0F, 1.0F, 3.0F, 7.0F), 7.0F);    // clamped
+}
+
 }  // namespace
 }  // namespace parmg

@@ -230,6 +230,125 @@ TEST_P(RasterizerAtLevel, VectorAndScalarCodeGiveTheSameBits) {
   }
 }
 
+// A busy evidential window: about a third of the cells hit (occupied evidence in (0, 7], its
+// discount, free evidence in [-7, 0] and the value they show), the rest never hit (the free
+// evidence in the static layer, and garbage in the other layers, which must not be read).
+ScrollingLayers BusyEvidentialWindow(std::uint32_t seed, float kappa) {
+  ScrollingLayers layers = WrappedWindow();
+  layers.EnableEvidence(kappa);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> occupied(0.01F, 7.0F), free(-7.0F, 0.0F), share(0.0F, 1.0F);
+  const auto n = static_cast<std::size_t>(layers.side_cells() * layers.side_cells());
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool hit = share(rng) < 0.33F;
+    layers.hit_layer()[i] = hit ? 1 : 0;
+    layers.free_layer()[i] = free(rng);
+    layers.occupied_layer()[i] = hit ? occupied(rng) : 99.0F;
+    layers.discount_layer()[i] = hit ? FreeDiscount(layers.occupied_layer()[i], kappa) : -5.0F;
+    layers.static_layer()[i] =
+        hit ? EvidentialLogOdds(layers.occupied_layer()[i], layers.discount_layer()[i], layers.free_layer()[i], 7.0F)
+            : free(rng);
+  }
+  return layers;
+}
+
+struct EvidentialCells {
+  std::vector<std::uint8_t> hit;
+  std::vector<float> shown, free, occupied, discount;
+};
+
+EvidentialCells Snapshot(const ScrollingLayers& l) {
+  auto& m = const_cast<ScrollingLayers&>(l);  // the accessors of the extra layers are non-const
+  const auto n = static_cast<std::size_t>(l.side_cells() * l.side_cells());
+  return {{m.hit_layer(), m.hit_layer() + n},
+          {l.static_layer(), l.static_layer() + n},
+          {m.free_layer(), m.free_layer() + n},
+          {m.occupied_layer(), m.occupied_layer() + n},
+          {m.discount_layer(), m.discount_layer() + n}};
+}
+
+// One scan on the evidential layers against the rules applied cell by cell. What each cell gets
+// comes from two scans of the same evidence on empty Bayes layers, which the tests above check
+// against the definition: without the patches, its free evidence v; with them, its occupied
+// evidence l > 0 where a static patch wins (a cell a patch touches without static evidence keeps
+// 0 there). Free cells add v to F (never hit: to the value itself); hit cells add l to O (the
+// first hit moves the value into F), and each shows EvidentialLogOdds.
+TEST(PolarRasterizer, EvidentialLayersFollowTheRulesCellByCell) {
+  const PolarGrid grid = TestGrid();
+  const float kappa = 2.0F;
+  std::uint32_t seed = 700;
+  for (const SensorPose2D& pose : Poses(grid)) {
+    ++seed;
+    PolarEvidence free_only = RandomEvidence(seed, static_cast<PastSight>(seed % 3));
+    PolarEvidence e = free_only;
+    AddRandomPatches(e, seed);
+    ScrollingLayers bayes_free = WrappedWindow(), bayes_patch = WrappedWindow();
+    PolarRasterizer(grid).Apply(free_only, pose, bayes_free, 7.0F);
+    PolarRasterizer(grid).Apply(e, pose, bayes_patch, 7.0F);
+    ScrollingLayers layers = BusyEvidentialWindow(seed, kappa);
+    const EvidentialCells before = Snapshot(layers);
+    PolarRasterizer(grid).Apply(e, pose, layers, 7.0F);
+    const EvidentialCells after = Snapshot(layers);
+    std::size_t hits = 0, frees = 0, first_hits = 0;
+    for (std::size_t i = 0; i < before.shown.size(); ++i) {
+      const float v = bayes_free.static_layer()[i], l = bayes_patch.static_layer()[i];
+      EvidentialCells want = {
+          {before.hit[i]}, {before.shown[i]}, {before.free[i]}, {before.occupied[i]}, {before.discount[i]}};
+      if (l > 0.0F) {  // a static patch's cell
+        const bool was_hit = before.hit[i] != 0;
+        first_hits += was_hit ? 0 : 1;
+        want.free[0] = was_hit ? before.free[i] : before.shown[i];
+        want.occupied[0] = AddOccupiedEvidence(was_hit ? before.occupied[i] : 0.0F, l, 7.0F);
+        want.discount[0] = FreeDiscount(want.occupied[0], kappa);
+        want.shown[0] = EvidentialLogOdds(want.occupied[0], want.discount[0], want.free[0], 7.0F);
+        want.hit[0] = 1;
+        ++hits;
+      } else if (l == v && v < 0.0F) {  // a free cell no patch touched
+        if (before.hit[i] != 0) {
+          want.free[0] = AddFreeEvidence(before.free[i], v, 7.0F);
+          want.shown[0] = EvidentialLogOdds(before.occupied[i], before.discount[i], want.free[0], 7.0F);
+        } else {
+          want.shown[0] = AddFreeEvidence(before.shown[i], v, 7.0F);
+        }
+        ++frees;
+      }
+      ASSERT_EQ(after.hit[i], want.hit[0]) << i;
+      ASSERT_EQ(after.shown[i], want.shown[0]) << i << " v " << v << " l " << l;
+      ASSERT_EQ(after.free[i], want.free[0]) << i;
+      ASSERT_EQ(after.occupied[i], want.occupied[0]) << i;
+      ASSERT_EQ(after.discount[i], want.discount[0]) << i;
+    }
+    EXPECT_GT(hits, 50U);
+    EXPECT_GT(first_hits, 20U);
+    EXPECT_GT(frees, 1000U);
+  }
+}
+
+TEST_P(RasterizerAtLevel, EvidentialVectorAndScalarCodeGiveTheSameBits) {
+  const SimdLevel level = GetParam();
+  const PolarGrid grid = TestGrid();
+  std::uint32_t seed = 900;
+  for (const SensorPose2D& pose : Poses(grid)) {
+    ++seed;
+    PolarEvidence e = RandomEvidence(seed, static_cast<PastSight>(seed % 3));
+    AddRandomPatches(e, seed);
+    ScrollingLayers scalar = BusyEvidentialWindow(seed, 2.0F), simd = BusyEvidentialWindow(seed, 2.0F);
+    LimitSimd(SimdLevel::kScalar);
+    const RasterStats sb = PolarRasterizer(grid).Apply(e, pose, scalar, 7.0F);
+    LimitSimd(level);
+    ASSERT_EQ(ActiveSimd(), level);
+    const RasterStats sa = PolarRasterizer(grid).Apply(e, pose, simd, 7.0F);
+    EXPECT_EQ(sa.free_cells, sb.free_cells);
+    EXPECT_GT(sa.free_cells, 1000U);
+    const EvidentialCells a = Snapshot(simd), b = Snapshot(scalar);
+    EXPECT_EQ(a.hit, b.hit);
+    EXPECT_EQ(std::memcmp(a.shown.data(), b.shown.data(), a.shown.size() * sizeof(float)), 0);
+    EXPECT_EQ(std::memcmp(a.free.data(), b.free.data(), a.free.size() * sizeof(float)), 0);
+    EXPECT_EQ(std::memcmp(a.occupied.data(), b.occupied.data(), a.occupied.size() * sizeof(float)), 0);
+    EXPECT_EQ(std::memcmp(a.discount.data(), b.discount.data(), a.discount.size() * sizeof(float)), 0);
+  }
+}
+
 }  // namespace
 }  // namespace parmg
 

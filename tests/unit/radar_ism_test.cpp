@@ -5,12 +5,14 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 #include <gtest/gtest.h>
 
 #include "engine_support.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
+#include "parmg/model/model_helpers.hpp"
 
 namespace parmg::test {
 namespace {
@@ -363,6 +365,92 @@ TEST(RadarIsmOptions, AccuracyFromTheRmsCodes) {
     const OccupiedPatch q = EvaluateScan(*model, {d}).patches.at(0);
     EXPECT_NEAR(q.range_step_m * static_cast<float>(q.range_bins), 0.5, 1e-5) << int(code);
   }
+}
+
+// Negative information (docs/radar-ism.md): one target at 20 m straight ahead, P_d 0.5. Its beam
+// (2.5 sigma_theta = 1.25 deg) frees in line of sight up to 20 - 2.5 * 0.1 m and no further; a
+// direction within the window (max(2 deg, 1 m / 20 m = 2.86 deg)) but outside the beam gets the
+// evidence of no detection up to 1 m short of the target; every other direction up to the field
+// of view (100 m here).
+TEST(RadarIsmOptions, NegativeInformationFreesWhereNothingWasDetected) {
+  const auto model =
+      OptionIsm({{"detection_probability", 0.5}, {"penetration", 0.0}}, {{"empty_area", "line_of_sight"}});
+  const PolarEvidence e = EvaluateScan(*model, {Polar(20.0, 0.0)});
+  const auto at = [&](double deg) { return BinAt(e.grid, ism::Radians(deg)); };
+  EXPECT_FLOAT_EQ(e.free_reach_m[at(0.05)], 19.75F);
+  EXPECT_FLOAT_EQ(e.los_reach_m[at(0.05)], 19.75F);
+  EXPECT_FLOAT_EQ(e.free_reach_m[at(1.75)], 19.0F);
+  EXPECT_EQ(e.los_reach_m[at(1.75)], 0.0F);
+  EXPECT_FLOAT_EQ(e.free_reach_m[at(-1.75)], 19.0F);
+  EXPECT_FLOAT_EQ(e.free_reach_m[at(2.8)], 19.0F);
+  EXPECT_FLOAT_EQ(e.free_reach_m[at(2.95)], 100.0F);
+  EXPECT_EQ(e.los_reach_m[at(2.95)], 0.0F);
+  EXPECT_FLOAT_EQ(e.free_reach_m[at(-60.0)], 100.0F);
+  // The table past line of sight: log(1 - P_d(r)), P_d(r) = 0.5 logistic(40 log10(70 / r) / 3),
+  // at bin centres r = (k + 0.5) 0.05 m. By hand: near the sensor, log(1 - 0.5) = -0.69315; at
+  // r = 69.975 m, 40 log10(70 / 69.975) / 3 = 0.00207, P_d = 0.25026, log(1 - P_d) = -0.28803.
+  for (const std::size_t k :
+       {std::size_t{0}, std::size_t{199}, std::size_t{999}, std::size_t{1399}, std::size_t{1999}}) {
+    const double r = (static_cast<double>(k) + 0.5) * 0.05;
+    const double pd = 0.5 / (1.0 + std::exp(-40.0 * std::log10(70.0 / r) / 3.0));
+    EXPECT_NEAR(e.free_nlos_log_odds[k], std::log1p(-pd), 1e-6) << k;
+  }
+  EXPECT_NEAR(e.free_nlos_log_odds[0], -0.69315, 1e-5);
+  EXPECT_NEAR(e.free_nlos_log_odds[1399], -0.28803, 1e-5);
+  // No detection at all: every direction of the field of view, out to it.
+  const PolarEvidence none = EvaluateScan(*model, {});
+  EXPECT_FLOAT_EQ(none.free_reach_m[at(0.05)], 100.0F);
+  EXPECT_EQ(*std::max_element(none.los_reach_m.begin(), none.los_reach_m.end()), 0.0F);
+}
+
+TEST(RadarIsmOptions, NegativeInformationRefusesBadParams) {
+  EXPECT_THROW(OptionIsm({{"detection_probability", 1.0}, {"penetration", 0.0}}), InputError);
+  EXPECT_THROW(OptionIsm({{"detection_probability", -0.1}}), InputError);
+  EXPECT_THROW(OptionIsm({{"detection_probability", 0.3}}), InputError);  // penetrating: no line of sight
+  EXPECT_THROW(OptionIsm({{"detection_probability", 0.3}, {"penetration", 0.0}, {"detection_range_m", 0.0}}),
+               InputError);
+  EXPECT_THROW(OptionIsm({{"negative_window_deg", -1.0}}), InputError);
+  EXPECT_THROW(OptionIsm({{"negative_margin_m", std::numeric_limits<double>::infinity()}}), InputError);
+}
+
+// The mapper stops negative information at a wall the map is sure of: a target at 20 m straight
+// ahead, hit by ten scans, then a scan that sees only a target at 30 deg. Straight ahead, that scan
+// has no detection: with the stop, its free evidence ends 0.5 m before the wall's first sure cell,
+// and behind the wall the evidential map stays unknown; without it, it frees behind the wall.
+TEST(RadarIsmOptions, TheMapperStopsNegativeInformationAtASureWall) {
+  const auto model = OptionIsm({{"detection_probability", 0.5}, {"penetration", 0.0}, {"p_hit", 0.9}},
+                               {{"empty_area", "line_of_sight"}});
+  for (const float stop : {0.0F, 1.0F}) {
+    MapperConfig c = TestConfig(0.1, 80.0);
+    c.evidential = true;
+    c.negative_stop_above = stop;
+    Mapper mapper(c, {SensorSetup{"R", Eigen::Isometry3d::Identity(), model}});
+    for (int i = 0; i < 10; ++i)
+      mapper.Integrate(Scan("R", i * 100000, {Polar(20.0, 0.0)}), Eigen::Isometry3d::Identity());
+    EXPECT_GT(StaticAt(mapper, 20.0, 0.0), 1.0F);
+    EXPECT_EQ(StaticAt(mapper, 25.0, 0.0), 0.0F);  // line of sight: nothing behind the target yet
+    mapper.Integrate(Scan("R", 1000000, {Polar(20.0, ism::Radians(30.0))}), Eigen::Isometry3d::Identity());
+    EXPECT_LT(StaticAt(mapper, 10.0, 0.0), 0.0F) << stop;  // before the wall: free either way
+    EXPECT_GT(StaticAt(mapper, 20.0, 0.0), 1.0F) << stop;  // the wall stays
+    if (stop > 0.0F) {
+      EXPECT_EQ(StaticAt(mapper, 25.0, 0.0), 0.0F);
+    } else {
+      EXPECT_LT(StaticAt(mapper, 25.0, 0.0), 0.0F);
+    }
+  }
+}
+
+// Nothing past the range gate is evidence: the detections there were dropped.
+TEST(RadarIsmOptions, NoEvidencePastTheRangeGate) {
+  const auto model =
+      OptionIsm({{"detection_probability", 0.5}, {"penetration", 0.0}}, {{"empty_area", "line_of_sight"}});
+  MapperConfig c = TestConfig(0.1, 120.0);
+  c.filter.max_range_m = 30.0;
+  Mapper mapper(c, {SensorSetup{"R", Eigen::Isometry3d::Identity(), model}});
+  mapper.Integrate(Scan("R", 0, {}), Eigen::Isometry3d::Identity());
+  EXPECT_LT(StaticAt(mapper, 29.0, 0.0), 0.0F);
+  EXPECT_EQ(StaticAt(mapper, 31.0, 0.0), 0.0F);
+  EXPECT_EQ(StaticAt(mapper, 50.0, 0.0), 0.0F);
 }
 
 TEST(RadarIsmOptions, TheThesisPresetIsTheBuiltInModel) {

@@ -43,14 +43,24 @@ ScrollingLayers::ScrollingLayers(double resolution_m, std::int64_t side_cells)
       dynamic_(static_cast<std::size_t>(side_cells * side_cells), 0.0F),
       active_flag_(static_cast<std::size_t>(side_cells * side_cells), 0) {}
 
-std::size_t ScrollingLayers::BytesFor(std::int64_t side_cells) {
+std::size_t ScrollingLayers::BytesFor(std::int64_t side_cells, bool evidential) {
   const auto cells = static_cast<std::size_t>(side_cells * side_cells);
-  return cells * (2 * sizeof(float) + sizeof(std::uint8_t));
+  return cells * ((evidential ? 5 : 2) * sizeof(float) + (evidential ? 2 : 1) * sizeof(std::uint8_t));
+}
+
+void ScrollingLayers::EnableEvidence(float kappa) {
+  kappa_ = kappa;
+  hit_.assign(static_.size() + kHitLayerPadding, 0);
+  free_.assign(static_.size(), 0.0F);
+  occupied_.assign(static_.size(), 0.0F);
+  discount_.assign(static_.size(), 1.0F);
+  Clear();
 }
 
 void ScrollingLayers::Clear() {
   std::fill(static_.begin(), static_.end(), 0.0F);
   std::fill(dynamic_.begin(), dynamic_.end(), 0.0F);
+  std::fill(hit_.begin(), hit_.end(), std::uint8_t{0});
   for (const std::uint32_t slot : active_) active_flag_[slot] = 0;
   active_.clear();
   if (log_changes_) {
@@ -82,6 +92,17 @@ std::size_t ScrollingLayers::CenterOnCell(std::int64_t cx, std::int64_t cy) {
   return reset;
 }
 
+template <typename T>
+void ScrollingLayers::FillColumns(T* layer, std::size_t first, std::size_t count, T value) const {
+  const auto side = static_cast<std::size_t>(side_);
+  const std::size_t head = std::min(count, side - first);
+  for (std::size_t row = 0; row < side; ++row) {
+    T* s = layer + row * side;
+    std::fill(s + first, s + first + head, value);
+    std::fill(s, s + (count - head), value);
+  }
+}
+
 void ScrollingLayers::ClearColumns(std::int64_t gx_begin, std::int64_t gx_end) {
   // The static layer, row by row: the columns are contiguous in each row (in at most two pieces
   // where the ring wraps), so a step of several columns clears each row's cache lines once.
@@ -90,13 +111,12 @@ void ScrollingLayers::ClearColumns(std::int64_t gx_begin, std::int64_t gx_end) {
   const auto count = static_cast<std::size_t>(gx_end - gx_begin);
   if (count == 0) return;
   const std::size_t head = std::min(count, side - first);
+  FillColumns(static_.data(), first, count, 0.0F);
   for (std::size_t row = 0; row < side; ++row) {
-    float* s = static_.data() + row * side;
-    std::fill(s + first, s + first + head, 0.0F);
-    std::fill(s, s + (count - head), 0.0F);
     NoteChanged(row * side + first, head);
     if (count > head) NoteChanged(row * side, count - head);
   }
+  if (evidential()) FillColumns(hit_.data(), first, count, std::uint8_t{0});
 }
 
 void ScrollingLayers::ClearRows(std::int64_t gy_begin, std::int64_t gy_end) {
@@ -104,6 +124,7 @@ void ScrollingLayers::ClearRows(std::int64_t gy_begin, std::int64_t gy_end) {
     const auto row = static_cast<std::size_t>(PositiveMod(gy, side_));
     const auto begin = static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(side_));
     std::fill(static_.begin() + begin, static_.begin() + begin + side_, 0.0F);
+    if (evidential()) std::fill(hit_.begin() + begin, hit_.begin() + begin + side_, std::uint8_t{0});
     NoteChanged(static_cast<std::size_t>(begin), static_cast<std::size_t>(side_));
   }
 }

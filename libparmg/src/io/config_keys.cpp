@@ -256,6 +256,23 @@ const std::vector<ConfigKey>& ConfigKeys() {
           "layers.occlusion_margin_m", "m", "... unless that cell lies within this of the detection", NonNegative(),
           [](auto& c) -> auto& { return c.mapper.occlusion_margin_m; }),
       Choice<C>(
+          "layers.evidence",
+          "bayes: one log-odds layer (the thesis); evidential: occupied and free evidence summed apart, free "
+          "evidence discounted by exp(-occupied / free_discount_log_odds)",
+          std::vector<std::pair<std::string, bool>>{{"bayes", false}, {"evidential", true}},
+          [](auto& c) -> auto& { return c.mapper.evidential; }),
+      Key<C>(
+          "layers.free_discount_log_odds", "log-odds",
+          "evidential: a cell's free evidence counts exp(-O / this) for occupied evidence O", Positive(),
+          [](auto& c) -> auto& { return c.mapper.free_discount_log_odds; }),
+      Key<C>(
+          "layers.negative_stop_above_log_odds", "log-odds",
+          "free evidence past line of sight stops at a static cell at least this sure (0: off; <= log_odds_limit)",
+          NonNegative(), [](auto& c) -> auto& { return c.mapper.negative_stop_above; }),
+      Key<C>(
+          "layers.negative_stop_margin_m", "m", "... this short of it", NonNegative(),
+          [](auto& c) -> auto& { return c.mapper.negative_stop_margin_m; }),
+      Choice<C>(
           "split.method",
           "velocity: faster than v_dynamic_mps (ego-compensated) is dynamic; dyn_prop: the classes in moving_dyn_props",
           std::vector<std::pair<std::string, DynamicSplit>>{{"velocity", DynamicSplit::kVelocity},

@@ -9,6 +9,7 @@
 
 #include "parmg/core/error.hpp"
 #include "parmg/core/grid_walk.hpp"
+#include "parmg/model/model_helpers.hpp"
 
 namespace parmg {
 namespace {
@@ -41,9 +42,16 @@ std::size_t MapperBytes(const MapperConfig& c) {
   const std::int64_t ego = EgoSize(c);
   // The layers, a 32-bit word a cell of bookkeeping, the metric records of EgoViewMetrics (another
   // word a cell) and one ego view.
-  return ScrollingLayers::BytesFor(side) + 2 * static_cast<std::size_t>(side * side) * sizeof(std::uint32_t) +
+  return ScrollingLayers::BytesFor(side, c.evidential) +
+         2 * static_cast<std::size_t>(side * side) * sizeof(std::uint32_t) +
          static_cast<std::size_t>(ego * ego) * sizeof(float);
 }
+
+// Detections and free space nearer than this belong to the vehicle itself.
+constexpr double kOwnVehicle_m = 0.5;
+// The rays that stop negative information at the map's sure cells pass at most this many cells
+// apart at the farthest reach (docs/radar-ism.md: 1-8 bins gave the same scores within 0.01).
+constexpr double kStopRaySpacingCells = 3.0;
 
 [[noreturn]] void Bad(const std::string& key, const std::string& what) {
   throw InputError(key + ": " + what);
@@ -84,6 +92,17 @@ void ValidateMapperConfig(const MapperConfig& c) {
     Bad("layers.occlusion_above_log_odds", "must lie in [0, layers.log_odds_limit] (0: off)");
   if (!(std::isfinite(c.occlusion_margin_m) && c.occlusion_margin_m >= 0.0))
     Bad("layers.occlusion_margin_m", "must be a finite number of metres >= 0");
+  if (!(std::isfinite(c.free_discount_log_odds) && c.free_discount_log_odds > 0.0F))
+    Bad("layers.free_discount_log_odds", "must be a positive number of log-odds");
+  if (c.evidential && (c.shield_above > 0.0F || c.hit_priority_s > 0.0))
+    Bad("layers.evidence",
+        "evidential keeps hits apart from free evidence: set layers.shield_above_log_odds and "
+        "layers.hit_priority_s to 0");
+  if (!(std::isfinite(c.negative_stop_above) && c.negative_stop_above >= 0.0F &&
+        c.negative_stop_above <= c.log_odds_limit))
+    Bad("layers.negative_stop_above_log_odds", "must lie in [0, layers.log_odds_limit] (0: off)");
+  if (!(std::isfinite(c.negative_stop_margin_m) && c.negative_stop_margin_m >= 0.0))
+    Bad("layers.negative_stop_margin_m", "must be a finite number of metres >= 0");
   for (const int v : c.moving_dyn_props) {
     if (v < -128 || v > 127) Bad("split.moving_dyn_props", "value " + std::to_string(v) + " outside [-128, 127]");
   }
@@ -110,6 +129,10 @@ Mapper::Mapper(const MapperConfig& config, std::vector<SensorSetup> sensors)
       }()),
       ego_size_(EgoSize(config)),
       layers_(config.resolution_m, WindowSide(config)) {
+  if (config.evidential) layers_.EnableEvidence(config.free_discount_log_odds);
+  for (const float above : {config.occlusion_above, config.negative_stop_above}) {
+    if (above > 0.0F) block_above_ = block_above_ > 0.0F ? std::min(block_above_, above) : above;
+  }
   if (sensors.empty()) throw InputError("sensors: the vehicle has no radar");
   // Sensors with the same model share its range tables (they stay in cache across scans).
   std::map<const SensorModel*, std::shared_ptr<PolarRasterizer::RangeTables>> tables;
@@ -229,6 +252,7 @@ ScanStats Mapper::Integrate(const RadarScan& scan, const Eigen::Isometry3d& worl
     throw InputError("sensor " + scan.sensor + ": model failed: " + e.what());
   }
   CheckEvidence(sensor);
+  ClipToGateAndMap();
 
   // 4. Scroll the world-aligned window to the reference view (whole cells, nothing re-sampled).
   //    In steps: only once the reference is scroll_step_cells off the window's centre.
@@ -255,12 +279,12 @@ ScanStats Mapper::Integrate(const RadarScan& scan, const Eigen::Isometry3d& worl
   const bool protect = config_.hit_priority_s > 0.0 || config_.shield_above > 0.0F;
   if (protect) RecordFloors(scan.stamp_us);
   const RasterStats raster = sensor.rasterizer.Apply(evidence_, pose, layers_, config_.log_odds_limit);
-  if (protect || config_.occlusion_above > 0.0F) {
+  if (protect || block_above_ > 0.0F) {
     hit_slots_.clear();
     sensor.rasterizer.StaticHitSlots(hit_slots_);
   }
   if (protect) EnforceFloors(scan.stamp_us);
-  if (config_.occlusion_above > 0.0F) FlagOcclusionBlocks();
+  if (block_above_ > 0.0F) FlagOcclusionBlocks();
   stats.free_cells = raster.free_cells;
   stats.occupied_cells = raster.occupied_cells;
 
@@ -269,21 +293,87 @@ ScanStats Mapper::Integrate(const RadarScan& scan, const Eigen::Isometry3d& worl
   return stats;
 }
 
-bool Mapper::Occluded(double x0, double y0, double dx, double dy, double t0, double t1) const {
+double Mapper::FirstSureCell(double x0, double y0, double dx, double dy, double t0, double t1, float above) const {
   // Coarse blocks first (world blocks of kOcclusionBlock cells); only blocks that may hold a
   // surely occupied cell are walked cell by cell. Both walks visit every block or cell the ray
   // passes through, so a ray that clips a cell's corner sees it.
+  if (occlusion_blocks_.empty()) return -1.0;
   const float* st = layers_.static_layer();
   const double res = config_.resolution_m;
-  return WalkGridCells(
+  // A window cell's slot without a division: its offset from the window's origin, wrapped once.
+  const std::int64_t side = layers_.side_cells(), ox = layers_.origin_x(), oy = layers_.origin_y();
+  const std::int64_t col_base = PositiveMod(ox, side), row_base = PositiveMod(oy, side);
+  auto slot = [&](std::int64_t gx, std::int64_t gy) -> std::int64_t {
+    const std::int64_t col = gx - ox, row = gy - oy;
+    if (col < 0 || row < 0 || col >= side || row >= side) return -1;
+    const std::int64_t c = col + col_base, r = row + row_base;
+    return (r >= side ? r - side : r) * side + (c >= side ? c - side : c);
+  };
+  double found = -1.0;
+  WalkGridCells(
       x0, y0, dx, dy, res * kOcclusionBlock, t0, t1, [&](std::int64_t bx, std::int64_t by, double ta, double tb) {
-        const BlockKey& key = occlusion_blocks_[static_cast<std::size_t>(
-            PositiveMod(by, occlusion_side_) * occlusion_side_ + PositiveMod(bx, occlusion_side_))];
+        const BlockKey& key = occlusion_blocks_[BlockIndex(bx, by)];
         if (key.bx != bx || key.by != by) return false;
-        return WalkGridCells(x0, y0, dx, dy, res, ta, tb, [&](std::int64_t gx, std::int64_t gy, double, double) {
-          return layers_.Contains(gx, gy) && st[layers_.Slot(gx, gy)] >= config_.occlusion_above;
+        return WalkGridCells(x0, y0, dx, dy, res, ta, tb, [&](std::int64_t gx, std::int64_t gy, double enter, double) {
+          const std::int64_t i = slot(gx, gy);
+          if (i < 0 || !(st[i] >= above)) return false;
+          found = enter;
+          return true;
         });
       });
+  return found;
+}
+
+bool Mapper::Occluded(double x0, double y0, double dx, double dy, double t0, double t1) const {
+  return FirstSureCell(x0, y0, dx, dy, t0, t1, config_.occlusion_above) >= 0.0;
+}
+
+void Mapper::ClipToGateAndMap() {
+  // Nothing past the range gate is evidence: the detections there were dropped (filter.max_range_m).
+  const auto gate = static_cast<float>(std::min<double>(config_.filter.max_range_m, 1e30));
+  for (float& r : evidence_.los_reach_m) r = std::min(r, gate);
+  for (float& r : evidence_.free_reach_m) r = std::min(r, gate);
+  if (!(config_.negative_stop_above > 0.0F) || !scrolled_once_ || occlusion_blocks_.empty()) return;
+  // Past line of sight, each bin's free evidence stops short of the first cell the map is sure of
+  // in its direction: rays along the edges of groups of bins, spaced kStopRaySpacingCells apart
+  // at the farthest reach, and each bin stops where the nearer of its group's two edge rays does.
+  const PolarGrid& g = evidence_.grid;
+  const std::uint32_t bins = g.azimuth_bins;
+  float reach = 0.0F;
+  for (std::uint32_t k = 0; k < bins; ++k) {
+    if (evidence_.free_reach_m[k] > std::max(evidence_.los_reach_m[k], static_cast<float>(kOwnVehicle_m)))
+      reach = std::max(reach, evidence_.free_reach_m[k]);
+  }
+  if (!(reach > 0.0F)) return;
+  const auto group =
+      std::max<std::uint32_t>(1, static_cast<std::uint32_t>(kStopRaySpacingCells * config_.resolution_m /
+                                                            (static_cast<double>(reach) * g.azimuth_step_rad)));
+  const Eigen::Isometry3d& pose = filtered_.world_from_sensor;
+  const Eigen::Vector3d o = pose.translation();
+  const double yaw = YawOf(pose);
+  const std::uint32_t groups = (bins + group - 1) / group;
+  edge_stop_m_.assign(groups + 1, std::numeric_limits<float>::infinity());
+  for (std::uint32_t e = 0; e <= groups; ++e) {
+    // The edge ray between group e - 1 and group e: from the nearer start to the farther reach of
+    // the bins on either side that need it.
+    double t0 = std::numeric_limits<double>::infinity(), t1 = 0.0;
+    for (std::uint32_t k = e == 0 ? 0 : (e - 1) * group; k < std::min(bins, (e + 1) * group); ++k) {
+      const float los = evidence_.los_reach_m[k], fr = evidence_.free_reach_m[k];
+      const double start = std::max(static_cast<double>(los), kOwnVehicle_m);
+      if (fr > start) t0 = std::min(t0, start), t1 = std::max(t1, static_cast<double>(fr));
+    }
+    if (!(t1 > t0)) continue;
+    const double a = yaw + g.azimuth_min_rad + std::min(e * group, bins) * static_cast<double>(g.azimuth_step_rad);
+    const double t = FirstSureCell(o.x(), o.y(), std::cos(a), std::sin(a), t0, t1, config_.negative_stop_above);
+    if (t >= 0.0) edge_stop_m_[e] = static_cast<float>(t);
+  }
+  for (std::uint32_t k = 0; k < bins; ++k) {
+    const float stop = std::min(edge_stop_m_[k / group], edge_stop_m_[k / group + 1]);
+    float& fr = evidence_.free_reach_m[k];
+    const float los = evidence_.los_reach_m[k];
+    if (fr > std::max(los, static_cast<float>(kOwnVehicle_m)) && stop < fr)
+      fr = std::max(los, static_cast<float>(stop - config_.negative_stop_margin_m));
+  }
 }
 
 std::size_t Mapper::DropOccluded() {
@@ -296,8 +386,8 @@ std::size_t Mapper::DropOccluded() {
     const Eigen::Vector3d w = pose * Eigen::Vector3d(d.x_m, d.y_m, 0.0);
     const double range = std::hypot(w.x() - origin.x(), w.y() - origin.y());
     // From half a metre out (the vehicle itself) to the margin before the detection.
-    if (range - config_.occlusion_margin_m > 0.5 &&
-        Occluded(origin.x(), origin.y(), (w.x() - origin.x()) / range, (w.y() - origin.y()) / range, 0.5,
+    if (range - config_.occlusion_margin_m > kOwnVehicle_m &&
+        Occluded(origin.x(), origin.y(), (w.x() - origin.x()) / range, (w.y() - origin.y()) / range, kOwnVehicle_m,
                  range - config_.occlusion_margin_m)) {
       continue;
     }
@@ -313,20 +403,20 @@ std::size_t Mapper::DropOccluded() {
 
 void Mapper::FlagOcclusionBlocks() {
   if (occlusion_blocks_.empty()) {
-    occlusion_side_ = layers_.side_cells() / kOcclusionBlock + 2;
+    occlusion_side_ = 1;  // a power of two: a block's ring index is two masks
+    while (occlusion_side_ < layers_.side_cells() / kOcclusionBlock + 2) occlusion_side_ *= 2;
     occlusion_blocks_.assign(static_cast<std::size_t>(occlusion_side_ * occlusion_side_), BlockKey{});
   }
   const float* st = layers_.static_layer();
   const std::int64_t side = layers_.side_cells();
   const std::int64_t ring_x0 = PositiveMod(layers_.origin_x(), side), ring_y0 = PositiveMod(layers_.origin_y(), side);
   for (const std::uint32_t slot : hit_slots_) {
-    if (st[slot] < config_.occlusion_above) continue;
+    if (st[slot] < block_above_) continue;
     // The world cell of the slot: the window's origin plus the slot's ring offset from it.
     const std::int64_t gx = layers_.origin_x() + PositiveMod(static_cast<std::int64_t>(slot) % side - ring_x0, side);
     const std::int64_t gy = layers_.origin_y() + PositiveMod(static_cast<std::int64_t>(slot) / side - ring_y0, side);
     const std::int64_t bx = FloorDiv(gx, kOcclusionBlock), by = FloorDiv(gy, kOcclusionBlock);
-    occlusion_blocks_[static_cast<std::size_t>(PositiveMod(by, occlusion_side_) * occlusion_side_ +
-                                               PositiveMod(bx, occlusion_side_))] = BlockKey{bx, by};
+    occlusion_blocks_[BlockIndex(bx, by)] = BlockKey{bx, by};
   }
 }
 

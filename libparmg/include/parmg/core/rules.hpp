@@ -37,6 +37,28 @@ inline float UpdateLogOdds(float cell, float evidence, float limit) {
   return ClampLogOdds(cell + evidence, limit);
 }
 
+/// The evidential static layer (docs/radar-ism.md, "Evidence that agrees over scans"): a cell keeps
+/// its occupied evidence O in [0, limit] and its free evidence F in [-limit, 0] apart, each summed
+/// over scans and clamped on its own, and shows S = clamp(O + d·F) with the discount
+/// d = exp(-O / kappa): free evidence counts the less the more a cell has been hit, whatever the
+/// order in which hits and misses came. Where O is 0 (no hit yet: most cells), S = F, and the
+/// layers keep F in S alone. A scan's free evidence l <= 0 adds to F:
+inline float AddFreeEvidence(float free, float evidence, float limit) {
+  return std::min(std::max(free + evidence, -limit), 0.0F);
+}
+/// ... a scan's occupied evidence l >= 0 to O:
+inline float AddOccupiedEvidence(float occupied, float evidence, float limit) {
+  return std::min(std::max(occupied + evidence, 0.0F), limit);
+}
+/// ... O sets the discount (computed when O changes, so the free update needs no exp):
+inline float FreeDiscount(float occupied, float kappa) {
+  return static_cast<float>(std::exp(-static_cast<double>(occupied) / static_cast<double>(kappa)));
+}
+/// ... and the cell shows
+inline float EvidentialLogOdds(float occupied, float discount, float free, float limit) {
+  return ClampLogOdds(occupied + discount * free, limit);
+}
+
 /// Forgetting of dynamic evidence: L_d <- clamp(factor · L_d), and 0 once |L_d| < forget_below
 /// (factor = exp(-Δt / τ); the mapper computes it, the layers apply it).
 inline float DecayLogOdds(float value, float factor, float limit, float forget_below) {

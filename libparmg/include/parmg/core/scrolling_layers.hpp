@@ -69,6 +69,25 @@ class ScrollingLayers {
     return static_cast<std::size_t>(PositiveMod(gy, side_) * side_ + PositiveMod(gx, side_));
   }
 
+  /// The evidential static layer (rules.hpp, AddFreeEvidence ... EvidentialLogOdds): four more
+  /// layers indexed like the static one, a byte that says whether the cell was ever hit, and for
+  /// the cells that were, the free evidence F, the occupied evidence O and its discount
+  /// d = FreeDiscount(O, kappa). The static layer holds what the cell shows: EvidentialLogOdds(O, d,
+  /// F), or, never hit (O = 0), F itself; the other three are read only where the byte is set, so
+  /// the free area touches the static layer and a byte for most cells, and scrolling clears the
+  /// byte alone. Off until enabled; enabling resets every layer to unknown.
+  void EnableEvidence(float kappa);
+  [[nodiscard]] bool evidential() const { return !hit_.empty(); }
+  [[nodiscard]] float kappa() const { return kappa_; }
+  [[nodiscard]] std::uint8_t* hit_layer() { return hit_.data(); }
+  [[nodiscard]] const std::uint8_t* hit_layer() const { return hit_.data(); }
+  [[nodiscard]] float* free_layer() { return free_.data(); }
+  [[nodiscard]] float* occupied_layer() { return occupied_.data(); }
+  [[nodiscard]] float* discount_layer() { return discount_.data(); }
+  [[nodiscard]] const float* occupied_layer() const { return occupied_.data(); }
+  /// Bytes readable past the hit layer's last cell (a vector kernel reads 16 at a time).
+  static constexpr std::size_t kHitLayerPadding = 16;
+
   [[nodiscard]] float* static_layer() { return static_.data(); }
   [[nodiscard]] const float* static_layer() const { return static_.data(); }
   /// The dynamic layer. Written only through SetDynamic, so that every non-zero value is tracked
@@ -127,10 +146,14 @@ class ScrollingLayers {
     noted_ = 0;
   }
 
-  /// Bytes a window of 'side_cells' needs (layers and bookkeeping), for memory limits.
-  static std::size_t BytesFor(std::int64_t side_cells);
+  /// Bytes a window of 'side_cells' needs (layers and bookkeeping, with the evidential layers if
+  /// asked), for memory limits.
+  static std::size_t BytesFor(std::int64_t side_cells, bool evidential = false);
 
  private:
+  // Sets ring columns [first, first + count) of a row-major side² layer to 'value' (wrapping).
+  template <typename T>
+  void FillColumns(T* layer, std::size_t first, std::size_t count, T value) const;
   void ClearColumns(std::int64_t gx_begin, std::int64_t gx_end);
   void ClearRows(std::int64_t gy_begin, std::int64_t gy_end);
   // Resets and stops tracking the dynamic slots in ring columns [first_col, first_col + cols)
@@ -143,6 +166,9 @@ class ScrollingLayers {
   std::int64_t origin_y_ = 0;
   std::vector<float, LayerAllocator<float>> static_;
   std::vector<float, LayerAllocator<float>> dynamic_;
+  std::vector<std::uint8_t, LayerAllocator<std::uint8_t>> hit_;           // the evidential layers, if on
+  std::vector<float, LayerAllocator<float>> free_, occupied_, discount_;  // read only where hit_ is set
+  float kappa_ = 1.0F;
   std::vector<std::uint32_t> active_;                                    // slots with a non-zero dynamic value
   std::vector<std::uint8_t, LayerAllocator<std::uint8_t>> active_flag_;  // 1 if the slot is in active_
   bool log_changes_ = false;

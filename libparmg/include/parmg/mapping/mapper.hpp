@@ -57,6 +57,16 @@ struct MapperConfig {
   /// such a return is multipath or seen through a car, and its beam would clear that wall.
   float occlusion_above = 0.0F;
   double occlusion_margin_m = 1.5;
+  /// The evidential static layer (rules.hpp, ScrollingLayers::EnableEvidence): occupied and free
+  /// evidence summed apart, free evidence discounted by exp(-O / free_discount_log_odds) (false:
+  /// one Bayesian log-odds layer, as in the thesis).
+  bool evidential = false;
+  float free_discount_log_odds = 2.0F;
+  /// Free evidence past line of sight (a model's negative information) stops at the first cell the
+  /// static layer holds at least this sure, negative_stop_margin_m before it (log-odds; 0: off):
+  /// a radar cannot tell that nothing is behind a wall the map knows.
+  float negative_stop_above = 0.0F;
+  double negative_stop_margin_m = 0.5;
 };
 
 /// One radar of the vehicle: its name (as in RadarScan::sensor), mounting and model.
@@ -126,9 +136,18 @@ class Mapper {
   void RecordFloors(std::int64_t stamp_us);
   // Drops the filtered detections that the map's surely occupied cells hide; returns how many.
   std::size_t DropOccluded();
+  // The first cell at or above 'above' on the ray (x0, y0) + t·(dx, dy), t in [t0, t1): the t at
+  // which the ray enters it, or a negative number for none.
+  [[nodiscard]] double FirstSureCell(double x0, double y0, double dx, double dy, double t0, double t1,
+                                     float above) const;
   // Whether a cell at or above occlusion_above lies on the ray (x0, y0) + t·(dx, dy), t in [t0, t1).
   [[nodiscard]] bool Occluded(double x0, double y0, double dx, double dy, double t0, double t1) const;
-  // Flags the blocks that this scan's occupied cells (hit_slots_) at or above occlusion_above lie in.
+  // Ends the model's evidence at the range gate, and its free evidence past line of sight at the
+  // first cell at or above negative_stop_above in that bin's direction.
+  void ClipToGateAndMap();
+
+  // Flags the blocks that this scan's occupied cells (hit_slots_) at or above the lower of
+  // occlusion_above and negative_stop_above lie in.
   void FlagOcclusionBlocks();
   void EnforceFloors(std::int64_t stamp_us);
   void CheckEvidence(const Sensor& sensor) const;
@@ -162,7 +181,13 @@ class Mapper {
   struct BlockKey {
     std::int64_t bx = std::numeric_limits<std::int64_t>::min(), by = std::numeric_limits<std::int64_t>::min();
   };
-  std::int64_t occlusion_side_ = 0;
+  std::vector<float> edge_stop_m_;   // ClipToGateAndMap: where each group edge's ray meets a sure cell
+  float block_above_ = 0.0F;         // the lower of the thresholds that are on (0: none)
+  std::int64_t occlusion_side_ = 0;  // a power of two
+  [[nodiscard]] std::size_t BlockIndex(std::int64_t bx, std::int64_t by) const {
+    const std::int64_t mask = occlusion_side_ - 1;  // two's complement: -1 & mask = mask
+    return static_cast<std::size_t>((by & mask) * occlusion_side_ + (bx & mask));
+  }
   std::vector<BlockKey> occlusion_blocks_;
 };
 

@@ -48,7 +48,7 @@ inline __m256 Logistic(__m256 l, __m256 inside_ps) {
 }
 
 // Lanes past c1 or outside the free reach are masked.
-template <bool kTest>
+template <bool kTest, bool kEvidence>
 std::size_t FreeCells(const FreeRow& a, std::int64_t c0, std::int64_t c1) {
   const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256 res = _mm256_set1_ps(a.resolution);
@@ -75,9 +75,36 @@ std::size_t FreeCells(const FreeRow& a, std::int64_t c0, std::int64_t c1) {
     const __m256 v = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), a.table, pair, free, 4);
     float* cells = a.row + c + a.offset;
     const __m256i store = _mm256_castps_si256(free);
-    // UpdateLogOdds: max(lo, x), min(hi, ·), the operand order of ClampLogOdds (a NaN stays).
-    const __m256 updated = _mm256_min_ps(hi, _mm256_max_ps(lo, _mm256_add_ps(_mm256_maskload_ps(cells, store), v)));
-    _mm256_maskstore_ps(cells, store, updated);
+    if (kEvidence) {
+      // AddFreeEvidence (min(0, max(lo, x + v))) on the cell where it was never hit; where it was,
+      // on the free layer, then EvidentialLogOdds: clamp(O + d·F). The hit lanes' layers are
+      // read only if the vector has one; eight free cells take plain loads and stores.
+      const std::int64_t i = c + a.offset;
+      const __m256 zero = _mm256_setzero_ps();
+      const bool whole = bits == 0xFF;
+      const __m256 old_cell = whole ? _mm256_loadu_ps(cells) : _mm256_maskload_ps(cells, store);
+      __m256 shown = _mm256_min_ps(zero, _mm256_max_ps(lo, _mm256_add_ps(old_cell, v)));
+      const __m256i hit_bytes = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(a.hit_row + i)));
+      const __m256i hit = _mm256_andnot_si256(_mm256_cmpeq_epi32(hit_bytes, _mm256_setzero_si256()), store);
+      if (_mm256_testz_si256(hit, hit) == 0) {
+        const __m256 f =
+            _mm256_min_ps(zero, _mm256_max_ps(lo, _mm256_add_ps(_mm256_maskload_ps(a.free_row + i, hit), v)));
+        _mm256_maskstore_ps(a.free_row + i, hit, f);
+        const __m256 evidential = _mm256_min_ps(
+            hi, _mm256_max_ps(lo, _mm256_add_ps(_mm256_maskload_ps(a.occupied_row + i, hit),
+                                                _mm256_mul_ps(_mm256_maskload_ps(a.discount_row + i, hit), f))));
+        shown = _mm256_blendv_ps(shown, evidential, _mm256_castsi256_ps(hit));
+      }
+      if (whole) {
+        _mm256_storeu_ps(cells, shown);
+      } else {
+        _mm256_maskstore_ps(cells, store, shown);
+      }
+    } else {
+      // UpdateLogOdds: max(lo, x), min(hi, ·), the operand order of ClampLogOdds (a NaN stays).
+      const __m256 updated = _mm256_min_ps(hi, _mm256_max_ps(lo, _mm256_add_ps(_mm256_maskload_ps(cells, store), v)));
+      _mm256_maskstore_ps(cells, store, updated);
+    }
     filled += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(bits)));
   }
   return filled;
@@ -243,7 +270,23 @@ std::int64_t ViewStats(const std::uint32_t* records, const StatsRun& run, std::i
 
 // The wedges' intervals and the dynamic overlay have no AVX2 twin (AVX2 has no 64-bit compress
 // and no scatter): the scalar kernels serve.
-const Table kAvx2 = {"avx2",      FreeCells<false>, FreeCells<true>, SetReaches, RowIntervalsScalar,
-                     SampleSpans, ViewRow,          OverlayScalar,   ViewStats};
+std::size_t FreeCellsEvidenceClippedAvx2(const FreeRow& a, std::int64_t c0, std::int64_t c1) {
+  return FreeCells<false, true>(a, c0, c1);
+}
+std::size_t FreeCellsEvidenceTestedAvx2(const FreeRow& a, std::int64_t c0, std::int64_t c1) {
+  return FreeCells<true, true>(a, c0, c1);
+}
+
+const Table kAvx2 = {"avx2",
+                     FreeCells<false, false>,
+                     FreeCells<true, false>,
+                     FreeCellsEvidenceClippedAvx2,
+                     FreeCellsEvidenceTestedAvx2,
+                     SetReaches,
+                     RowIntervalsScalar,
+                     SampleSpans,
+                     ViewRow,
+                     OverlayScalar,
+                     ViewStats};
 
 }  // namespace parmg::kernels

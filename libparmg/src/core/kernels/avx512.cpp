@@ -377,7 +377,17 @@ std::int64_t ViewStats(const std::uint32_t* records, const StatsRun& run, std::i
 
 }  // namespace
 
-const Table kAvx512 = {"avx512",    FreeCells<false>, FreeCells<true>, SetReaches, RowIntervals,
-                       SampleSpans, ViewRow,          Overlay,         ViewStats};
+// The evidential free cells are AVX2's (no AVX-512 twin was measured: docs/architecture.md).
+const Table kAvx512 = {"avx512",
+                       FreeCells<false>,
+                       FreeCells<true>,
+                       FreeCellsEvidenceClippedAvx2,
+                       FreeCellsEvidenceTestedAvx2,
+                       SetReaches,
+                       RowIntervals,
+                       SampleSpans,
+                       ViewRow,
+                       Overlay,
+                       ViewStats};
 
 }  // namespace parmg::kernels

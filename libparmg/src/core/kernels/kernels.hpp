@@ -31,6 +31,13 @@ struct FreeRow {
   float qx_origin;  // x of window column 0's centre relative to the sensor
   float qy2;
   float limit;
+  // The evidential layers' cells of the same row, indexed like 'row' (ScrollingLayers::
+  // EnableEvidence; the *_evidence kernels only): whether hit (readable 16 bytes past the row's
+  // cells), and where it was, free evidence, occupied evidence, discount.
+  const std::uint8_t* hit_row = nullptr;
+  float* free_row = nullptr;
+  const float* occupied_row = nullptr;
+  const float* discount_row = nullptr;
 };
 
 /// One occupied patch seen from the rows of the map: where cells fall in the patch's raster.
@@ -147,6 +154,8 @@ struct Table {
   const char* name;
   FreeCellsFn free_cells_clipped;
   FreeCellsFn free_cells_tested;
+  FreeCellsFn free_cells_clipped_evidence;
+  FreeCellsFn free_cells_tested_evidence;
   SetReachesFn set_reaches;
   RowIntervalsFn row_intervals;
   SampleSpansFn sample_spans;
@@ -164,6 +173,9 @@ std::size_t OverlayScalar(const std::uint32_t* slots, std::size_t begin, std::si
                           const float* static_layer, const ViewGeometry& g, const OverlayGeometry& o,
                           const std::int32_t* row_fx, const std::int32_t* row_fy, float* out);
 #if PARMG_SIMD
+// AVX2's evidential free cells, which the AVX-512 table uses too (an AVX-512 CPU has AVX2).
+std::size_t FreeCellsEvidenceClippedAvx2(const FreeRow& a, std::int64_t c0, std::int64_t c1);
+std::size_t FreeCellsEvidenceTestedAvx2(const FreeRow& a, std::int64_t c0, std::int64_t c1);
 extern const Table kAvx2;    // avx2.cpp
 extern const Table kAvx512;  // avx512.cpp
 #endif

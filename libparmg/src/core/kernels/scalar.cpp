@@ -14,8 +14,9 @@ namespace parmg::kernels {
 namespace {
 
 // Per cell: r² from the cell centre, inside the free reach or left alone, the table value of its
-// range bin (line of sight or past it), UpdateLogOdds.
-template <bool kTest>
+// range bin (line of sight or past it), UpdateLogOdds (or, evidential, AddFreeEvidence and
+// EvidentialLogOdds).
+template <bool kTest, bool kEvidence>
 std::size_t FreeCells(const FreeRow& a, std::int64_t c0, std::int64_t c1) {
   std::size_t filled = 0;
   for (std::int64_t c = c0; c < c1; ++c) {
@@ -25,7 +26,19 @@ std::size_t FreeCells(const FreeRow& a, std::int64_t c0, std::int64_t c1) {
     const std::int32_t idx = std::min(static_cast<std::int32_t>(std::sqrt(r2) * a.inv_step), a.last_index);
     const float v = a.table[2 * idx + (kTest && r2 > a.los2[c] ? 1 : 0)];
     float& cell = a.row[c + a.offset];
-    cell = UpdateLogOdds(cell, v, a.limit);
+    if (kEvidence) {
+      // Never hit: the cell's free evidence is its value. Else the free layer's, discounted.
+      const std::int64_t i = c + a.offset;
+      if (a.hit_row[i] == 0) {
+        cell = AddFreeEvidence(cell, v, a.limit);
+      } else {
+        const float f = AddFreeEvidence(a.free_row[i], v, a.limit);
+        a.free_row[i] = f;
+        cell = EvidentialLogOdds(a.occupied_row[i], a.discount_row[i], f, a.limit);
+      }
+    } else {
+      cell = UpdateLogOdds(cell, v, a.limit);
+    }
     ++filled;
   }
   return filled;
@@ -172,7 +185,16 @@ std::size_t OverlayScalar(const std::uint32_t* slots, std::size_t begin, std::si
   return count;
 }
 
-const Table kScalar = {"scalar",    FreeCells<false>, FreeCells<true>, SetReaches, RowIntervalsScalar,
-                       SampleSpans, ViewRow,          OverlayScalar,   ViewStats};
+const Table kScalar = {"scalar",
+                       FreeCells<false, false>,
+                       FreeCells<true, false>,
+                       FreeCells<false, true>,
+                       FreeCells<true, true>,
+                       SetReaches,
+                       RowIntervalsScalar,
+                       SampleSpans,
+                       ViewRow,
+                       OverlayScalar,
+                       ViewStats};
 
 }  // namespace parmg::kernels

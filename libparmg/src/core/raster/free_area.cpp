@@ -60,8 +60,36 @@ void FreeArea::LevelInterval(const Wedge& w, double qy, const Scan& scan, std::i
 
 std::size_t FreeArea::Apply(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers,
                             float limit, const PolarRasterizer::RangeTables& tables, const kernels::Table& kernels) {
-  const bool los_only = tables.nlos_is_zero;
-  BuildWedges(evidence, tables.nlos_equals_los && !los_only, los_only);
+  // With one reach per wedge (the evidence past line of sight is the same as in it, or none),
+  // each wedge's interval is clipped to the cells within its reach, by the per-cell test itself
+  // (r² is unimodal along a row, so they are contiguous); the spans then hold only free cells in
+  // line of sight, and no per-column reaches are needed.
+  if (tables.OneReach()) {
+    const bool los_only = tables.nlos_is_zero;
+    const Bins bins = los_only ? Bins::kLineOfSightPart : tables.nlos_equals_los ? Bins::kOneTable : Bins::kAll;
+    return Pass(evidence, pose, layers, limit, tables, kernels, bins, true);
+  }
+  // A bin wholly in line of sight or wholly past it (negative information: a beam's bin, or one
+  // without a detection): two passes with one reach per wedge, one with each table.
+  if (EachBinHasOneTable(evidence)) {
+    return Pass(evidence, pose, layers, limit, tables, kernels, Bins::kWhollyInLineOfSight, true) +
+           Pass(evidence, pose, layers, limit, tables, kernels, Bins::kWhollyPastLineOfSight, true);
+  }
+  return Pass(evidence, pose, layers, limit, tables, kernels, Bins::kAll, false);
+}
+
+bool FreeArea::EachBinHasOneTable(const PolarEvidence& evidence) {
+  for (std::size_t k = 0; k < evidence.los_reach_m.size(); ++k) {
+    const float los = evidence.los_reach_m[k];
+    if (los != 0.0F && los != evidence.free_reach_m[k]) return false;
+  }
+  return true;
+}
+
+std::size_t FreeArea::Pass(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers,
+                           float limit, const PolarRasterizer::RangeTables& tables, const kernels::Table& kernels,
+                           Bins bins, bool one_reach) {
+  BuildWedges(evidence, bins);
   if (wedges_.empty()) return 0;
   Scan scan{};
   scan.res = layers.resolution_m(), scan.inv_res = 1.0 / scan.res;
@@ -71,24 +99,23 @@ std::size_t FreeArea::Apply(const PolarEvidence& evidence, const SensorPose2D& p
   scan.col_base = PositiveMod(scan.wx0, scan.side), scan.row_base = PositiveMod(scan.wy0, scan.side);
   scan.crossing_lo = static_cast<double>(scan.wx0) - 1.0;
   scan.crossing_hi = static_cast<double>(scan.wx0 + scan.side) + 1.0;
-  // With one reach per wedge (the evidence past line of sight is the same as in it, or none),
-  // each wedge's interval is clipped to the cells within its reach, by the per-cell test itself
-  // (r² is unimodal along a row, so they are contiguous); the spans then hold only free cells in
-  // line of sight, and no per-column reaches are needed.
-  scan.one_reach = tables.OneReach();
+  scan.one_reach = one_reach;
   std::int64_t rows_begin = 0, rows_end = 0;
   OrientWedges(pose, scan, rows_begin, rows_end);
   if (rows_begin >= rows_end) return 0;  // no wedge reaches a row of the window
 
   kernels_ = &kernels;
   layers_ = &layers;
+  evidence_ = layers.evidential();
   filled_ = 0;
   row_free2_.resize(static_cast<std::size_t>(scan.side) + 16);
   row_los2_.resize(static_cast<std::size_t>(scan.side) + 16);
   args_ = kernels::FreeRow{};
   args_.free2 = row_free2_.data();
   args_.los2 = row_los2_.data();
-  args_.table = tables.by_range.data();
+  // The one-reach kernel reads the first of each (line of sight, past it) pair: shifted by one,
+  // the pairs' second.
+  args_.table = tables.by_range.data() + (bins == Bins::kWhollyPastLineOfSight ? 1 : 0);
   args_.last_index = tables.last_index;
   args_.inv_step = tables.inv_step;
   args_.resolution = static_cast<float>(scan.res);
@@ -227,12 +254,21 @@ void FreeArea::Flush(Row& row, const Scan& scan, std::int64_t c0, std::int64_t c
   const std::int64_t side = scan.side, col_base = scan.col_base;
   const std::int64_t wrap = side - col_base;  // window columns from here on sit at the ring's start
   args_.row = row.cells;
+  if (evidence_) {
+    const std::ptrdiff_t at = row.cells - layers_->static_layer();
+    args_.hit_row = layers_->hit_layer() + at;
+    args_.free_row = layers_->free_layer() + at;
+    args_.occupied_row = layers_->occupied_layer() + at;
+    args_.discount_row = layers_->discount_layer() + at;
+  }
   const std::int64_t parts[2][3] = {{c0, std::min(c1, wrap), col_base}, {std::max(c0, wrap), c1, col_base - side}};
   for (const auto& [b, e, offset] : parts) {
     if (b >= e) continue;
     for (std::int64_t c = b; c < e; c += 16) __builtin_prefetch(row.ahead + c + offset, 1);
     args_.offset = offset;
-    filled_ += (scan.one_reach ? kernels_->free_cells_clipped : kernels_->free_cells_tested)(args_, b, e);
+    filled_ += (scan.one_reach
+                    ? (evidence_ ? kernels_->free_cells_clipped_evidence : kernels_->free_cells_clipped)
+                    : (evidence_ ? kernels_->free_cells_tested_evidence : kernels_->free_cells_tested))(args_, b, e);
     layers_->NoteChanged(static_cast<std::size_t>(row.cells - layers_->static_layer() + b + offset),
                          static_cast<std::size_t>(e - b));
   }

@@ -75,7 +75,15 @@ class FreeArea {
   };
 
   // wedges.cpp: the wedges of a scan and their rows; free_area.cpp: their interval in a row.
-  void BuildWedges(const PolarEvidence& evidence, bool one_table, bool los_only);
+  // Which bins a pass fills, and with which reach: every bin with its two reaches; every bin
+  // with its free reach (the same table past line of sight as in it); every bin up to its line of
+  // sight (nothing past it); the bins wholly in line of sight; the bins wholly past it.
+  enum class Bins { kAll, kOneTable, kLineOfSightPart, kWhollyInLineOfSight, kWhollyPastLineOfSight };
+  static bool EachBinHasOneTable(const PolarEvidence& evidence);
+  std::size_t Pass(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers, float limit,
+                   const PolarRasterizer::RangeTables& tables, const kernels::Table& kernels, Bins bins,
+                   bool one_reach);
+  void BuildWedges(const PolarEvidence& evidence, Bins bins);
   void OrientWedges(const SensorPose2D& pose, const Scan& scan, std::int64_t& rows_begin, std::int64_t& rows_end);
   void BuildWedgeRows();  // the wedges' row constants for the interval kernel
   void Interval(const Wedge& wedge, double qy, const Scan& scan, std::int64_t& lo, std::int64_t& hi) const;
@@ -126,7 +134,8 @@ class FreeArea {
   std::vector<std::uint32_t> event_counts_;                      // for sorting the events
   kernels::FreeRow args_{};                                      // the kernels' view of the row
   const kernels::Table* kernels_ = nullptr;
-  ScrollingLayers* layers_ = nullptr;  // for its change log
+  ScrollingLayers* layers_ = nullptr;  // for its change log and the evidential layers
+  bool evidence_ = false;              // the layers are evidential: the *_evidence kernels
   std::size_t filled_ = 0;
 };
 

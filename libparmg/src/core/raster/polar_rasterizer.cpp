@@ -46,6 +46,30 @@ PolarRasterizer::~PolarRasterizer() = default;
 PolarRasterizer::PolarRasterizer(PolarRasterizer&&) noexcept = default;
 PolarRasterizer& PolarRasterizer::operator=(PolarRasterizer&&) noexcept = default;
 
+namespace {
+
+// Step 3 on the evidential layers: the free evidence as before the scan, the occupied evidence
+// added, the discount and the shown value from them (rules.hpp).
+// A cell never hit keeps its free evidence in the static layer (S = F), and its occupied
+// evidence is 0 whatever the occupied layer holds: its first hit starts the other three layers.
+void ApplyEvidential(const raster::TouchedCell& t, ScrollingLayers& layers, float limit) {
+  std::uint8_t& hit = layers.hit_layer()[t.slot];
+  float& free = layers.free_layer()[t.slot];
+  if (hit != 0) free = t.saved_free;  // the free area's update undone
+  const float occupied = AddOccupiedEvidence(hit != 0 ? layers.occupied_layer()[t.slot] : 0.0F, t.static_max, limit);
+  if (!t.has_static || occupied == 0.0F) {  // dynamic only, or a hit of no weight
+    layers.static_layer()[t.slot] = t.saved_static;
+    return;
+  }
+  if (hit == 0) free = t.saved_static, hit = 1;
+  const float discount = FreeDiscount(occupied, layers.kappa());
+  layers.occupied_layer()[t.slot] = occupied;
+  layers.discount_layer()[t.slot] = discount;
+  layers.static_layer()[t.slot] = EvidentialLogOdds(occupied, discount, free, limit);
+}
+
+}  // namespace
+
 RasterStats PolarRasterizer::Apply(const PolarEvidence& evidence, const SensorPose2D& pose, ScrollingLayers& layers,
                                    float limit) {
   State& s = *state_;
@@ -54,15 +78,25 @@ RasterStats PolarRasterizer::Apply(const PolarEvidence& evidence, const SensorPo
   s.occupied.Collect(evidence, pose, layers, kernels, s.touched);
   float* static_layer = layers.static_layer();
   for (raster::TouchedCell& t : s.touched) t.saved_static = static_layer[t.slot];
+  if (layers.evidential()) {
+    const float* free_layer = layers.free_layer();
+    for (raster::TouchedCell& t : s.touched) t.saved_free = free_layer[t.slot];
+  }
 
   // 2. Free area, every cell in it once.
   RasterStats stats;
   s.tables->Refresh(evidence, s.grid);
   stats.free_cells = s.free.Apply(evidence, pose, layers, limit, *s.tables, kernels);
 
-  // 3. Occupied wins over free in its cells: undo the free update there, then add the occupied one.
+  // 3. Occupied wins over free in its cells: undo the free update there, then add the occupied one
+  //    (to the occupied evidence of the evidential layers, whose discount follows it).
+  const bool evidential = layers.evidential();
   for (const raster::TouchedCell& t : s.touched) {
-    static_layer[t.slot] = t.has_static ? UpdateLogOdds(t.saved_static, t.static_max, limit) : t.saved_static;
+    if (evidential) {
+      ApplyEvidential(t, layers, limit);
+    } else {
+      static_layer[t.slot] = t.has_static ? UpdateLogOdds(t.saved_static, t.static_max, limit) : t.saved_static;
+    }
     layers.NoteChanged(t.slot);
     if (t.has_dynamic) {  // the layer is already decayed to this scan
       const float d = UpdateLogOdds(layers.DynamicValue(t.slot), t.dynamic_max, limit);

@@ -14,6 +14,7 @@ struct TouchedCell {
   std::uint32_t slot = 0;
   std::uint32_t bucket = 0;  // where the table points at it (kNoBucket: not in the table)
   float saved_static = 0.0F;
+  float saved_free = 0.0F;  // the evidential free layer before the scan (evidential layers only)
   float static_max = 0.0F;
   float dynamic_max = 0.0F;
   bool has_static = false;

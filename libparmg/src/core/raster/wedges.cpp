@@ -49,17 +49,38 @@ FreeArea::FreeArea(const PolarGrid& grid) {
 // Where the evidence past line of sight equals the evidence in it (the thesis's penetration 1),
 // the line-of-sight reach changes nothing: wedges split only where the free reach changes. A
 // LiDAR-style model gives nothing past line of sight: those cells are left alone, not added 0.
-void FreeArea::BuildWedges(const PolarEvidence& evidence, bool one_table, bool los_only) {
+// With negative information a bin is either wholly in line of sight or wholly past it, and each
+// kind gets a pass of its own.
+void FreeArea::BuildWedges(const PolarEvidence& evidence, Bins bins) {
   wedges_.clear();
-  const auto bins = static_cast<std::uint32_t>(edge_rad_.size() - 1);
+  const bool one_table = bins == Bins::kOneTable;
+  const auto count = static_cast<std::uint32_t>(edge_rad_.size() - 1);
+  auto reach_of = [&](std::uint32_t k) {
+    const float los = evidence.los_reach_m[k], fr = evidence.free_reach_m[k];
+    switch (bins) {
+      case Bins::kLineOfSightPart:
+        return std::min(los, fr);
+      case Bins::kWhollyInLineOfSight:
+        return los > 0.0F ? fr : 0.0F;
+      case Bins::kWhollyPastLineOfSight:
+        return los > 0.0F ? 0.0F : fr;
+      default:
+        return fr;
+    }
+  };
   std::uint32_t k = 0;
-  while (k < bins) {
+  while (k < count) {
     const float los = evidence.los_reach_m[k];
     const float fr = evidence.free_reach_m[k];
+    const float reach = reach_of(k);
+    const bool wholly = bins == Bins::kWhollyInLineOfSight || bins == Bins::kWhollyPastLineOfSight;
     std::uint32_t end = k + 1;
-    while (end < bins && (one_table || evidence.los_reach_m[end] == los) && evidence.free_reach_m[end] == fr) ++end;
-    const float reach = los_only ? std::min(los, fr) : fr;
-    if (reach > 0.0F) wedges_.push_back(Wedge{k, end, one_table ? reach : los, reach});
+    if (wholly) {
+      while (end < count && reach_of(end) == reach) ++end;
+    } else {
+      while (end < count && (one_table || evidence.los_reach_m[end] == los) && evidence.free_reach_m[end] == fr) ++end;
+    }
+    if (reach > 0.0F) wedges_.push_back(Wedge{k, end, one_table || wholly ? reach : los, reach});
     k = end;
   }
 }
