@@ -20,11 +20,11 @@ layers:
   hit_priority_s: 0.0       # a cell a detection hit less than this ago gets no free update from another scan (0: off; measured, no gain)
   shield_above_log_odds: 0.0     # static cells at least this sure lose at most ... (0: off; measured, no gain)
   shield_max_drop_log_odds: 0.0  # ... this much to the free evidence of one scan
-  occlusion_above_log_odds: 1.0  # [Q] drop detections behind a cell at least this sure (ghosts, through-car returns; 0: off)
+  occlusion_above_log_odds: 3.0  # [Q] drop detections behind a cell at least this sure (ghosts, through-car returns; 0: off)
   occlusion_margin_m: 1.5        # ... unless that cell lies within this of the detection (its own surface)
-  evidence: bayes                # bayes: one log-odds layer [T 4.3]; evidential: occupied and free evidence summed apart
+  evidence: evidential           # [Q] bayes: one log-odds layer [T 4.3]; evidential: occupied and free evidence summed apart
   free_discount_log_odds: 2.0    # evidential: a cell's free evidence counts exp(-O / this) for its occupied evidence O
-  negative_stop_above_log_odds: 0.0  # free evidence past line of sight stops at a static cell at least this sure (0: off)
+  negative_stop_above_log_odds: 1.0  # [Q] free evidence past line of sight stops at a static cell at least this sure (0: off)
   negative_stop_margin_m: 0.5    # ... this short of it
 
 split:
@@ -60,19 +60,19 @@ sensor_model:
     far_range_m: 250.0                # [DS] far range: 0.20-250 m
     max_range_m: 100.0                # evidence raster reach (detections beyond filter.max_range_m are gated anyway)
     k_sigma: 2.5                      # truncation of the Gaussian, > 95 % of its mass [T 4.3.1]
-    p_hit: 0.6                        # [Q] peak occupancy of a unit-weight target (thesis reading 0.7 [ISM 3])
+    p_hit: 0.8                        # [Q] peak occupancy of a unit-weight target (thesis reading 0.7 [ISM 3])
     rcs_0_dbsm: 0.0                   # RCS weight 0.5 + sigmoid((rcs - rcs_0) / rcs_scale) in (0.5, 1.5) [T, ISM 3]
     rcs_scale_db: 5.0
     p_free_near: 0.45                 # [Q] p_free(r) = 0.5 - (0.5 - p_free_near) exp(-r / free_range_scale) (0.35 [ISM 3])
     free_range_scale_m: 25.0
     max_cone_gap_deg: 2.0             # [Q] widest cone between azimuth neighbours (30 [ISM 3]; thesis fig 4.3 has 23 deg)
     free_beam_k_sigma: 0.5            # [Q] half-width of a free beam in sigma_azimuth (k_sigma, 2.5, in the thesis)
-    occupied_k_sigma: 2.5             # truncation of the occupied area (<= k_sigma)
+    occupied_k_sigma: 1.0             # [Q] truncation of the occupied area (<= k_sigma)
     spread_sigma_azimuth_deg: 0.7     # [Q] occupied evidence x min(1, this / sigma_azimuth): wide footprints hold less (.inf: off)
     accuracy: datasheet               # datasheet | rms_codes (sigma from x_rms/y_rms; measured, rejected)
     penetration: 1.0                  # weight of free evidence past a nearer target: 1 thesis, 0 LiDAR-style
     empty_area: line_of_sight         # [Q] penetrating (the thesis) | line_of_sight (LiDAR-style, forces penetration 0)
-    detection_probability: 0.0        # negative information: P_d of a surface in view, no detection -> log(1 - P_d(r)) free (0: off; needs line_of_sight)
+    detection_probability: 0.3333     # [Q] negative information: P_d of a surface in view, no detection -> log(1 - P_d(r)) free (0: off; needs line_of_sight)
     detection_range_m: 70.0           # ... P_d(r) = detection_probability * logistic(40 log10(this / r) / detection_slope_db) [DS near range 70 m]
     detection_slope_db: 3.0
     negative_window_deg: 2.0          # ... a detection within max(this, negative_window_m / r) of a direction ends its negative information

@@ -9,6 +9,8 @@ layers:
   shield_above_log_odds: 0.0    # off: surely occupied cells get the full free update
   shield_max_drop_log_odds: 0.0
   occlusion_above_log_odds: 0.0 # off: every detection is used, whatever the map holds before it
+  evidence: bayes               # one log-odds layer: free and occupied evidence in one sum
+  negative_stop_above_log_odds: 0.0
 
 sensor_model:
   params:
@@ -24,3 +26,4 @@ sensor_model:
     empty_area: penetrating
     block_rcs_dbsm: .inf        # every target lets the wave through
     beam_min_rcs_dbsm: -.inf    # every target frees the space before it
+    detection_probability: 0.0  # no negative information: free space only where a detection was

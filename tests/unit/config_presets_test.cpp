@@ -129,6 +129,9 @@ void ExpectDefaultsExceptMarked(const std::string& preset, bool marks_allowed) {
   ASSERT_GT(written.size(), 10U) << preset;
   SensorModelChoice none = loaded.model;
   const std::vector<std::map<std::string, double>> kBases = {{}, {{"p_hit", 0.99995}, {"p_free_near", 1e-4}}};
+  // Params that the model takes only with another: negative information needs line of sight.
+  const std::map<std::string, std::map<std::string, double>> kNeeds = {
+      {"detection_probability", {{"penetration", 0.0}}}};
   for (const PresetKey& w : written) {
     SCOPED_TRACE(preset + ": " + w.path + (w.marked_q ? " [Q]" : ""));
     if (w.path == "extends") continue;
@@ -141,8 +144,10 @@ void ExpectDefaultsExceptMarked(const std::string& preset, bool marks_allowed) {
       // (where p_min and p_max show); default only if neither changes the evidence.
       const std::string name = w.path.substr(params.size());
       bool same = true;
-      for (const auto& base : kBases) {
+      for (std::map<std::string, double> base : kBases) {
         if (base.count(name) > 0) continue;
+        if (const auto needs = kNeeds.find(name); needs != kNeeds.end())
+          base.insert(needs->second.begin(), needs->second.end());
         SensorModelChoice with = none, without = none;
         with.params = without.params = ModelParams("sensor_model.params");
         for (const auto& [k, v] : base) {

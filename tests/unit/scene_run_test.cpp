@@ -293,7 +293,7 @@ TEST(SceneRunSimulated, ScoresEveryKeyFrame) {
 
 // metrics.csv's map columns, kept from per-slot records without drawing a view per scan, against
 // ComputeMetrics of a view drawn after every scan (docs/map-outputs.md): the same text in every row,
-// under the presets and with hit priority and the shield on (their floors rewrite cells the scan
+// under the presets and with hit priority and the shield on the Bayes layer (their floors rewrite cells the scan
 // already noted, so this run covers them without telling their own note apart).
 TEST(SceneRunSimulated, MetricsCsvEqualsAFullRecountOfEveryScansView) {
   const test::TempDir tmp("scene_run_recount");
@@ -307,8 +307,8 @@ TEST(SceneRunSimulated, MetricsCsvEqualsAFullRecountOfEveryScansView) {
       {"thesis.yaml", {"grid.resolution_m=0.25"}},
       {"line_of_sight.yaml", {"grid.resolution_m=0.25"}},
       {"nuscenes.yaml",
-       {"grid.resolution_m=0.25", "layers.hit_priority_s=0.2", "layers.shield_above_log_odds=2",
-        "layers.shield_max_drop_log_odds=0.5"}}};
+       {"grid.resolution_m=0.25", "layers.evidence=bayes", "layers.hit_priority_s=0.2",
+        "layers.shield_above_log_odds=2", "layers.shield_max_drop_log_odds=0.5"}}};
   int k = 0;
   for (const auto& [preset, sets] : runs) {
     const ConfigFile config = LoadConfigFile(presets / preset, sets);
