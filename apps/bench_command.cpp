@@ -140,6 +140,11 @@ CLI::Option* AddBenchOptions(CLI::App* sub, BenchOptions& opt) {
                 "parmg fuse and parmg fog on a simulated scene with LiDAR: sweeps per second and by stage");
   sub->add_flag("--quality", opt.quality,
                 "Compare configurations on simulated scenes against their visible ground truth instead of timing");
+  sub->add_option("--reference", opt.q.reference,
+                  "With --quality: score against the simulator's ground truth (truth) or the scenes' own simulated "
+                  "LIDAR_TOP sweeps (lidar; docs/map-outputs.md)")
+      ->check(CLI::IsMember({"truth", "lidar"}))
+      ->capture_default_str();
   sub->add_option("--seeds", opt.q.seeds, "With --quality: simulator seeds, e.g. 101-108 or 1,4,7-9")
       ->capture_default_str();
   sub->add_option("--duration", opt.q.duration_s, "With --quality, --pipeline or --lidar: seconds per simulated scene")

@@ -18,6 +18,7 @@
 
 #include "exit_codes.hpp"
 #include "parmg/core/error.hpp"
+#include "parmg/io/lidar_reference.hpp"
 #include "parmg/io/map_writers.hpp"
 #include "parmg/pipeline/fingerprint.hpp"
 
@@ -105,6 +106,10 @@ Json SceneStatus(const StatusRequest& request, const SceneJob& job) {
     name = in.name;
     pipeline::SceneExtras extras;
     extras.ground_truth_path = GroundTruthPath(request.input, in);
+    if (request.lidar_reference_data != nullptr) {  // as the run made it (map_command.cpp)
+      extras.ground_truth_path.clear();
+      extras.lidar_reference = LidarReferenceFor(*request.lidar_reference_data, in.name);
+    }
     fingerprint = pipeline::SceneFingerprint(in, *request.config, request.run, extras);
   } catch (const std::exception& e) {
     read_error = e.what();

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "parmg/io/config_file.hpp"
+#include "parmg/io/nuscenes_dataset.hpp"
 #include "parmg/pipeline/scene_run.hpp"
 
 namespace parmg::cli {
@@ -72,6 +73,9 @@ struct StatusRequest {
   pipeline::SceneRunOptions run;
   Shard shard;
   bool json = false;
+  /// The dataroot's tables when the run scores against the LiDAR (--reference lidar): its sweeps
+  /// are part of each scene's fingerprint. Null otherwise.
+  const NuScenesDataset* lidar_reference_data = nullptr;
 };
 
 /// Prints every scene of 'jobs' (already the shard's) with its state: done, outdated, failed,

@@ -19,6 +19,7 @@
 #include "map_batch.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
+#include "parmg/io/lidar_reference.hpp"
 #include "parmg/io/map_writers.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
 #include "parmg/pipeline/fingerprint.hpp"
@@ -48,6 +49,7 @@ struct MapOptions {
   std::string shard;  // K/N; "": every scene
   bool status = false;
   bool json = false;
+  std::string reference = "truth";  // truth: the ground truth where the root has one; lidar: LIDAR_TOP
 };
 
 // Runs 'map' into a staging folder beside 'dir' and moves it into place when it returns. An error
@@ -102,6 +104,11 @@ Action RegisterMap(CLI::App& app) {
   sub->add_flag("--status", opt->status,
                 "Map nothing: list every scene (of --scene, of --shard) with its state in --out: done, outdated, "
                 "failed, running or missing; exit code 0 when all are done, 4 otherwise");
+  sub->add_option("--reference", opt->reference,
+                  "What the maps are scored against: truth (parmg_ground_truth/, where the root has it) or lidar (the "
+                  "scene's own LIDAR_TOP sweeps over what the radars could see; docs/map-outputs.md)")
+      ->check(CLI::IsMember({"truth", "lidar"}))
+      ->capture_default_str();
   sub->add_flag("--json", opt->json, "With --status: one JSON object (schema in docs/map-outputs.md)");
 
   return [opt, shard_option]() {
@@ -135,6 +142,8 @@ Action RegisterMap(CLI::App& app) {
       throw InputError(input.string() + ": neither a sequence directory (sequence.yaml) nor a nuScenes dataroot (" +
                        opt->version + "/)");
     }
+    if (opt->reference == "lidar" && !dataset)
+      throw InputError(input.string() + ": --reference lidar needs a nuScenes dataroot with LIDAR_TOP sweeps");
     // Each scene once; with --shard, this shard's share of them (map_batch.hpp).
     const std::size_t all_scenes = ShardOf(jobs, Shard{}).size();
     jobs = ShardOf(jobs, shard);
@@ -157,6 +166,7 @@ Action RegisterMap(CLI::App& app) {
       request.run = run;
       request.shard = shard;
       request.json = opt->json;
+      if (opt->reference == "lidar") request.lidar_reference_data = dataset.get();
       return PrintStatus(request, jobs);
     }
     if (jobs.empty()) return 0;
@@ -181,6 +191,14 @@ Action RegisterMap(CLI::App& app) {
           SceneExtras extras;
           extras.sensor_models = sensor_models;
           extras.ground_truth_path = GroundTruthPath(input, in);
+          if (opt->reference == "lidar") {
+            extras.ground_truth_path.clear();  // the LiDAR instead
+            extras.lidar_reference = LidarReferenceFor(*dataset, in.name);
+            if (!extras.lidar_reference) {
+              extras.not_scored = "the scene has no LIDAR_TOP sweep: mapped, not scored";
+              progress.Line(fmt::format("scene {}: {}", in.name, extras.not_scored));
+            }
+          }
           // Skipped only when its outputs were made by what this run would make them from.
           const fs::path dir = fs::path(opt->out) / in.name;
           const pipeline::Fingerprint fingerprint = SceneFingerprint(in, config, run, extras);

@@ -22,6 +22,7 @@
 #include "commands.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
+#include "parmg/io/lidar_reference.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
 #include "parmg/pipeline/scene_run.hpp"
 #include "parmg/sim/simulate.hpp"
@@ -78,6 +79,7 @@ int Report(const QualityOptions& opt, const std::vector<std::uint64_t>& seeds, c
   doc["duration_s"] = opt.duration_s;
   doc["resolution_m"] = opt.resolution_m;
   doc["sets"] = opt.sets;
+  doc["reference"] = opt.reference == "lidar" ? "lidar" : "ground_truth";
   doc["per_scene"] = "the mean over the scene's scored key frames (2 Hz)";
   Json configs = Json::array();
   for (std::size_t c = 0; c < setups.size(); ++c) {
@@ -104,7 +106,9 @@ int Report(const QualityOptions& opt, const std::vector<std::uint64_t>& seeds, c
   }
   fmt::print("PARMG map quality: {} simulated scene(s) (seeds {}), {:.0f} s each, at {} m; mean ± sd over scenes\n",
              seeds.size(), opt.seeds, opt.duration_s, opt.resolution_m);
-  fmt::print("of each scene's mean over its key frames, against the visible ground truth (docs/map-outputs.md)\n\n");
+  fmt::print("of each scene's mean over its key frames, against {} (docs/map-outputs.md)\n\n",
+             opt.reference == "lidar" ? "the LiDAR-visible reference of the scenes' own LIDAR_TOP sweeps"
+                                      : "the visible ground truth");
   fmt::print("{:<20}", "score");
   for (const Setup& s : setups) fmt::print("{:>18}", s.name);
   fmt::print("\n");
@@ -187,6 +191,7 @@ int RunQualityBench(const QualityOptions& opt) {
     pipeline::SceneInput input;
     std::shared_ptr<const GroundTruth> truth;
     std::string truth_path;
+    std::shared_ptr<const LidarReferenceInput> lidar;
   };
   std::vector<Scene> scenes(seeds.size());
   const int jobs = std::max(1, opt.jobs);
@@ -222,13 +227,14 @@ int RunQualityBench(const QualityOptions& opt) {
     so.scenes = 1;
     so.seed = seeds[k];
     so.duration_s = opt.duration_s;
-    so.lidar = false;
+    so.lidar = opt.reference == "lidar";
     so.radars = radars;
     const sim::SimulatedScene simulated = sim::SimulateDataset(so).front();
     sc.data = std::make_unique<NuScenesDataset>(so.out, so.version);
     sc.input = pipeline::FromNuScenes(*sc.data, simulated.name);
     sc.truth_path = (so.out / "parmg_ground_truth" / simulated.name).string();
     sc.truth = std::make_shared<const GroundTruth>(sc.truth_path);
+    if (opt.reference == "lidar") sc.lidar = LidarReferenceFor(*sc.data, simulated.name);
   });
 
   // 2. Map every scene with every configuration, scoring its key frames.
@@ -245,6 +251,7 @@ int RunQualityBench(const QualityOptions& opt) {
     pipeline::SceneExtras extras;
     extras.ground_truth = scenes[s].truth;
     extras.ground_truth_path = scenes[s].truth_path;
+    extras.lidar_reference = scenes[s].lidar;
     extras.on_progress = progress.For(scenes[s].input.name);
     results[c][s] =
         *pipeline::RunScene(scenes[s].input, setups[c].config, setups[c].model, tmp.path / "unused", run, extras)

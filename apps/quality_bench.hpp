@@ -16,6 +16,7 @@ struct QualityOptions {
   std::vector<std::string> sets;     // --set overrides applied to every configuration
   int jobs = 2;
   bool json = false;
+  std::string reference = "truth";  // truth: the simulator's ground truth; lidar: the scene's simulated LIDAR_TOP
 };
 
 /// "101-108", "5", "1,4,7-9" to the seeds; InputError naming the text for anything else or a

@@ -74,6 +74,7 @@ add_library(parmg_io
   src/io/config_file.cpp
   src/io/config_keys.cpp
   src/io/ground_truth.cpp
+  src/io/lidar_reference.cpp
   src/io/map_exports.cpp
   src/io/derived_root.cpp
   src/io/lidar_bev.cpp

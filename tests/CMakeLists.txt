@@ -42,6 +42,7 @@ add_executable(parmg_unit_tests
   unit/contract_kit_test.cpp
   unit/umrr_ism_test.cpp
   unit/ground_truth_test.cpp
+  unit/lidar_reference_test.cpp
   unit/scene_run_test.cpp
   unit/image_quality_test.cpp
 )

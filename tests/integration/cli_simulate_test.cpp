@@ -120,6 +120,46 @@ TEST_F(CliSimulate, MapScoresEveryKeyFrameAgainstTheGroundTruth) {
   EXPECT_TRUE(fs::exists(dir_ / "default" / "scene-0001" / "final_visible_truth.png"));
 }
 
+// --reference lidar: each scene scored against its own LIDAR_TOP sweeps (docs/map-outputs.md). A
+// sweep that cannot be read fails its scene only, naming the file; a root without LiDAR is mapped
+// and not scored, and summary.json says why; a sequence directory has no LIDAR_TOP to use.
+TEST_F(CliSimulate, MapScoresAgainstTheScenesOwnLidar) {
+  ASSERT_EQ(RunParmg("simulate --out " + Q(dir_ / "d") + " --duration 3 --scenes 2 --seed 202").exit_code, 0);
+  const fs::path broken =
+      dir_ / "d" / "sweeps" / "LIDAR_TOP" / "parmgsim-seed202-0002__LIDAR_TOP__1700001000000000.pcd.bin";
+  ASSERT_TRUE(fs::is_regular_file(broken));
+  std::ofstream(broken, std::ios::binary | std::ios::trunc) << "seven b";  // not a multiple of 20 bytes
+  const CommandResult r = RunParmg("map " + Q(dir_ / "d") + " --out " + Q(dir_ / "m") + " --reference lidar");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find(broken.filename().string()), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "m" / "scene-0002" / "summary.json"));
+  std::ifstream in(dir_ / "m" / "scene-0001" / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["accuracy"]["reference"], "lidar");
+  EXPECT_EQ(s["accuracy"]["lidar_sweeps"], 60);  // 20 Hz over the 3 s
+  EXPECT_EQ(s["accuracy"]["frames_scored"], 6);
+  for (const char* key : {"occupied_precision", "occupied_recall", "free_precision", "free_recall", "roc_auc"}) {
+    const double v = s["accuracy"]["mean_over_frames"][key].get<double>();
+    EXPECT_GT(v, 0.0) << key;
+    EXPECT_LE(v, 1.0) << key;
+  }
+  EXPECT_GT(s["accuracy"]["final"]["visible_surface"].get<int>(), 100);
+
+  ASSERT_EQ(RunParmg("simulate --out " + Q(dir_ / "n") + " --duration 2 --no-lidar --seed 202").exit_code, 0);
+  const CommandResult none = RunParmg("map " + Q(dir_ / "n") + " --out " + Q(dir_ / "nm") + " --reference lidar");
+  EXPECT_EQ(none.exit_code, 0) << none.err;
+  EXPECT_NE(none.err.find("scene-0001: the scene has no LIDAR_TOP sweep: mapped, not scored"), std::string::npos)
+      << none.err;
+  std::ifstream in2(dir_ / "nm" / "scene-0001" / "summary.json");
+  const nlohmann::json n = nlohmann::json::parse(in2);
+  EXPECT_EQ(n["accuracy"]["not_scored"], "the scene has no LIDAR_TOP sweep: mapped, not scored");
+
+  const CommandResult seq = RunParmg("map " + Q(fs::path(PARMG_FIXTURES_DIR) / "sequence_street") + " --out " +
+                                     Q(dir_ / "sq") + " --reference lidar");
+  EXPECT_EQ(seq.exit_code, 1);
+  EXPECT_NE(seq.err.find("--reference lidar needs a nuScenes dataroot"), std::string::npos) << seq.err;
+}
+
 TEST_F(CliSimulate, GroundTruthThatMissesTheSceneOrAnUnscorableSceneIsAnError) {
   ASSERT_EQ(RunParmg("simulate --out " + Q(dir_ / "d") + " --duration 2 --no-lidar").exit_code, 0);
   const fs::path gt = dir_ / "d" / "parmg_ground_truth" / "scene-0001";

@@ -439,6 +439,24 @@ TEST(MapperBadInput, BadConfigNamesTheKey) {
       EXPECT_EQ(std::string(e.what()).rfind(key + ":", 0), 0U) << e.what();
     }
   };
+  {  // the evidential layer's keys
+    MapperConfig c = TestConfig(0.25, 40.0);
+    c.evidential = true;
+    c.shield_above = 2.0F;
+    expect_key(c, "layers.evidence");
+    c.shield_above = 0.0F;
+    c.hit_priority_s = 0.1;
+    expect_key(c, "layers.evidence");
+    c = TestConfig(0.25, 40.0);
+    c.free_discount_log_odds = 0.0F;
+    expect_key(c, "layers.free_discount_log_odds");
+    c = TestConfig(0.25, 40.0);
+    c.negative_stop_above = 7.5F;  // above the limit, 7
+    expect_key(c, "layers.negative_stop_above_log_odds");
+    c = TestConfig(0.25, 40.0);
+    c.negative_stop_margin_m = -1.0;
+    expect_key(c, "layers.negative_stop_margin_m");
+  }
   for (const double bad : {0.0, -0.25, std::numeric_limits<double>::quiet_NaN()}) {
     MapperConfig c = TestConfig(0.25, 40.0);
     c.resolution_m = bad;

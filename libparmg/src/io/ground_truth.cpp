@@ -156,26 +156,6 @@ void GroundTruth::ObjectsAt(std::int64_t stamp_us, std::vector<OrientedBox>& box
   }
 }
 
-namespace {
-
-// Calls f(index, x, y) with the world position of every cell centre of 'view' (row-major index).
-template <typename F>
-void ForEachViewCell(const EgoGrid& view, F&& f) {
-  const std::int64_t n = view.size_cells;
-  const double c = static_cast<double>(n - 1) / 2.0, res = view.resolution_m;
-  const double cy = std::cos(view.yaw_rad), sy = std::sin(view.yaw_rad);
-  for (std::int64_t r = 0; r < n; ++r) {
-    const double fwd = (c - static_cast<double>(r)) * res;
-    for (std::int64_t col = 0; col < n; ++col) {
-      const double left = (c - static_cast<double>(col)) * res;
-      f(static_cast<std::size_t>(r * n + col), view.reference_x_m + cy * fwd - sy * left,
-        view.reference_y_m + sy * fwd + cy * left);
-    }
-  }
-}
-
-}  // namespace
-
 double RadarFieldOfView::RangeAt(double deg) const {
   double r = 0.0;
   if (deg <= near_half_fov_deg && !near_range_at_deg.empty()) {
@@ -183,6 +163,25 @@ double RadarFieldOfView::RangeAt(double deg) const {
   }
   if (deg <= far_half_fov_deg) r = std::max(r, far_range_m);
   return std::min(r, range_gate_m);
+}
+
+RadarRays RadarRayFan(const RadarFieldOfView& fov, double resolution_m) {
+  RadarRays rays;
+  const double half_fov = std::max(fov.near_half_fov_deg, fov.far_half_fov_deg);
+  for (double a = 0.0; a <= half_fov; a += 0.5) rays.max_range_m = std::max(rays.max_range_m, fov.RangeAt(a));
+  rays.max_range_m = std::max(rays.max_range_m, fov.RangeAt(half_fov));
+  if (rays.max_range_m <= 0.0) return rays;
+  const double step = 0.5 * resolution_m / rays.max_range_m;
+  const auto n = static_cast<std::int64_t>(std::ceil(2.0 * half_fov * M_PI / 180.0 / step));
+  for (std::int64_t i = 0; i <= n; ++i) {
+    const double a = -half_fov * M_PI / 180.0 + static_cast<double>(i) * step;
+    const double range = fov.RangeAt(std::abs(a) * 180.0 / M_PI);
+    if (range <= 0.0) continue;
+    rays.sin.push_back(std::sin(a));
+    rays.cos.push_back(std::cos(a));
+    rays.range.push_back(range);
+  }
+  return rays;
 }
 
 VisibleGroundTruth::VisibleGroundTruth(std::shared_ptr<const GroundTruth> truth, double resolution_m,
@@ -223,20 +222,11 @@ VisibleGroundTruth::VisibleGroundTruth(std::shared_ptr<const GroundTruth> truth,
     }
   }
   // Rays at most half a cell apart at the farthest range.
-  const double half_fov = std::max(fov_.near_half_fov_deg, fov_.far_half_fov_deg);
-  for (double a = 0.0; a <= half_fov; a += 0.5) max_range_m_ = std::max(max_range_m_, fov_.RangeAt(a));
-  max_range_m_ = std::max(max_range_m_, fov_.RangeAt(half_fov));
-  if (max_range_m_ <= 0.0) return;
-  const double step = 0.5 * res_ / max_range_m_;
-  const auto rays = static_cast<std::int64_t>(std::ceil(2.0 * half_fov * M_PI / 180.0 / step));
-  for (std::int64_t i = 0; i <= rays; ++i) {
-    const double a = -half_fov * M_PI / 180.0 + static_cast<double>(i) * step;
-    const double range = fov_.RangeAt(std::abs(a) * 180.0 / M_PI);
-    if (range <= 0.0) continue;
-    ray_sin_.push_back(std::sin(a));
-    ray_cos_.push_back(std::cos(a));
-    ray_range_.push_back(range);
-  }
+  const RadarRays rays = RadarRayFan(fov_, res_);
+  ray_sin_ = rays.sin;
+  ray_cos_ = rays.cos;
+  ray_range_ = rays.range;
+  max_range_m_ = rays.max_range_m;
 }
 
 void VisibleGroundTruth::CheckCovers(std::int64_t stamp_us, double x_m, double y_m) const {

@@ -251,4 +251,37 @@ NuScenesScene NuScenesDataset::Scene(const std::string& name, const std::string&
   return scene;
 }
 
+std::vector<NuScenesAnnotation> NuScenesDataset::Annotations(const std::string& scene_name) const {
+  const Tables& t = *tables_;
+  const fs::path dir = t.sample.file.parent_path();
+  std::error_code ec;
+  if (!fs::is_regular_file(dir / "sample_annotation.json", ec)) return {};
+  const Table annotations = LoadTable(dir, "sample_annotation");
+  const std::string scene_token = Scene(scene_name, "LIDAR_TOP", false).token;
+  std::vector<NuScenesAnnotation> out;
+  for (const Json& row : annotations.rows) {
+    const std::string token = Field<std::string>(annotations, row, "token");
+    const Json& sample =
+        t.sample.Row(Field<std::string>(annotations, row, "sample_token"), "sample_annotation '" + token + "'");
+    if (Field<std::string>(t.sample, sample, "scene_token") != scene_token) continue;
+    const Eigen::Isometry3d pose = PoseOf(annotations, row);
+    const auto size = Field<std::vector<double>>(annotations, row, "size");
+    if (size.size() != 3 || !(size[0] >= 0.0 && size[1] >= 0.0) || !std::isfinite(size[0] + size[1]))
+      throw InputError(annotations.file.string() + ": row '" + token + "' needs size [width, length, height] >= 0");
+    NuScenesAnnotation a;
+    a.instance = Field<std::string>(annotations, row, "instance_token");
+    a.stamp_us = Field<std::int64_t>(t.sample, sample, "timestamp");
+    a.x_m = pose.translation().x();
+    a.y_m = pose.translation().y();
+    a.yaw_rad = std::atan2(pose.linear()(1, 0), pose.linear()(0, 0));
+    a.half_width_m = size[0] / 2.0;
+    a.half_length_m = size[1] / 2.0;
+    out.push_back(std::move(a));
+  }
+  std::sort(out.begin(), out.end(), [](const NuScenesAnnotation& a, const NuScenesAnnotation& b) {
+    return a.instance != b.instance ? a.instance < b.instance : a.stamp_us < b.stamp_us;
+  });
+  return out;
+}
+
 }  // namespace parmg

@@ -118,6 +118,10 @@ Fingerprint SceneFingerprint(const SceneInput& in, const ConfigFile& config, con
     std::sort(truth.begin(), truth.end());
     for (const fs::path& file : truth) input.Add(file, RelativeName(file, in.root));
   }
+  if (extras.lidar_reference) {  // scored against the LiDAR: its sweeps are inputs too
+    f.options["reference"] = "lidar";
+    for (const NuScenesSweep& s : extras.lidar_reference->sweeps) input.Add(s.file, RelativeName(s.file, in.root));
+  }
   f.input = input.Done();
   FilesHasher models;
   for (const fs::path& file : PluginFiles(in, config)) models.Add(file, file.string());

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -79,6 +80,22 @@ RadarFieldOfView SimulatedRadarFov(double range_gate_m) {
   return fov;
 }
 
+// The LiDAR reference of a scene: over the world rectangle its radars can see from every pose
+// (the range gate, or 100 m without one, and a margin).
+std::unique_ptr<LidarReference> MakeLidarReference(const SceneInput& in,
+                                                   const std::shared_ptr<const LidarReferenceInput>& input,
+                                                   const MapperConfig& mapper) {
+  const double reach = std::min(mapper.filter.max_range_m, 100.0) + 10.0;
+  double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
+  for (const Cycle& c : in.cycles) {
+    const Eigen::Vector3d p = c.world_from_ego.translation();
+    x0 = std::min(x0, p.x() - reach), x1 = std::max(x1, p.x() + reach);
+    y0 = std::min(y0, p.y() - reach), y1 = std::max(y1, p.y() + reach);
+  }
+  return std::make_unique<LidarReference>(input, mapper.resolution_m, SimulatedRadarFov(mapper.filter.max_range_m), x0,
+                                          y0, x1, y1);
+}
+
 // Writes the ego-view outputs of one emitted frame; appends the files to 'written'.
 void WriteFrame(const fs::path& dir, const std::string& stem, const EgoGrid& view, float occupied_z, bool with_3d,
                 const ScrollingLayers& layers, float log_odds_limit, std::vector<fs::path>& written) {
@@ -117,7 +134,9 @@ class SceneRun {
     mapper_ = std::make_unique<Mapper>(config.mapper, sensors_);
     filter_ = std::make_unique<RadarFilter>(config.mapper.filter);
     // Scores against what the ground truth lets the radars see (docs/map-outputs.md, "Accuracy").
-    if (extras.ground_truth) {
+    if (extras.lidar_reference) {
+      lidar_ = MakeLidarReference(in, extras.lidar_reference, config.mapper);
+    } else if (extras.ground_truth) {
       visible_ = std::make_unique<VisibleGroundTruth>(extras.ground_truth, config.mapper.resolution_m,
                                                       SimulatedRadarFov(config.mapper.filter.max_range_m));
     }
@@ -155,7 +174,12 @@ class SceneRun {
       summary_.written.push_back(dir_ / "metrics.csv");
     }
     clock_.Lap(stages_.outputs);
-    if (visible_) FinalAccuracy();
+    if (visible_ || lidar_) FinalAccuracy();
+    if (!extras_.not_scored.empty()) {
+      summary_.accuracy = SceneSummary::Accuracy{};
+      summary_.accuracy->reference = "lidar";
+      summary_.accuracy->not_scored = extras_.not_scored;
+    }
     Summarise(t_start);
     if (full_) {
       WriteFileAtomically(dir_ / "summary.json", [&](std::ostream& o) { o << SummaryJson(summary_).dump(2) << "\n"; });
@@ -233,10 +257,11 @@ class SceneRun {
     summary_.counts.points_in += step.stats.detections_in;
     summary_.counts.points_kept += step.stats.detections_kept;
     const SensorSetup* mount = MountOf(c.sensor);  // Integrate threw for a sensor without one
-    if (visible_ && mount != nullptr) {
+    if ((visible_ || lidar_) && mount != nullptr) {
       const Eigen::Isometry3d world_from_sensor = c.world_from_ego * mount->ego_from_sensor;
-      visible_->AddScan(c.stamp_us, world_from_sensor.translation().x(), world_from_sensor.translation().y(),
-                        YawOf(world_from_sensor));
+      const double x = world_from_sensor.translation().x(), y = world_from_sensor.translation().y();
+      if (visible_) visible_->AddScan(c.stamp_us, x, y, YawOf(world_from_sensor));
+      if (lidar_) lidar_->AddScan(c.stamp_us, x, y, YawOf(world_from_sensor));
       clock_.Lap(stages_.truth);
     }
     if (by_key_frames_) {
@@ -262,7 +287,7 @@ class SceneRun {
       ++summary_.counts.frames;
       clock_.Lap(stages_.outputs);
     }
-    step.scored = step.emit && visible_;
+    step.scored = step.emit && (visible_ || lidar_);
     last_scored_ = step.scored;
     if (step.scored) {
       Score();
@@ -309,7 +334,11 @@ class SceneRun {
   }
 
   void Score() {
-    visible_->Label(view_, labels_);
+    if (lidar_) {
+      lidar_->Label(view_, labels_);
+    } else {
+      visible_->Label(view_, labels_);
+    }
     accuracy_ = ScoreAgainstVisibleTruth(view_.probability, labels_, view_.size_cells);
   }
 
@@ -366,6 +395,11 @@ class SceneRun {
     }
     SceneSummary::Accuracy a;
     a.ground_truth = extras_.ground_truth_path;
+    if (lidar_) {
+      a.reference = "lidar";
+      a.ground_truth = in_.root.string();
+      a.lidar_sweeps = lidar_->sweeps();
+    }
     a.frames_scored = frames_scored_;
     a.final = accuracy_;
     a.mean_over_frames = AccuracyMetrics{};
@@ -385,6 +419,7 @@ class SceneRun {
   std::unique_ptr<Mapper> mapper_;
   std::unique_ptr<RadarFilter> filter_;
   std::unique_ptr<VisibleGroundTruth> visible_;
+  std::unique_ptr<LidarReference> lidar_;
   std::ostringstream csv_;
   std::int64_t next_emit_ = 0, cadence_us_ = 0;
   bool by_key_frames_ = false;

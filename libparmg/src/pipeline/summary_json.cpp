@@ -35,12 +35,19 @@ Json AccuracyJson(const AccuracyMetrics& a) {
 Json AccuracySection(const SceneSummary::Accuracy& a) {
   Json mean;
   for (const auto& [name, member] : AccuracyScores()) mean[name] = Rate(a.mean_over_frames.*member);
-  return {{"ground_truth", a.ground_truth},
-          {"definition", "visible ground truth, ray-cast from the radars (docs/map-outputs.md)"},
-          {"tolerance_cells", 1},
-          {"frames_scored", a.frames_scored},
-          {"final", AccuracyJson(a.final)},
-          {"mean_over_frames", mean}};
+  if (!a.not_scored.empty()) return {{"reference", a.reference}, {"not_scored", a.not_scored}};
+  const bool lidar = a.reference == "lidar";
+  Json j = {{"reference", a.reference},
+            {"ground_truth", a.ground_truth},
+            {"definition", lidar ? "LiDAR-visible reference: the drive's LIDAR_TOP rays over what the radars could see "
+                                   "(docs/map-outputs.md)"
+                                 : "visible ground truth, ray-cast from the radars (docs/map-outputs.md)"},
+            {"tolerance_cells", 1},
+            {"frames_scored", a.frames_scored},
+            {"final", AccuracyJson(a.final)},
+            {"mean_over_frames", mean}};
+  if (lidar) j["lidar_sweeps"] = a.lidar_sweeps;
+  return j;
 }
 
 }  // namespace

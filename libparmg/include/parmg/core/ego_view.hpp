@@ -2,6 +2,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -28,6 +29,23 @@ struct EgoGrid {
     return probability[static_cast<std::size_t>(row * size_cells + col)];
   }
 };
+
+/// Calls f(index, x, y) with the world position of every cell centre of 'view' (row-major index):
+/// row 0 is the farthest forward, column 0 the farthest left, the reference in the centre cell.
+template <typename F>
+void ForEachViewCell(const EgoGrid& view, F&& f) {
+  const std::int64_t n = view.size_cells;
+  const double c = static_cast<double>(n - 1) / 2.0, res = view.resolution_m;
+  const double cy = std::cos(view.yaw_rad), sy = std::sin(view.yaw_rad);
+  for (std::int64_t r = 0; r < n; ++r) {
+    const double fwd = (c - static_cast<double>(r)) * res;
+    for (std::int64_t col = 0; col < n; ++col) {
+      const double left = (c - static_cast<double>(col)) * res;
+      f(static_cast<std::size_t>(r * n + col), view.reference_x_m + cy * fwd - sy * left,
+        view.reference_y_m + sy * fwd + cy * left);
+    }
+  }
+}
 
 /// Samples the layers at every ego-view cell centre (nearest world cell; a dynamic mark shows where
 /// it exceeds the static value) and writes probabilities; cells outside the window are 0.5.

@@ -88,6 +88,14 @@ struct RadarFieldOfView {
   [[nodiscard]] double RangeAt(double abs_azimuth_deg) const;
 };
 
+/// The rays of a radar's field of view, sensor frame: azimuths at most half a cell apart at the
+/// farthest range, each with the range seen along it.
+struct RadarRays {
+  std::vector<double> sin, cos, range;
+  double max_range_m = 0.0;
+};
+RadarRays RadarRayFan(const RadarFieldOfView& fov, double resolution_m);
+
 /// What the ground truth lets the radars see, accumulated over a scene (docs/map-outputs.md,
 /// "Accuracy"), on a world-aligned grid of the map's resolution (cell (gx, gy) covers
 /// [gx·res, (gx+1)·res) like the map's layers). A cell is occupied where any ground-truth raster

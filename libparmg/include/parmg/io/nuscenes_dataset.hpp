@@ -33,6 +33,14 @@ struct NuScenesScene {
   std::vector<NuScenesSweep> sweeps;
 };
 
+/// One annotated box of a scene (a `sample_annotation` row) at its sample's time, world frame.
+struct NuScenesAnnotation {
+  std::string instance;
+  std::int64_t stamp_us = 0;
+  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
+  double half_length_m = 0.0, half_width_m = 0.0;  ///< from size [width, length, height]
+};
+
 /// The tables of a nuScenes dataroot (`<dataroot>/<version>/*.json`): scene, sample, sample_data,
 /// ego_pose, calibrated_sensor, sensor, log. Every failure is an InputError naming the file, the
 /// key or the token: a missing or malformed table, a row without a required field, a token that
@@ -56,6 +64,11 @@ class NuScenesDataset {
   /// names it later).
   [[nodiscard]] NuScenesScene Scene(const std::string& name, const std::string& channel_prefix,
                                     bool require_files = true) const;
+
+  /// The boxes of every annotation of a scene's samples, by instance and then time; none when the
+  /// root has no sample_annotation.json (a root without annotations). InputError naming the file
+  /// and row for a malformed row.
+  [[nodiscard]] std::vector<NuScenesAnnotation> Annotations(const std::string& scene_name) const;
 
   /// The table files read (scene.json, sample.json, ...), in the order read: with the sweeps'
   /// files, what a scene's outputs depend on (its fingerprint, docs/map-outputs.md).

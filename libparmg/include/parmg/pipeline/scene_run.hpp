@@ -25,6 +25,7 @@
 #include "parmg/core/radar_scan.hpp"
 #include "parmg/io/config_file.hpp"
 #include "parmg/io/ground_truth.hpp"
+#include "parmg/io/lidar_reference.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
 
 namespace parmg::pipeline {
@@ -71,6 +72,11 @@ struct SceneRunOptions {
 struct SceneExtras {
   std::shared_ptr<const GroundTruth> ground_truth;  ///< score emitted frames against it
   std::string ground_truth_path;
+  /// Score against the drive's own LiDAR instead (docs/map-outputs.md, "Scores against the
+  /// drive's own LiDAR"); wins over 'ground_truth'.
+  std::shared_ptr<const LidarReferenceInput> lidar_reference;
+  /// Why a scene asked to be scored is not: summary.json's accuracy.not_scored (the scene is mapped).
+  std::string not_scored;
   /// Sensors with their own model (the config's sensors[i].sensor_model), made once by the caller.
   struct OwnModel {
     std::shared_ptr<const SensorModel> model;
@@ -133,7 +139,10 @@ struct SceneSummary {
   GridMetrics final_metrics;      ///< of the map's last ego view
   GridMetrics final_raw_metrics;  ///< of the raw-detection baseline on the same grid
   struct Accuracy {
-    std::string ground_truth;  ///< its folder
+    std::string reference = "ground_truth";  ///< "ground_truth" or "lidar"
+    std::string ground_truth;                ///< its folder (the dataroot for "lidar")
+    std::string not_scored;                  ///< why nothing was scored; then nothing else is set
+    std::size_t lidar_sweeps = 0;            ///< "lidar": the sweeps read
     std::size_t frames_scored = 0;
     AccuracyMetrics final;  ///< the last scan's view
     /// The mean of each AccuracyScores() entry over the scored frames that define it (NaN: none);
