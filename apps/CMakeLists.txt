@@ -3,6 +3,7 @@ add_executable(parmg
   main.cpp
   inspect_command.cpp
   bench_command.cpp
+  calibrate_command.cpp
   bench/peers.cpp
   bench/synthetic_load.cpp
   demo_command.cpp

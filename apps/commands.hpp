@@ -45,5 +45,6 @@ Action RegisterPlugins(CLI::App& app);
 Action RegisterFuse(CLI::App& app);
 Action RegisterFog(CLI::App& app);
 Action RegisterStudy(CLI::App& app);
+Action RegisterCalibrate(CLI::App& app);
 
 }  // namespace parmg::cli

@@ -71,6 +71,7 @@ int main(int argc, char** argv) {
   add(&parmg::cli::RegisterFuse);
   add(&parmg::cli::RegisterFog);
   add(&parmg::cli::RegisterStudy);
+  add(&parmg::cli::RegisterCalibrate);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

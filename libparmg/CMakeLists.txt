@@ -109,6 +109,7 @@ target_link_libraries(parmg_sim PUBLIC parmg_io PRIVATE fmt::fmt nlohmann_json::
 # Running one scene (`parmg map`, `parmg demo`, `parmg bench --quality`): on top of io and sim
 # (sim only for the simulated radar's field of view, which the ground truth is ray-cast with).
 add_library(parmg_pipeline
+  src/pipeline/calibrate.cpp
   src/pipeline/fingerprint.cpp
   src/pipeline/scene_input.cpp
   src/pipeline/scene_run.cpp
@@ -116,7 +117,8 @@ add_library(parmg_pipeline
 )
 add_library(parmg::pipeline ALIAS parmg_pipeline)
 parmg_target_defaults(parmg_pipeline)
-target_link_libraries(parmg_pipeline PUBLIC parmg_io nlohmann_json::nlohmann_json PRIVATE parmg_sim fmt::fmt mrpt::system)
+target_link_libraries(parmg_pipeline PUBLIC parmg_io nlohmann_json::nlohmann_json PRIVATE parmg_sim fmt::fmt mrpt::system opencv_core)
+target_include_directories(parmg_pipeline SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # The version a scene's fingerprint records (fingerprint.hpp).
 target_compile_definitions(parmg_pipeline PRIVATE PARMG_VERSION="${PROJECT_VERSION}")
 

@@ -160,6 +160,41 @@ TEST_F(CliSimulate, MapScoresAgainstTheScenesOwnLidar) {
   EXPECT_NE(seq.err.find("--reference lidar needs a nuScenes dataroot"), std::string::npos) << seq.err;
 }
 
+// parmg calibrate fits the model to the root's own LiDAR and writes a config that extends the base;
+// a root without LiDAR, or a fit that does not converge, exits 1 and writes nothing.
+TEST_F(CliSimulate, CalibrateFitsTheModelToTheLidarAndWritesNothingOnFailure) {
+  ASSERT_EQ(RunParmg("simulate --out " + Q(dir_ / "d") + " --duration 3 --scenes 2 --seed 203").exit_code, 0);
+  const fs::path model = dir_ / "fitted.yaml";
+  const CommandResult r = RunParmg("calibrate " + Q(dir_ / "d") + " --out " + Q(model) +
+                                   " --param detection_probability:0.1:0.6 --max-evaluations 40");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("reported scenes (1)"), std::string::npos) << r.out;
+  const std::string text = Slurp(model);
+  EXPECT_NE(text.find("extends: "), std::string::npos) << text;
+  EXPECT_NE(text.find("# fitted on: scene-0001"), std::string::npos) << text;
+  const auto at = text.find("detection_probability: ");
+  ASSERT_NE(at, std::string::npos) << text;
+  const double pd = std::stod(text.substr(at + 23));
+  EXPECT_GT(pd, 0.1);
+  EXPECT_LT(pd, 0.6);
+  // The fitted model is a config parmg map takes.
+  const CommandResult map = RunParmg("map " + Q(dir_ / "d") + " --scene scene-0002 --out " + Q(dir_ / "m") +
+                                     " --config " + Q(model) + " --reference lidar");
+  EXPECT_EQ(map.exit_code, 0) << map.err;
+
+  const CommandResult stuck =
+      RunParmg("calibrate " + Q(dir_ / "d") + " --out " + Q(dir_ / "stuck.yaml") + " --max-evaluations 3");
+  EXPECT_EQ(stuck.exit_code, 1);
+  EXPECT_NE(stuck.err.find("did not converge within 3 evaluations"), std::string::npos) << stuck.err;
+  EXPECT_FALSE(fs::exists(dir_ / "stuck.yaml"));
+
+  ASSERT_EQ(RunParmg("simulate --out " + Q(dir_ / "n") + " --duration 2 --no-lidar --seed 203").exit_code, 0);
+  const CommandResult none = RunParmg("calibrate " + Q(dir_ / "n") + " --out " + Q(dir_ / "none.yaml"));
+  EXPECT_EQ(none.exit_code, 1);
+  EXPECT_NE(none.err.find("no scene has LIDAR_TOP sweeps"), std::string::npos) << none.err;
+  EXPECT_FALSE(fs::exists(dir_ / "none.yaml"));
+}
+
 TEST_F(CliSimulate, GroundTruthThatMissesTheSceneOrAnUnscorableSceneIsAnError) {
   ASSERT_EQ(RunParmg("simulate --out " + Q(dir_ / "d") + " --duration 2 --no-lidar").exit_code, 0);
   const fs::path gt = dir_ / "d" / "parmg_ground_truth" / "scene-0001";
