@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -28,6 +29,7 @@
 #include "parmg/core/error.hpp"
 #include "parmg/io/config_file.hpp"
 #include "parmg/io/ground_truth.hpp"
+#include "parmg/io/lidar_reference.hpp"
 #include "parmg/io/map_writers.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
 #include "parmg/pipeline/scene_run.hpp"
@@ -56,6 +58,7 @@ struct StudyOptions {
   int jobs = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   double duration_s = 20.0;
   std::uint64_t seed = 1;
+  std::string reference = "truth";  // truth: parmg_ground_truth/ where the root has it; lidar: LIDAR_TOP
 };
 
 // "1,0.5": numbers > 0, each once, at least one; InputError naming the value otherwise.
@@ -236,6 +239,11 @@ Action RegisterStudy(CLI::App& app) {
   sub->add_option("--duration", opt->duration_s, "Without a dataroot: seconds of the simulated scene")
       ->capture_default_str();
   sub->add_option("--seed", opt->seed, "Without a dataroot: the simulator's seed")->capture_default_str();
+  sub->add_option("--reference", opt->reference,
+                  "Accuracy against the ground truth (truth) or the scenes' own LIDAR_TOP sweeps (lidar; "
+                  "docs/map-outputs.md)")
+      ->check(CLI::IsMember({"truth", "lidar"}))
+      ->capture_default_str();
   return [opt]() {
     const auto t0 = std::chrono::steady_clock::now();
     // Everything that can be refused is refused before anything is written.
@@ -282,7 +290,7 @@ Action RegisterStudy(CLI::App& app) {
         so.out = dir / "dataset";
         so.seed = opt->seed;
         so.duration_s = opt->duration_s;
-        so.lidar = false;
+        so.lidar = opt->reference == "lidar";
         so.radars = RadarsFromConfig(configs.front());
         progress.Line(
             fmt::format("study: simulating the demo's scene ({:.0f} s, seed {})", opt->duration_s, opt->seed));
@@ -307,7 +315,10 @@ Action RegisterStudy(CLI::App& app) {
           run.scene = in.name;
           SceneExtras extras;
           const fs::path truth = root / "parmg_ground_truth" / in.name;
-          if (fs::is_directory(truth, ec)) {
+          if (opt->reference == "lidar") {
+            extras.lidar_reference = LidarReferenceFor(data, in.name);
+            if (!extras.lidar_reference) extras.not_scored = "the scene has no LIDAR_TOP sweep: mapped, not scored";
+          } else if (fs::is_directory(truth, ec)) {
             extras.ground_truth_path = truth.string();
             extras.ground_truth = std::make_shared<const GroundTruth>(truth);
           }
@@ -514,17 +525,30 @@ Action RegisterStudy(CLI::App& app) {
       WriteFileAtomically(dir / "runtime.csv", [&](std::ostream& o) { o << runtime.str(); });
       WriteFileAtomically(dir / "scaling.csv", [&](std::ostream& o) { o << scaling.str(); });
 
-      // 3.6 Accuracy where the root has ground truth.
-      // Only the scenes with a ground truth folder have scores.
-      const bool scored =
-          std::any_of(runs.begin(), runs.end(), [](const Run& run) { return run.summary.accuracy.has_value(); });
+      // 3.6 Accuracy where the root has ground truth (or, with --reference lidar, a LiDAR).
+      // Only the scenes with a reference have scores.
+      const auto has_scores = [](const Run& run) {
+        return run.summary.accuracy.has_value() && run.summary.accuracy->not_scored.empty();
+      };
+      const bool scored = std::any_of(runs.begin(), runs.end(), has_scores);
+      const std::string reference_name =
+          opt->reference == "lidar" ? "the LiDAR-visible reference" : "the visible ground truth";
+      // accuracy.csv's column (from 1) of mean_<score>: resolution, scene, frames_scored, then the
+      // mean and the final value of each score in AccuracyScores' order.
+      const auto MeanColumn = [](const std::string& score) {
+        const auto& scores = pipeline::AccuracyScores();
+        for (std::size_t i = 0; i < scores.size(); ++i) {
+          if (scores[i].first == score) return 4 + 2 * static_cast<int>(i);
+        }
+        throw std::logic_error("no score " + score);
+      };
       if (scored) {
         std::ostringstream acc;
         acc << "resolution_m,scene,frames_scored";
         for (const auto& [name, field] : pipeline::AccuracyScores()) acc << ",mean_" << name << ",final_" << name;
         acc << "\n";
         for (const Run& run : runs) {
-          if (!run.summary.accuracy) continue;
+          if (!has_scores(run)) continue;
           acc << fmt::format("{},{},{}", Res(run.resolution_m), run.scene, run.summary.accuracy->frames_scored);
           for (const auto& [name, field] : pipeline::AccuracyScores()) {
             acc << "," << Num(run.summary.accuracy->mean_over_frames.*field, 6) << ","
@@ -598,14 +622,17 @@ Action RegisterStudy(CLI::App& app) {
            "x with lines dt 2 lc rgb 'gray' title 'linear'\nunset multiplot\n");
       if (scored) {
         Plot(dir, "accuracy",
-             "set title 'Accuracy against the visible ground truth (mean over scored key frames)'\n"
-             "set xlabel 'cell size [m]'\nset logscale x 2\nset ylabel 'score'\nset yrange [0:1]\n"
-             "plot 'accuracy.csv' every ::1 using 1:4 with linespoints lw 2 title 'occupied precision', \\\n"
-             "     '' every ::1 using 1:6 with linespoints lw 2 title 'occupied recall', \\\n"
-             "     '' every ::1 using 1:10 with linespoints lw 2 title 'free precision', \\\n"
-             "     '' every ::1 using 1:12 with linespoints lw 2 title 'free recall', \\\n"
-             "     '' every ::1 using 1:20 with linespoints lw 2 title 'mIoU', \\\n"
-             "     '' every ::1 using 1:22 with linespoints lw 2 title 'ROC AUC'\n");
+             fmt::format(
+                 "set title 'Accuracy against {} (mean over scored key frames)'\n"
+                 "set xlabel 'cell size [m]'\nset logscale x 2\nset ylabel 'score'\nset yrange [0:1]\n"
+                 "plot 'accuracy.csv' every ::1 using 1:{} with linespoints lw 2 title 'occupied precision', \\\n"
+                 "     '' every ::1 using 1:{} with linespoints lw 2 title 'occupied recall', \\\n"
+                 "     '' every ::1 using 1:{} with linespoints lw 2 title 'free precision', \\\n"
+                 "     '' every ::1 using 1:{} with linespoints lw 2 title 'free recall', \\\n"
+                 "     '' every ::1 using 1:{} with linespoints lw 2 title 'mIoU', \\\n"
+                 "     '' every ::1 using 1:{} with linespoints lw 2 title 'ROC AUC'\n",
+                 reference_name, MeanColumn("occupied_precision"), MeanColumn("occupied_recall"),
+                 MeanColumn("free_precision"), MeanColumn("free_recall"), MeanColumn("miou"), MeanColumn("roc_auc")));
       }
 
       // 5. The report: our figure beside the thesis's, with where it comes from.
@@ -697,12 +724,12 @@ Action RegisterStudy(CLI::App& app) {
             s.back().first, Res(r), Num(s.back().second, 2));
       }
       if (scored) {
-        md << "\n## 6. Accuracy against the visible ground truth\n\n![accuracy](accuracy.png)\n\n"
+        md << "\n## 6. Accuracy against " << reference_name << "\n\n![accuracy](accuracy.png)\n\n"
            << "The thesis reports none (its data has no ground truth). Mean over the scored key frames, `accuracy.csv` "
               "mean_<score>.\n\n| resolution | occupied precision | occupied recall | free precision | free recall | "
               "mIoU | ROC AUC |\n|---|---|---|---|---|---|---|\n";
         for (const Run& run : runs) {
-          if (!run.summary.accuracy) continue;
+          if (!has_scores(run)) continue;
           const AccuracyMetrics& a = run.summary.accuracy->mean_over_frames;
           md << fmt::format("| {} m ({}) | {} | {} | {} | {} | {} | {} |\n", Res(run.resolution_m), run.scene,
                             Num(a.occupied_precision, 3), Num(a.occupied_recall, 3), Num(a.free_precision, 3),

@@ -282,28 +282,30 @@ void VisibleGroundTruth::AddScan(std::int64_t stamp_us, double x_m, double y_m, 
   for (std::size_t k = 0; k < ray_range_.size(); ++k) {
     const double dx = cyaw * ray_cos_[k] - syaw * ray_sin_[k];
     const double dy = syaw * ray_cos_[k] + cyaw * ray_sin_[k];
-    bool blocked = false;
-    WalkGridCells(x_m, y_m, dx, dy, res_, 0.0, ray_range_[k], [&](std::int64_t gx, std::int64_t gy, double, double) {
-      const std::int64_t cx = gx - gx0_, cy = gy - gy0_;
-      if (!Inside(cx, cy)) return true;
-      const auto i = static_cast<std::size_t>(cy * w_ + cx);
-      if (blocked) {
-        if (labels_[i] == kUnseen) labels_[i] = kHidden;
-        return false;
-      }
-      if (occupied_[i] == 0) {
-        labels_[i] = kVisibleFree;
-        return false;
-      }
-      if ((occupied_[i] & 1U) != 0) {
-        labels_[i] = kVisibleSurface;
-      } else {
-        labels_[i] = kMovingSurface;
-        seen_us_[i] = stamp_us;
-      }
-      blocked = true;  // the first occupied cell ends what the ray sees
-      return false;
-    });
+    double blocked_at = -1.0;  // where the ray left its first occupied cell
+    WalkGridCells(x_m, y_m, dx, dy, res_, 0.0, ray_range_[k],
+                  [&](std::int64_t gx, std::int64_t gy, double enter, double exit) {
+                    const std::int64_t cx = gx - gx0_, cy = gy - gy0_;
+                    if (!Inside(cx, cy)) return true;
+                    const auto i = static_cast<std::size_t>(cy * w_ + cx);
+                    if (blocked_at >= 0.0) {
+                      if (enter > blocked_at + kHiddenDepth_m) return true;
+                      if (labels_[i] == kUnseen) labels_[i] = kHidden;
+                      return false;
+                    }
+                    if (occupied_[i] == 0) {
+                      labels_[i] = kVisibleFree;
+                      return false;
+                    }
+                    if ((occupied_[i] & 1U) != 0) {
+                      labels_[i] = kVisibleSurface;
+                    } else {
+                      labels_[i] = kMovingSurface;
+                      seen_us_[i] = stamp_us;
+                    }
+                    blocked_at = exit;  // the first occupied cell ends what the ray sees
+                    return false;
+                  });
   }
   for (const std::size_t i : box_cells_) occupied_[i] &= 1U;
   box_cells_.clear();

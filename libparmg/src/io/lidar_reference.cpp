@@ -164,19 +164,21 @@ void LidarReference::Cover(std::int64_t stamp_us, double x_m, double y_m, double
   for (std::size_t k = 0; k < rays_.range.size(); ++k) {
     const double dx = c * rays_.cos[k] - s * rays_.sin[k];
     const double dy = s * rays_.cos[k] + c * rays_.sin[k];
-    bool blocked = false;
-    WalkGridCells(x_m, y_m, dx, dy, res_, 0.0, rays_.range[k], [&](std::int64_t gx, std::int64_t gy, double, double) {
-      const std::int64_t cx = gx - gx0_, cy = gy - gy0_;
-      if (cx < 0 || cy < 0 || cx >= w_ || cy >= h_) return true;
-      const auto i = static_cast<std::size_t>(cy * w_ + cx);
-      if (blocked) {
-        if (covered_[i] == 0) covered_[i] = kRadarHidden;
-        return false;
-      }
-      covered_[i] = kRadarSeen;
-      blocked = Classify(i, stamp_us) == kVisibleSurface;
-      return false;
-    });
+    double blocked_at = -1.0;
+    WalkGridCells(x_m, y_m, dx, dy, res_, 0.0, rays_.range[k],
+                  [&](std::int64_t gx, std::int64_t gy, double enter, double exit) {
+                    const std::int64_t cx = gx - gx0_, cy = gy - gy0_;
+                    if (cx < 0 || cy < 0 || cx >= w_ || cy >= h_) return true;
+                    const auto i = static_cast<std::size_t>(cy * w_ + cx);
+                    if (blocked_at >= 0.0) {
+                      if (enter > blocked_at + VisibleGroundTruth::kHiddenDepth_m) return true;
+                      if (covered_[i] == 0) covered_[i] = kRadarHidden;
+                      return false;
+                    }
+                    covered_[i] = kRadarSeen;
+                    if (Classify(i, stamp_us) == kVisibleSurface) blocked_at = exit;
+                    return false;
+                  });
   }
 }
 

@@ -125,6 +125,9 @@ class VisibleGroundTruth {
   /// How long a moving object's surface stays a surface without a new ray: one fused frame of
   /// 13 Hz radars and a little (the map's dynamic layer forgets with τ = 0.1 s).
   static constexpr std::int64_t kMovingSurfaceKeep_us = 100000;
+  /// How far behind a ray's first occupied cell its cells count as hidden (leaked_free): a facade
+  /// and the building behind it, not every block out to the range gate.
+  static constexpr double kHiddenDepth_m = 10.0;
 
  private:
   [[nodiscard]] bool Inside(std::int64_t cx, std::int64_t cy) const { return cx >= 0 && cy >= 0 && cx < w_ && cy < h_; }
