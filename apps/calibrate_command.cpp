@@ -106,9 +106,10 @@ Action RegisterCalibrate(CLI::App& app) {
     const NuScenesDataset data(opt->input, opt->version);
     std::vector<pipeline::CalibrationScene> scenes;
     for (const std::string& name : data.SceneNames()) {
-      std::shared_ptr<const LidarReferenceInput> lidar = LidarReferenceFor(data, name);
+      std::string why;
+      std::shared_ptr<const LidarReferenceInput> lidar = LidarReferenceFor(data, name, &why);
       if (!lidar) {
-        std::cerr << fmt::format("calibrate: scene {}: no LIDAR_TOP sweep, left out\n", name);
+        std::cerr << fmt::format("calibrate: scene {}: {}; left out\n", name, why);
         continue;
       }
       scenes.push_back({pipeline::FromNuScenes(data, name), std::move(lidar)});

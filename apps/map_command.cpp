@@ -193,9 +193,8 @@ Action RegisterMap(CLI::App& app) {
           extras.ground_truth_path = GroundTruthPath(input, in);
           if (opt->reference == "lidar") {
             extras.ground_truth_path.clear();  // the LiDAR instead
-            extras.lidar_reference = LidarReferenceFor(*dataset, in.name);
+            extras.lidar_reference = LidarReferenceFor(*dataset, in.name, &extras.not_scored);
             if (!extras.lidar_reference) {
-              extras.not_scored = "the scene has no LIDAR_TOP sweep: mapped, not scored";
               progress.Line(fmt::format("scene {}: {}", in.name, extras.not_scored));
             }
           }

@@ -316,8 +316,7 @@ Action RegisterStudy(CLI::App& app) {
           SceneExtras extras;
           const fs::path truth = root / "parmg_ground_truth" / in.name;
           if (opt->reference == "lidar") {
-            extras.lidar_reference = LidarReferenceFor(data, in.name);
-            if (!extras.lidar_reference) extras.not_scored = "the scene has no LIDAR_TOP sweep: mapped, not scored";
+            extras.lidar_reference = LidarReferenceFor(data, in.name, &extras.not_scored);
           } else if (fs::is_directory(truth, ec)) {
             extras.ground_truth_path = truth.string();
             extras.ground_truth = std::make_shared<const GroundTruth>(truth);

@@ -154,6 +154,14 @@ TEST_F(CliSimulate, MapScoresAgainstTheScenesOwnLidar) {
   const nlohmann::json n = nlohmann::json::parse(in2);
   EXPECT_EQ(n["accuracy"]["not_scored"], "the scene has no LIDAR_TOP sweep: mapped, not scored");
 
+  // The tables list LiDAR sweeps whose files are gone: mapped, not scored.
+  fs::remove_all(dir_ / "d" / "samples" / "LIDAR_TOP");
+  fs::remove_all(dir_ / "d" / "sweeps" / "LIDAR_TOP");
+  const CommandResult gone =
+      RunParmg("map " + Q(dir_ / "d") + " --scene scene-0001 --out " + Q(dir_ / "gm") + " --reference lidar");
+  EXPECT_EQ(gone.exit_code, 0) << gone.err;
+  EXPECT_NE(gone.err.find("none of the scene's 60 LIDAR_TOP sweep files is on disk"), std::string::npos) << gone.err;
+
   const CommandResult seq = RunParmg("map " + Q(fs::path(PARMG_FIXTURES_DIR) / "sequence_street") + " --out " +
                                      Q(dir_ / "sq") + " --reference lidar");
   EXPECT_EQ(seq.exit_code, 1);

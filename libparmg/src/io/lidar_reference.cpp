@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "parmg/core/accuracy.hpp"
 #include "parmg/core/grid_walk.hpp"
@@ -12,12 +15,22 @@
 namespace parmg {
 
 std::shared_ptr<const LidarReferenceInput> LidarReferenceFor(const NuScenesDataset& data, const std::string& scene,
-                                                             const LidarReferenceOptions& options) {
+                                                             std::string* why, const LidarReferenceOptions& options) {
   auto input = std::make_shared<LidarReferenceInput>();
+  std::size_t listed = 0;
   for (NuScenesSweep& s : data.Scene(scene, "LIDAR_TOP", false).sweeps) {
-    if (s.channel == "LIDAR_TOP") input->sweeps.push_back(std::move(s));
+    if (s.channel != "LIDAR_TOP") continue;
+    ++listed;
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(s.file, ec)) input->sweeps.push_back(std::move(s));
   }
-  if (input->sweeps.empty()) return nullptr;
+  if (input->sweeps.empty()) {
+    if (why != nullptr)
+      *why = listed == 0
+                 ? "the scene has no LIDAR_TOP sweep: mapped, not scored"
+                 : fmt::format("none of the scene's {} LIDAR_TOP sweep files is on disk: mapped, not scored", listed);
+    return nullptr;
+  }
   input->annotations = data.Annotations(scene);
   input->options = options;
   return input;

@@ -44,8 +44,11 @@ struct LidarReferenceInput {
 };
 
 /// A scene's LIDAR_TOP sweeps and annotations from a nuScenes root (the sweeps' files are read
-/// later, as the scene is scored); null when the scene has no LIDAR_TOP sweep.
+/// later, as the scene is scored). The sweeps whose file is not on disk are left out (a root with
+/// the key frames' samples/ and no sweeps/ is scored on those); null, with 'why' set to a line
+/// for summary.json, when none is left.
 std::shared_ptr<const LidarReferenceInput> LidarReferenceFor(const NuScenesDataset& data, const std::string& scene,
+                                                             std::string* why = nullptr,
                                                              const LidarReferenceOptions& options = {});
 
 /// The boxes of the annotated objects moving at 'stamp_us', interpolated between an instance's two
