@@ -368,7 +368,8 @@ class RadarIsmModel final : public SensorModel {
     if (!(p.detection_probability >= 0.0 && p.detection_probability < 1.0))
       in.Throw("detection_probability", "must lie in [0, 1) (0: no negative information)");
     if (p.detection_probability > 0.0 && p.penetration != 0.0)
-      in.Throw("detection_probability", "negative information needs empty_area: line_of_sight");
+      in.Throw("detection_probability",
+               "negative information needs empty_area: line_of_sight (set it to 0 for a penetrating empty area)");
     ism::RequirePositive(in,
                          {{"detection_range_m", p.detection_range_m}, {"detection_slope_db", p.detection_slope_db}});
     if (!(std::isfinite(p.negative_window_deg) && p.negative_window_deg >= 0.0))
