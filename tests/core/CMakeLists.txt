@@ -11,7 +11,9 @@ add_executable(parmg_core_tests
   raster_rules_test.cpp
 )
 parmg_target_defaults(parmg_core_tests)
-target_compile_options(parmg_core_tests PRIVATE -Wno-conversion)
+# The tests recompute the rules (parmg/core/rules.hpp) to check the kernels bit for bit: in core's own
+# arithmetic, without fused multiply-adds (aarch64's GCC fuses by default; O + d·F differed in a last bit).
+target_compile_options(parmg_core_tests PRIVATE -Wno-conversion -ffp-contract=off)
 # The rasteriser's private pieces (the touched-cell table) are tested from their own headers.
 target_include_directories(parmg_core_tests PRIVATE "${PROJECT_SOURCE_DIR}/libparmg/src/core")
 target_link_libraries(parmg_core_tests PRIVATE parmg::core GTest::gtest_main)
