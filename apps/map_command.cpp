@@ -21,6 +21,7 @@
 #include "parmg/io/config_file.hpp"
 #include "parmg/io/lidar_reference.hpp"
 #include "parmg/io/map_writers.hpp"
+#include "parmg/io/navtech_polar.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
 #include "parmg/pipeline/fingerprint.hpp"
 #include "parmg/pipeline/scene_run.hpp"
@@ -79,8 +80,9 @@ Action RegisterMap(CLI::App& app) {
       "Map nuScenes scenes (a dataroot) or a plain sequence directory: ego-view maps (PNG, NPY, PGM + YAML), "
       "metrics.csv, summary.json, PCD and OctoMap exports per scene");
   sub->add_option("input", opt->input,
-                  "A nuScenes dataroot (holds <version>/scene.json) or a sequence directory "
-                  "(holds sequence.yaml)")
+                  "A nuScenes dataroot (holds <version>/scene.json), a sequence directory (holds sequence.yaml) or a "
+                  "spinning-radar folder as it ships (Oxford format: radar.timestamps and radar/; RADIATE: "
+                  "Navtech_Polar.txt and Navtech_Polar/)")
       ->required();
   sub->add_option("--out", opt->out, "Output folder; one sub-folder per scene")->capture_default_str();
   AddConfigOptions(sub, opt->config, opt->sets, "grid, filter, sensor model and radar mounts");
@@ -131,6 +133,11 @@ Action RegisterMap(CLI::App& app) {
     std::unique_ptr<NuScenesDataset> dataset;
     if (fs::is_regular_file(input / "sequence.yaml", ec)) {
       jobs.emplace_back(input.filename().string(), [input] { return pipeline::FromSequence(input); });
+    } else if (NavtechLayoutOf(input)) {
+      const SpinningRadarConfig spinning = config.spinning;
+      const double gate_m = config.mapper.filter.max_range_m;
+      jobs.emplace_back(fs::absolute(input).lexically_normal().filename().string(),
+                        [input, spinning, gate_m] { return pipeline::FromNavtech(input, spinning, gate_m); });
     } else if (fs::is_directory(input / opt->version, ec)) {
       dataset = std::make_unique<NuScenesDataset>(input, opt->version);
       std::vector<std::string> names = opt->scenes.empty() ? dataset->SceneNames() : opt->scenes;
@@ -139,8 +146,8 @@ Action RegisterMap(CLI::App& app) {
         jobs.emplace_back(name, [data, name] { return pipeline::FromNuScenes(*data, name); });
       }
     } else {
-      throw InputError(input.string() + ": neither a sequence directory (sequence.yaml) nor a nuScenes dataroot (" +
-                       opt->version + "/)");
+      throw InputError(input.string() + ": neither a sequence directory (sequence.yaml), a spinning-radar folder "
+                       "(radar.timestamps or Navtech_Polar.txt) nor a nuScenes dataroot (" + opt->version + "/)");
     }
     if (opt->reference == "lidar" && !dataset)
       throw InputError(input.string() + ": --reference lidar needs a nuScenes dataroot with LIDAR_TOP sweeps");

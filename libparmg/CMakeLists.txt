@@ -16,6 +16,7 @@ add_library(parmg_core
   src/core/cell_stats.cpp
   src/core/ego_view.cpp
   src/core/metrics.cpp
+  src/core/polar_detect.cpp
   src/core/radar_filter.cpp
   src/core/scrolling_layers.cpp
   src/core/raster/polar_rasterizer.cpp
@@ -80,6 +81,7 @@ add_library(parmg_io
   src/io/lidar_bev.cpp
   src/io/lidar_pcd_bin.cpp
   src/io/map_writers.cpp
+  src/io/navtech_polar.cpp
   src/io/nuscenes_dataset.cpp
   src/io/radar_pcd.cpp
   src/io/radar_pcd_header.cpp

@@ -307,6 +307,42 @@ const std::vector<ConfigKey>& ConfigKeys() {
       Key<C>(
           "filter.max_range_m", "m", "range gate on hypot(x, y)", Positive(),
           [](auto& c) -> auto& { return c.mapper.filter.max_range_m; }),
+      Choice<C>(
+          "spinning_radar.detector",
+          "spinning radars' power images: ca_cfar (cell-averaging), os_cfar (ordered statistic) or k_strongest "
+          "bins per azimuth (docs/spinning-radar.md)",
+          std::vector<std::pair<std::string, PolarDetector>>{{"ca_cfar", PolarDetector::kCaCfar},
+                                                             {"os_cfar", PolarDetector::kOsCfar},
+                                                             {"k_strongest", PolarDetector::kKStrongest}},
+          [](auto& c) -> auto& { return c.spinning.detect.detector; }),
+      Key<C>(
+          "spinning_radar.guard_bins", "bins", "CFAR: bins either side of the cell under test left out",
+          CountAtLeastZero(), [](auto& c) -> auto& { return c.spinning.detect.guard_bins; }),
+      Key<C>(
+          "spinning_radar.training_bins", "bins", "CFAR: bins either side beyond the guard that estimate the noise",
+          Within(1, 10000), [](auto& c) -> auto& { return c.spinning.detect.training_bins; }),
+      Key<C>(
+          "spinning_radar.threshold", "counts",
+          "CFAR: power above the noise estimate, in the image's counts; k_strongest: the least power kept",
+          NonNegative(), [](auto& c) -> auto& { return c.spinning.detect.threshold; }),
+      Key<C>(
+          "spinning_radar.os_rank", "", "OS-CFAR: the noise is this quantile of the training bins", Within(0.0, 1.0),
+          [](auto& c) -> auto& { return c.spinning.detect.os_rank; }),
+      Key<C>(
+          "spinning_radar.k_strongest", "bins", "k_strongest: bins kept per azimuth", Within(1, 10000),
+          [](auto& c) -> auto& { return c.spinning.detect.k_strongest; }),
+      Key<C>(
+          "spinning_radar.peaks_only", "", "keep only the strongest bin of each run of adjacent detected bins", Any(),
+          [](auto& c) -> auto& { return c.spinning.detect.peaks_only; }),
+      Key<C>(
+          "spinning_radar.min_range_m", "m", "bins nearer than this are the radar's near-range band", NonNegative(),
+          [](auto& c) -> auto& { return c.spinning.min_range_m; }),
+      Key<C>(
+          "spinning_radar.sector_deg", "deg", "azimuth span of one virtual sensor (each at its own time and pose)",
+          Within(0.5, 90.0), [](auto& c) -> auto& { return c.spinning.sector_deg; }),
+      Key<C>(
+          "spinning_radar.range_step_m", "m", "metres per range bin (0: the format's own)", NonNegative(),
+          [](auto& c) -> auto& { return c.spinning.range_step_m; }),
       Key<C>(
           "vehicle.reference_view", "m", "the reference view in the ego frame (x forward, y left, z up)", Finite(),
           [](auto& c) -> auto& { return c.mapper.reference_view_in_ego; }),

@@ -1,10 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The scenes a run maps: a nuScenes scene's sweeps or a sequence directory's scans, as cycles.
+#include <cmath>
 #include <map>
 #include <string>
 #include <utility>
 
+#include <fmt/format.h>
+
 #include "parmg/core/error.hpp"
+#include "parmg/core/polar_detect.hpp"
+#include "parmg/io/navtech_polar.hpp"
 #include "parmg/io/sequence_dir.hpp"
 #include "parmg/pipeline/scene_run.hpp"
 
@@ -23,6 +28,13 @@ void CheckSceneName(const std::string& name, const std::string& where) {
     throw InputError(where + ": scene name '" + name +
                      "' cannot name an output folder (one path component, not starting with '.')");
   }
+}
+
+// A power byte as a pseudo radar cross-section for the sensor model's weight: the same mapping as
+// shared/data/oxford_radar_sequence's conversion (power / 255 · 40 - 10 dBsm), so a model tuned on
+// one reads the other alike.
+float PseudoRcs(float power) {
+  return power / 255.0F * 40.0F - 10.0F;
 }
 
 }  // namespace
@@ -86,6 +98,78 @@ SceneInput FromSequence(const fs::path& dir) {
     in.cycles.push_back(std::move(c));
   }
   if (in.cycles.empty()) throw InputError(dir.string() + ": detections.csv holds no detection");
+  return in;
+}
+
+SceneInput FromNavtech(const fs::path& dir, const SpinningRadarConfig& spinning, double max_range_m) {
+  const NavtechFolder folder = OpenNavtechFolder(dir, spinning.range_step_m);
+  const RadarPoseTrack poses = ReadNavtechPoses(folder);
+  CheckSceneName(folder.name, dir.string());
+  SceneInput in;
+  in.name = folder.name;
+  in.format = folder.layout == NavtechLayout::kOxford ? "oxford" : "radiate";
+  in.root = dir;
+  in.sources = folder.files;
+  in.sources.push_back(folder.stamps_file);
+  in.sources.push_back(folder.pose_file);
+  // The virtual sensors: sector k spans [k·w, (k + 1)·w) clockwise from forward, the last one
+  // what is left of the turn; each looks along its middle (anticlockwise yaw: minus the bearing).
+  const double w = spinning.sector_deg * M_PI / 180.0;
+  const auto sectors = static_cast<std::size_t>(std::ceil(2.0 * M_PI / w - 1e-9));
+  std::vector<Eigen::Isometry3d> ego_from_sector;
+  for (std::size_t k = 0; k < sectors; ++k) {
+    const double lo = static_cast<double>(k) * w, hi = std::min(2.0 * M_PI, lo + w);
+    SensorMount m;
+    m.name = fmt::format("navtech_s{:02d}", k);
+    m.ego_from_sensor = Eigen::Isometry3d(Eigen::AngleAxisd(-(lo + hi) / 2.0, Eigen::Vector3d::UnitZ()));
+    ego_from_sector.push_back(m.ego_from_sensor);
+    in.mounts.push_back(m);
+  }
+  const double gate_m = std::min(max_range_m, 1e6);
+  std::vector<PolarPeak> peaks;
+  for (std::size_t i = 0; i < folder.files.size(); ++i) {
+    const NavtechSweep sweep = ReadNavtechSweep(folder, i);
+    const std::string what = sweep.file.string();
+    const Eigen::Isometry3d view = poses.At(sweep.stamp_us, what);
+    // Step 1: each azimuth's detections, placed in the world by the pose at its own time.
+    const auto first_bin = static_cast<std::int32_t>(std::ceil(spinning.min_range_m / folder.range_step_m));
+    const auto last_bin = static_cast<std::int32_t>(
+        std::min<double>(sweep.range_bins, std::floor(gate_m / folder.range_step_m) + 1.0));
+    std::vector<std::vector<std::size_t>> by_sector(sectors);
+    for (std::size_t a = 0; a < sweep.azimuth_rad.size(); ++a) {
+      by_sector[std::min(sectors - 1, static_cast<std::size_t>(sweep.azimuth_rad[a] / w))].push_back(a);
+    }
+    // Step 2: a cycle per sector with azimuths, at their mean time.
+    for (std::size_t k = 0; k < sectors; ++k) {
+      if (by_sector[k].empty()) continue;
+      double mean_us = 0.0;
+      for (const std::size_t a : by_sector[k]) mean_us += static_cast<double>(sweep.azimuth_us[a] - sweep.stamp_us);
+      Cycle c;
+      c.sensor = in.mounts[k].name;
+      c.stamp_us = sweep.stamp_us + std::llround(mean_us / static_cast<double>(by_sector[k].size()));
+      c.world_from_ego = poses.At(c.stamp_us, what);
+      c.view_world_from_ego = view;
+      const Eigen::Isometry3d sector_from_world = (c.world_from_ego * ego_from_sector[k]).inverse();
+      for (const std::size_t a : by_sector[k]) {
+        DetectAlongRange(sweep.Row(a), sweep.range_bins, first_bin, last_bin, spinning.detect, peaks);
+        if (peaks.empty()) continue;
+        const Eigen::Isometry3d sector_from_radar = sector_from_world * poses.At(sweep.azimuth_us[a], what);
+        const double bearing = sweep.azimuth_rad[a];  // clockwise: y = -r sin
+        for (const PolarPeak& p : peaks) {
+          const double r = p.bin * folder.range_step_m;
+          const Eigen::Vector3d at = sector_from_radar * Eigen::Vector3d(r * std::cos(bearing), -r * std::sin(bearing), 0.0);
+          RadarDetection d;
+          d.x_m = static_cast<float>(at.x()), d.y_m = static_cast<float>(at.y());
+          d.rcs_dbsm = PseudoRcs(p.power);
+          d.dyn_prop = 1;  // no Doppler: everything is taken as stationary
+          d.ambig_state = 3;
+          c.detections.push_back(d);
+        }
+      }
+      in.cycles.push_back(std::move(c));
+    }
+  }
+  if (in.cycles.empty()) throw InputError(dir.string() + ": no sweep");
   return in;
 }
 

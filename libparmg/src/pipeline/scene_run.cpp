@@ -251,6 +251,7 @@ class SceneRun {
     clock_.Lap(stages_.read);
     const auto t0 = Clock::now();
     step.stats = mapper_->Integrate(scan, c.world_from_ego);
+    if (c.view_world_from_ego) mapper_->SetViewPose(*c.view_world_from_ego);
     step.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     clock_.Lap(stages_.integrate);
     update_ms_.push_back(step.ms);
@@ -308,7 +309,7 @@ class SceneRun {
     world.clear();
     for (const RadarDetection& d : kept_)
       world.push_back(c.world_from_ego * mount.ego_from_sensor * Eigen::Vector3d(d.x_m, d.y_m, d.z_m));
-    const Eigen::Isometry3d ego_from_world = c.world_from_ego.inverse();
+    const Eigen::Isometry3d ego_from_world = c.view_world_from_ego.value_or(c.world_from_ego).inverse();
     std::vector<std::pair<float, float>>& raw = raw_xy_;
     raw.clear();
     for (const auto& [sensor, points] : last_world_detections_) {

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "parmg/core/polar_detect.hpp"
 #include "parmg/mapping/mapper.hpp"
 #include "parmg/model/model_params.hpp"
 
@@ -37,10 +38,21 @@ struct SensorMount {
 };
 
 /// A parsed config file (config/*.yaml): mapper settings, the sensor model and optional mounts.
+/// How a spinning radar's polar power becomes scans (docs/spinning-radar.md): detection along
+/// range per azimuth, the near band left out, and the sweep cut into virtual sensors ("sectors")
+/// that the model and the rasteriser take one at a time, each at its own time and pose.
+struct SpinningRadarConfig {
+  PolarDetectConfig detect;
+  double min_range_m = 2.0;   ///< bins nearer than this are the radar's own near-range band
+  double sector_deg = 22.5;   ///< azimuth span of one virtual sensor
+  double range_step_m = 0.0;  ///< metres per range bin; 0: the format's own
+};
+
 struct ConfigFile {
   MapperConfig mapper;
   SensorModelChoice model;
   std::vector<SensorMount> sensors;
+  SpinningRadarConfig spinning;
 };
 
 /// One config key, declared once: the YAML reader, `--set`, the "did you mean" suggestions, the

@@ -106,7 +106,8 @@ class Mapper {
   /// a non-finite pose, or evidence from the model that is not finite or mis-sized.
   ScanStats Integrate(const RadarScan& scan, const Eigen::Isometry3d& world_from_ego);
 
-  /// The ego view at the last integrated pose (or at 'world_from_ego' with the overload).
+  /// The ego view at the last integrated pose, or the one SetViewPose gave since (or at
+  /// 'world_from_ego' with the overload).
   void RenderEgoView(EgoGrid& out) const;
   void RenderEgoView(const Eigen::Isometry3d& world_from_ego, EgoGrid& out) const;
 
@@ -115,6 +116,9 @@ class Mapper {
   /// RecordMetrics of the drawn view). The first call reads the whole window; each later one only
   /// the cells that changed since the one before.
   GridMetrics EgoViewMetrics();
+  /// Views and their metrics stand at 'world_from_ego' until the next Integrate (a spinning
+  /// radar's sector is integrated at its own pose, its sweep's view drawn at the sweep's stamp).
+  void SetViewPose(const Eigen::Isometry3d& world_from_ego) { last_world_from_ego_ = world_from_ego; }
   /// The window slots the last EgoViewMetrics re-read (those that may have changed since the one before).
   [[nodiscard]] std::size_t view_metrics_slots_read() const { return shown_stats_.last_update_slots(); }
 

@@ -38,12 +38,15 @@ struct Cycle {
   bool key_frame = false;
   std::filesystem::path pcd;               ///< nuScenes: read when integrated
   std::vector<RadarDetection> detections;  ///< sequence directories: already read
+  /// Where the views drawn after this cycle stand, if not at its own pose (a spinning radar's
+  /// sector: at its sweep's stamp).
+  std::optional<Eigen::Isometry3d> view_world_from_ego;
 };
 
 /// A scene to map: its radars, their cycles in time order, and how frames are emitted.
 struct SceneInput {
   std::string name;
-  std::string format;  ///< "nuscenes" | "sequence"
+  std::string format;  ///< "nuscenes" | "sequence" | "oxford" | "radiate"
   std::vector<SensorMount> mounts;
   std::map<std::string, std::string> models;  ///< per-sensor model names (sequence.yaml), if any
   std::vector<Cycle> cycles;
@@ -58,6 +61,13 @@ struct SceneInput {
 SceneInput FromNuScenes(const NuScenesDataset& data, const std::string& name);
 /// A sequence directory (sequence.yaml); InputError when it holds no detection.
 SceneInput FromSequence(const std::filesystem::path& dir);
+/// A spinning-radar folder as it ships (Oxford format or RADIATE; parmg/io/navtech_polar.hpp):
+/// each sweep's azimuths detected along range and cut into sectors of 'spinning.sector_deg', one
+/// virtual sensor each (navtech_s00, ...) at the vehicle origin, integrated at the sector's mean
+/// time and pose; every detection placed by the pose at its own azimuth's time; views at the
+/// sweep's stamp. InputError naming the file: see OpenNavtechFolder, ReadNavtechSweep and a sweep
+/// outside the poses.
+SceneInput FromNavtech(const std::filesystem::path& dir, const SpinningRadarConfig& spinning, double max_range_m);
 
 /// How a scene is run.
 struct SceneRunOptions {

@@ -1,0 +1,454 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Spinning-radar folders (parmg/io/navtech_polar.hpp): the stamps file, the PNGs (OpenCV), the
+// pose sources (MRPT's interpolator).
+#include "parmg/io/navtech_polar.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <mrpt/poses/CPose3D.h>
+#include <mrpt/poses/CPose3DInterpolator.h>
+#include <mrpt/poses/CPose3DQuat.h>
+#include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "parmg/core/error.hpp"
+
+namespace parmg {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kOxfordMetaColumns = 11;        // 8 bytes stamp, 2 counter, 1 valid flag
+constexpr int kOxfordWidth = 3779;            // Oxford Radar RobotCar: 11 + 3768 range bins
+constexpr double kOxfordRangeStep_m = 0.0432;  // shared/data/oxford_radar_polar/README.md: the fit of 0.0430-0.0434
+constexpr double kCountsPerTurn = 5600.0;     // the Navtech's azimuth encoder
+constexpr int kRadiateAzimuths = 400;
+constexpr double kRadiateRangeStep_m = 0.173611;  // the SDK's config.yaml range_res
+
+mrpt::Clock::time_point TimeOf(std::int64_t stamp_us) {
+  return mrpt::Clock::time_point(std::chrono::duration_cast<mrpt::Clock::duration>(std::chrono::microseconds(stamp_us)));
+}
+
+bool IsFile(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+bool IsDir(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_directory(p, ec);
+}
+
+// A decimal stamp in seconds ("1574859771.744660272") as whole microseconds, rounded to nearest.
+bool SecondsToMicros(const std::string& text, std::int64_t& us) {
+  const auto dot = text.find('.');
+  const std::string whole = text.substr(0, dot), frac = dot == std::string::npos ? "" : text.substr(dot + 1);
+  if (whole.empty() || whole.size() > 12 || frac.size() > 9) return false;
+  if (!std::all_of(whole.begin(), whole.end(), ::isdigit) || !std::all_of(frac.begin(), frac.end(), ::isdigit))
+    return false;
+  std::string f = frac;
+  f.resize(9, '0');  // nanoseconds (RADIATE writes nine digits), rounded to the nearest microsecond
+  us = std::stoll(whole) * 1000000 + (std::stoll(f) + 500) / 1000;
+  return true;
+}
+
+bool ParseInt64(const std::string& text, std::int64_t& v) {
+  if (text.empty() || text.size() > 19 || !std::all_of(text.begin(), text.end(), ::isdigit)) return false;
+  v = std::stoll(text);
+  return true;
+}
+
+// Oxford: radar.timestamps, "<stamp> 1" a line; radar/<stamp>.png each.
+void ListOxford(NavtechFolder& f) {
+  f.stamps_file = f.dir / "radar.timestamps";
+  std::ifstream in(f.stamps_file);
+  std::string line;
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
+    std::istringstream words(line);
+    std::string stamp;
+    if (!(words >> stamp)) continue;  // a blank line
+    std::int64_t t = 0;
+    const std::string where = f.stamps_file.string() + ":" + std::to_string(n);
+    if (!ParseInt64(stamp, t)) throw InputError(where + ": '" + stamp + "' is not a stamp in microseconds");
+    if (!f.stamps_us.empty() && t <= f.stamps_us.back())
+      throw InputError(where + ": stamp " + stamp + " does not increase (previous " + std::to_string(f.stamps_us.back()) + ")");
+    const fs::path png = f.dir / "radar" / (stamp + ".png");
+    if (!IsFile(png)) throw InputError(where + ": lists " + png.string() + ", which is not there");
+    f.stamps_us.push_back(t);
+    f.files.push_back(png);
+  }
+  if (f.files.empty()) throw InputError(f.stamps_file.string() + ": lists no scan");
+  if (f.range_step_m <= 0.0) f.range_step_m = kOxfordRangeStep_m;
+}
+
+// RADIATE: Navtech_Polar.txt, "Frame: 000001 Time: 1574859771.744660" a line; Navtech_Polar/<frame>.png.
+void ListRadiate(NavtechFolder& f) {
+  f.stamps_file = f.dir / "Navtech_Polar.txt";
+  std::ifstream in(f.stamps_file);
+  std::string line;
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
+    std::istringstream words(line);
+    std::string frame_key, frame, time_key, time;
+    if (!(words >> frame_key)) continue;
+    const std::string where = f.stamps_file.string() + ":" + std::to_string(n);
+    std::int64_t t = 0;
+    if (!(words >> frame >> time_key >> time) || frame_key != "Frame:" || time_key != "Time:" ||
+        !SecondsToMicros(time, t)) {
+      throw InputError(where + ": expected 'Frame: <number> Time: <seconds>', got '" + line + "'");
+    }
+    if (!f.stamps_us.empty() && t <= f.stamps_us.back())
+      throw InputError(where + ": time " + time + " does not increase");
+    const fs::path png = f.dir / "Navtech_Polar" / (frame + ".png");
+    if (!IsFile(png)) throw InputError(where + ": lists " + png.string() + ", which is not there");
+    f.stamps_us.push_back(t);
+    f.files.push_back(png);
+  }
+  if (f.files.empty()) throw InputError(f.stamps_file.string() + ": lists no scan");
+  // The SDK's config: range_res and the LiDAR's sync offset, where the folder has it.
+  const fs::path config = f.dir / "config" / "config.yaml";
+  double range_res = kRadiateRangeStep_m;
+  if (IsFile(config)) {
+    try {
+      const YAML::Node root = YAML::LoadFile(config.string());
+      if (root["radar_calib"] && root["radar_calib"]["range_res"]) range_res = root["radar_calib"]["range_res"].as<double>();
+      if (root["range_res"]) range_res = root["range_res"].as<double>();
+      if (root["sync"] && root["sync"]["lidar"]) f.pose_time_offset_s = root["sync"]["lidar"].as<double>();
+    } catch (const YAML::Exception& e) {
+      throw InputError(config.string() + ": " + e.what());
+    }
+    if (!(range_res > 0.0) || !std::isfinite(f.pose_time_offset_s))
+      throw InputError(config.string() + ": range_res must be positive and sync.lidar finite");
+  }
+  if (f.range_step_m <= 0.0) f.range_step_m = range_res;
+  // Sweeps come one period apart: the median gap (one sweep: the Navtech's 4 Hz).
+  std::vector<std::int64_t> gaps;
+  for (std::size_t i = 1; i < f.stamps_us.size(); ++i) gaps.push_back(f.stamps_us[i] - f.stamps_us[i - 1]);
+  if (!gaps.empty()) {
+    std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
+    f.sweep_period_s = static_cast<double>(gaps[gaps.size() / 2]) * 1e-6;
+  }
+}
+
+cv::Mat ReadGreyPng(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  cv::Mat img;
+  if (!bytes.empty()) {
+    try {
+      img = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception&) {
+      img.release();
+    }
+  }
+  if (img.empty()) throw InputError(file.string() + ": not a readable PNG (truncated or damaged)");
+  if (img.type() != CV_8UC1) throw InputError(file.string() + ": not an 8-bit greyscale PNG");
+  return img;
+}
+
+std::uint64_t LittleEndian(const std::uint8_t* p, int bytes) {
+  std::uint64_t v = 0;
+  for (int i = bytes - 1; i >= 0; --i) v = (v << 8) | p[i];
+  return v;
+}
+
+NavtechSweep ReadOxford(const NavtechFolder& f, std::size_t index) {
+  const fs::path& file = f.files[index];
+  const cv::Mat img = ReadGreyPng(file);
+  if (img.cols != kOxfordWidth && f.range_step_m <= 0.0)
+    throw InputError(file.string() + ": " + std::to_string(img.cols) + " pixels wide, not the Oxford format's " +
+                     std::to_string(kOxfordWidth));
+  if (img.cols <= kOxfordMetaColumns)
+    throw InputError(file.string() + ": " + std::to_string(img.cols) + " pixels wide: no range bins after the " +
+                     std::to_string(kOxfordMetaColumns) + " metadata columns");
+  NavtechSweep s;
+  s.file = file;
+  s.stamp_us = f.stamps_us[index];
+  s.range_bins = img.cols - kOxfordMetaColumns;
+  s.power.reserve(static_cast<std::size_t>(img.rows) * static_cast<std::size_t>(s.range_bins));
+  std::int64_t last_counter = -1;
+  for (int r = 0; r < img.rows; ++r) {
+    const std::uint8_t* row = img.ptr<std::uint8_t>(r);
+    if (row[10] != 255) continue;  // not a valid azimuth
+    const auto t = static_cast<std::int64_t>(LittleEndian(row, 8));
+    const auto counter = static_cast<std::int64_t>(LittleEndian(row + 8, 2));
+    const std::string where = file.string() + ": row " + std::to_string(r);
+    if (static_cast<double>(counter) >= kCountsPerTurn)
+      throw InputError(where + ": azimuth counter " + std::to_string(counter) + " is not below 5600");
+    if (counter <= last_counter)
+      throw InputError(where + ": azimuth counter " + std::to_string(counter) + " does not increase (previous " +
+                       std::to_string(last_counter) + ")");
+    if (!s.azimuth_us.empty() && t < s.azimuth_us.back())
+      throw InputError(where + ": stamp " + std::to_string(t) + " goes backwards");
+    last_counter = counter;
+    s.azimuth_us.push_back(t);
+    s.azimuth_rad.push_back(static_cast<double>(counter) / kCountsPerTurn * 2.0 * M_PI);
+    s.power.insert(s.power.end(), row + kOxfordMetaColumns, row + img.cols);
+  }
+  if (s.azimuth_us.empty()) throw InputError(file.string() + ": no valid azimuth (column 10 is never 255)");
+  // The file's name is its first azimuth's stamp (the dataset's convention).
+  if (s.azimuth_us.front() != s.stamp_us)
+    throw InputError(file.string() + ": first azimuth stamped " + std::to_string(s.azimuth_us.front()) +
+                     ", out of step with " + f.stamps_file.string() + " (" + std::to_string(s.stamp_us) + ")");
+  return s;
+}
+
+NavtechSweep ReadRadiate(const NavtechFolder& f, std::size_t index) {
+  const fs::path& file = f.files[index];
+  const cv::Mat img = ReadGreyPng(file);
+  if (img.cols != kRadiateAzimuths)
+    throw InputError(file.string() + ": " + std::to_string(img.cols) + " columns, not RADIATE's " +
+                     std::to_string(kRadiateAzimuths) + " azimuths");
+  NavtechSweep s;
+  s.file = file;
+  s.stamp_us = f.stamps_us[index];
+  s.range_bins = img.rows;
+  s.power.resize(static_cast<std::size_t>(img.rows) * static_cast<std::size_t>(img.cols));
+  const int n = img.cols;
+  // The sweep fills the time since the one before (the first: the median gap), so sweeps never overlap.
+  const double period_us =
+      index > 0 ? static_cast<double>(f.stamps_us[index] - f.stamps_us[index - 1]) : f.sweep_period_s * 1e6;
+  for (int a = 0; a < n; ++a) {
+    // Column a points a·0.9° clockwise from forward; the stamp is the sweep's time of arrival, so
+    // the last column is swept at the stamp and the others evenly before it (docs/spinning-radar.md).
+    s.azimuth_rad.push_back(2.0 * M_PI * a / n);
+    s.azimuth_us.push_back(s.stamp_us - static_cast<std::int64_t>(std::llround(period_us * (n - 1 - a) / n)));
+    for (int r = 0; r < img.rows; ++r) s.power[static_cast<std::size_t>(a) * img.rows + r] = img.at<std::uint8_t>(r, a);
+  }
+  return s;
+}
+
+Eigen::Isometry3d FromCPose(const mrpt::poses::CPose3D& pose) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  const auto r = pose.getRotationMatrix();
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) out.linear()(a, b) = r(a, b);
+  out.translation() = Eigen::Vector3d(pose.x(), pose.y(), pose.z());
+  return out;
+}
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string field;
+  while (std::getline(ss, field, ',')) {
+    const auto b = field.find_first_not_of(" \t\r"), e = field.find_last_not_of(" \t\r");
+    out.push_back(b == std::string::npos ? "" : field.substr(b, e - b + 1));
+  }
+  return out;
+}
+
+double NumberAt(const std::string& text, const std::string& where) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size() && std::isfinite(v)) return v;
+  } catch (const std::exception&) {
+  }
+  throw InputError(where + ": '" + text + "' is not a finite number");
+}
+
+// Oxford's chained radar odometry: row r takes scan src_r into the frame of dst_r = src_{r-1};
+// x forward, y right, yaw clockwise, turned to y left and yaw anticlockwise.
+void ReadOxfordOdometry(const fs::path& file, RadarPoseTrack& track) {
+  std::ifstream in(file);
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(file.string() + ": empty");
+  const std::vector<std::string> header = SplitCsv(line);
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) throw InputError(file.string() + ": header lacks the column '" + name + "'");
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t cx = column("x"), cy = column("y"), cyaw = column("yaw"), csrc = column("source_radar_timestamp"),
+                    cdst = column("destination_radar_timestamp");
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  std::int64_t previous = -1;
+  for (std::size_t n = 2; std::getline(in, line); ++n) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::vector<std::string> f = SplitCsv(line);
+    const std::string where = file.string() + ":" + std::to_string(n);
+    if (f.size() < header.size()) throw InputError(where + ": " + std::to_string(f.size()) + " fields, the header has " + std::to_string(header.size()));
+    std::int64_t src = 0, dst = 0;
+    if (!ParseInt64(f[csrc], src) || !ParseInt64(f[cdst], dst)) throw InputError(where + ": a radar timestamp is not a whole number");
+    if (previous < 0) {
+      track.Add(dst, pose);
+    } else if (dst != previous) {
+      throw InputError(where + ": destination " + f[cdst] + " is not the previous row's source " + std::to_string(previous));
+    }
+    const double x = NumberAt(f[cx], where), y = NumberAt(f[cy], where), yaw = NumberAt(f[cyaw], where);
+    Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+    step.translation() = Eigen::Vector3d(x, -y, 0.0);
+    step.linear() = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    pose = pose * step;
+    if (src <= dst) throw InputError(where + ": source " + f[csrc] + " is not later than destination " + f[cdst]);
+    track.Add(src, pose);
+    previous = src;
+  }
+}
+
+// RADIATE's LiDAR odometry: "frame time" then T_world_lidar row by row; LiDAR x right, y forward.
+void ReadLidarPoses(const fs::path& file, double offset_s, RadarPoseTrack& track) {
+  std::ifstream in(file);
+  std::string line;
+  Eigen::Matrix3d lidar_from_radar;
+  lidar_from_radar << 0, -1, 0, 1, 0, 0, 0, 0, 1;  // radar x forward = LiDAR y, radar y left = -LiDAR x
+  std::int64_t last = 0;
+  bool any = false;
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
+    const auto b = line.find_first_not_of(" \t\r");
+    if (b == std::string::npos || line[b] == '#') continue;
+    std::istringstream words(line);
+    std::string frame, time;
+    double m[12];
+    const std::string where = file.string() + ":" + std::to_string(n);
+    std::int64_t t = 0;
+    if (!(words >> frame >> time) || !SecondsToMicros(time, t)) throw InputError(where + ": expected 'frame time' and 12 numbers");
+    for (double& v : m) {
+      std::string w;
+      if (!(words >> w)) throw InputError(where + ": expected 12 numbers of the pose after the time");
+      v = NumberAt(w, where);
+    }
+    t += static_cast<std::int64_t>(std::llround(offset_s * 1e6));
+    if (any && t <= last) throw InputError(where + ": time " + time + " does not increase");
+    Eigen::Isometry3d world_from_lidar = Eigen::Isometry3d::Identity();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) world_from_lidar.linear()(r, c) = m[4 * r + c];
+      world_from_lidar.translation()(r) = m[4 * r + 3];
+    }
+    Eigen::Isometry3d world_from_radar = world_from_lidar;
+    world_from_radar.linear() = world_from_lidar.linear() * lidar_from_radar;
+    track.Add(t, world_from_radar);
+    last = t, any = true;
+  }
+}
+
+// A plain ego_poses.csv: timestamp_us, x, y, z, qw, qx, qy, qz.
+void ReadEgoPosesCsv(const fs::path& file, RadarPoseTrack& track) {
+  std::ifstream in(file);
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(file.string() + ": empty");
+  const std::vector<std::string> header = SplitCsv(line);
+  std::size_t col[8];
+  const char* names[8] = {"timestamp_us", "x", "y", "z", "qw", "qx", "qy", "qz"};
+  for (int k = 0; k < 8; ++k) {
+    const auto it = std::find(header.begin(), header.end(), names[k]);
+    if (it == header.end()) throw InputError(file.string() + ": header lacks the column '" + names[k] + "'");
+    col[k] = static_cast<std::size_t>(it - header.begin());
+  }
+  std::int64_t last = 0;
+  bool any = false;
+  for (std::size_t n = 2; std::getline(in, line); ++n) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::vector<std::string> f = SplitCsv(line);
+    const std::string where = file.string() + ":" + std::to_string(n);
+    if (f.size() < header.size()) throw InputError(where + ": fewer fields than the header");
+    std::int64_t t = 0;
+    if (!ParseInt64(f[col[0]], t)) throw InputError(where + ": timestamp_us '" + f[col[0]] + "' is not a whole number");
+    if (any && t <= last) throw InputError(where + ": timestamp " + f[col[0]] + " does not increase");
+    double v[7];
+    for (int k = 0; k < 7; ++k) v[k] = NumberAt(f[col[k + 1]], where);
+    const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+    if (!(std::abs(q.norm() - 1.0) < 1e-3)) throw InputError(where + ": rotation is not a unit quaternion");
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+    pose.linear() = q.normalized().toRotationMatrix();
+    track.Add(t, pose);
+    last = t, any = true;
+  }
+}
+
+}  // namespace
+
+struct RadarPoseTrack::Impl {
+  mrpt::poses::CPose3DInterpolator path;
+};
+
+RadarPoseTrack::RadarPoseTrack() : impl_(std::make_unique<Impl>()) {
+  impl_->path.setInterpolationMethod(mrpt::poses::imLinearSlerp);
+}
+RadarPoseTrack::~RadarPoseTrack() = default;
+RadarPoseTrack::RadarPoseTrack(RadarPoseTrack&&) noexcept = default;
+RadarPoseTrack& RadarPoseTrack::operator=(RadarPoseTrack&&) noexcept = default;
+
+void RadarPoseTrack::Add(std::int64_t t_us, const Eigen::Isometry3d& world_from_radar) {
+  const Eigen::Quaterniond q(world_from_radar.linear());
+  const Eigen::Vector3d p = world_from_radar.translation();
+  const mrpt::math::CQuaternionDouble mq(q.w(), q.x(), q.y(), q.z());
+  impl_->path.insert(TimeOf(t_us),
+                     mrpt::poses::CPose3D(mrpt::poses::CPose3DQuat(p.x(), p.y(), p.z(), mq)).asTPose());
+  if (count_ == 0 || t_us < first_) first_ = t_us;
+  if (count_ == 0 || t_us > last_) last_ = t_us;
+  ++count_;
+}
+
+Eigen::Isometry3d RadarPoseTrack::At(std::int64_t t_us, const std::string& what) const {
+  if (!Covers(t_us)) {
+    throw InputError(what + ": swept at " + std::to_string(t_us) + " us, outside the poses of " + file.string() + " (" +
+                     std::to_string(first_) + " to " + std::to_string(last_) + " us)");
+  }
+  mrpt::poses::CPose3D pose;
+  bool valid = false;
+  impl_->path.interpolate(TimeOf(t_us), pose, valid);
+  if (!valid) throw InputError(file.string() + ": cannot interpolate a pose at " + std::to_string(t_us) + " us");
+  const Eigen::Isometry3d out = FromCPose(pose);
+  if (!out.matrix().allFinite()) throw InputError(file.string() + ": the pose at " + std::to_string(t_us) + " us is not finite");
+  return out;
+}
+
+std::optional<NavtechLayout> NavtechLayoutOf(const fs::path& dir) {
+  if (IsFile(dir / "radar.timestamps") && IsDir(dir / "radar")) return NavtechLayout::kOxford;
+  if (IsFile(dir / "Navtech_Polar.txt") && IsDir(dir / "Navtech_Polar")) return NavtechLayout::kRadiate;
+  return std::nullopt;
+}
+
+NavtechFolder OpenNavtechFolder(const fs::path& dir, double range_step_m) {
+  const std::optional<NavtechLayout> layout = NavtechLayoutOf(dir);
+  if (!layout) {
+    throw InputError(dir.string() + ": not a spinning-radar folder (radar.timestamps and radar/, or Navtech_Polar.txt and "
+                                    "Navtech_Polar/)");
+  }
+  NavtechFolder f;
+  f.layout = *layout;
+  f.dir = dir;
+  f.name = fs::absolute(dir).lexically_normal().filename().string();
+  if (f.name.empty()) f.name = fs::absolute(dir).lexically_normal().parent_path().filename().string();
+  f.range_step_m = range_step_m;
+  if (f.layout == NavtechLayout::kOxford) {
+    ListOxford(f);
+  } else {
+    ListRadiate(f);
+  }
+  // The pose source: a plain ego_poses.csv wins over the dataset's own.
+  const fs::path own = f.layout == NavtechLayout::kOxford ? dir / "gt" / "radar_odometry.csv"
+                                                          : dir / "derived" / "kiss_icp_lidar_poses.txt";
+  f.pose_file = IsFile(dir / "ego_poses.csv") ? dir / "ego_poses.csv" : own;
+  if (!IsFile(f.pose_file)) {
+    throw InputError(dir.string() + ": no pose source (" + own.lexically_relative(dir).string() +
+                     " or ego_poses.csv)");
+  }
+  return f;
+}
+
+NavtechSweep ReadNavtechSweep(const NavtechFolder& folder, std::size_t index) {
+  return folder.layout == NavtechLayout::kOxford ? ReadOxford(folder, index) : ReadRadiate(folder, index);
+}
+
+RadarPoseTrack ReadNavtechPoses(const NavtechFolder& folder) {
+  RadarPoseTrack track;
+  track.file = folder.pose_file;
+  if (folder.pose_file.filename() == "ego_poses.csv") {
+    ReadEgoPosesCsv(folder.pose_file, track);
+  } else if (folder.layout == NavtechLayout::kOxford) {
+    ReadOxfordOdometry(folder.pose_file, track);
+  } else {
+    ReadLidarPoses(folder.pose_file, folder.pose_time_offset_s, track);
+  }
+  if (track.first_us() == track.last_us()) throw InputError(folder.pose_file.string() + ": fewer than two poses");
+  return track;
+}
+
+}  // namespace parmg
