@@ -37,6 +37,7 @@ add_executable(parmg_unit_tests
   unit/radar_pcd_test.cpp
   unit/radar_pcd_fields_test.cpp
   unit/sequence_dir_test.cpp
+  unit/navtech_polar_test.cpp
   unit/radar_sim_test.cpp
   unit/sim_dataset_test.cpp
   unit/contract_kit_test.cpp

@@ -6,6 +6,7 @@ add_executable(parmg_core_tests
   cell_stats_test.cpp
   ego_view_test.cpp
   metrics_test.cpp
+  polar_detect_test.cpp
   radar_filter_test.cpp
   rasterizer_test.cpp
   raster_rules_test.cpp

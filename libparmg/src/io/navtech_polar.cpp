@@ -136,6 +136,11 @@ void ListRadiate(NavtechFolder& f) {
 cv::Mat ReadGreyPng(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // A PNG ends with its IEND chunk: a truncated file is refused before the decoder (whose
+  // libpng would print its own line too).
+  static const std::uint8_t kIend[8] = {'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
+  if (bytes.size() < 8 || std::memcmp(bytes.data() + bytes.size() - 8, kIend, 8) != 0)
+    throw InputError(file.string() + ": not a readable PNG (truncated or damaged)");
   cv::Mat img;
   if (!bytes.empty()) {
     try {
@@ -158,7 +163,7 @@ std::uint64_t LittleEndian(const std::uint8_t* p, int bytes) {
 NavtechSweep ReadOxford(const NavtechFolder& f, std::size_t index) {
   const fs::path& file = f.files[index];
   const cv::Mat img = ReadGreyPng(file);
-  if (img.cols != kOxfordWidth && f.range_step_m <= 0.0)
+  if (img.cols != kOxfordWidth && !f.range_step_given)
     throw InputError(file.string() + ": " + std::to_string(img.cols) + " pixels wide, not the Oxford format's " +
                      std::to_string(kOxfordWidth));
   if (img.cols <= kOxfordMetaColumns)
@@ -417,6 +422,7 @@ NavtechFolder OpenNavtechFolder(const fs::path& dir, double range_step_m) {
   f.name = fs::absolute(dir).lexically_normal().filename().string();
   if (f.name.empty()) f.name = fs::absolute(dir).lexically_normal().parent_path().filename().string();
   f.range_step_m = range_step_m;
+  f.range_step_given = range_step_m > 0.0;
   if (f.layout == NavtechLayout::kOxford) {
     ListOxford(f);
   } else {

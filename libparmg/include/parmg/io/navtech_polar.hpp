@@ -37,6 +37,7 @@ struct NavtechFolder {
   std::filesystem::path dir;
   std::string name;             ///< the folder's name
   double range_step_m = 0.0;    ///< metres per range bin; bin k lies k·step out
+  bool range_step_given = false;  ///< by the config: then an Oxford-layout PNG of any width is read (Boreas, MulRan)
   std::vector<std::filesystem::path> files;
   std::vector<std::int64_t> stamps_us;
   std::filesystem::path stamps_file;  ///< radar.timestamps | Navtech_Polar.txt

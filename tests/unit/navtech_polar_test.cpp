@@ -1,0 +1,236 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Spinning-radar folders: synthetic Oxford-format and RADIATE folders with known bytes, their
+// poses, the scene they make, and each bad input named.
+#include "parmg/io/navtech_polar.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "parmg/core/error.hpp"
+#include "parmg/pipeline/scene_run.hpp"
+#include "temp_dir.hpp"
+
+namespace parmg {
+namespace {
+
+namespace fs = std::filesystem;
+
+void Write(const fs::path& file, const std::string& text) {
+  fs::create_directories(file.parent_path());
+  std::ofstream(file) << text;
+}
+
+// An Oxford row: stamp (8 bytes LE), counter (2 bytes LE), valid flag, then 'bins' power bytes.
+struct OxRow {
+  std::int64_t stamp;
+  int counter;
+  int valid = 255;
+  int strong_bin = -1;  // this bin holds 200, the others 10
+};
+
+void WriteOxfordPng(const fs::path& file, const std::vector<OxRow>& rows, int bins) {
+  cv::Mat img(static_cast<int>(rows.size()), 11 + bins, CV_8UC1, cv::Scalar(10));
+  for (int r = 0; r < img.rows; ++r) {
+    auto* p = img.ptr<std::uint8_t>(r);
+    for (int b = 0; b < 8; ++b) p[b] = static_cast<std::uint8_t>((rows[r].stamp >> (8 * b)) & 0xFF);
+    p[8] = static_cast<std::uint8_t>(rows[r].counter & 0xFF), p[9] = static_cast<std::uint8_t>(rows[r].counter >> 8);
+    p[10] = static_cast<std::uint8_t>(rows[r].valid);
+    if (rows[r].strong_bin >= 0) p[11 + rows[r].strong_bin] = 200;
+  }
+  fs::create_directories(file.parent_path());
+  ASSERT_TRUE(cv::imwrite(file.string(), img));
+}
+
+constexpr char kOdometryHeader[] =
+    "source_timestamp,destination_timestamp,x,y,z,roll,pitch,yaw,source_radar_timestamp,destination_radar_timestamp\n";
+
+class OxfordFolder : public ::testing::Test {
+ protected:
+  // Two sweeps of four azimuths (90° apart, one not valid), 30 bins; the car drives forward at
+  // 1 m per second: odometry rows 1 s apart, 1 m forward each.
+  void SetUp() override {
+    WriteOxfordPng(dir_ / "radar" / "1000000.png",
+                   {{1000000, 0, 255, -1}, {1010000, 1400, 255, 10}, {1020000, 2800, 0, -1}, {1030000, 4200, 255, -1}}, 30);
+    WriteOxfordPng(dir_ / "radar" / "1040000.png",
+                   {{1040000, 0, 255, 4}, {1050000, 1400, 255, -1}, {1060000, 2800, 255, -1}, {1070000, 4200, 255, -1}}, 30);
+    Write(dir_ / "radar.timestamps", "1000000 1\n1040000 1\n");
+    Write(dir_ / "gt" / "radar_odometry.csv", std::string(kOdometryHeader) +
+                                                   "0,0,1.0,0.0,0,0,0,0.0,1000000,0\n"
+                                                   "0,0,1.0,0.0,0,0,0,0.0,2000000,1000000\n");
+  }
+  test::TempDir dir_{"navtech_oxford"};
+};
+
+TEST_F(OxfordFolder, SweepsReadAsWritten) {
+  ASSERT_EQ(NavtechLayoutOf(dir_.path()), NavtechLayout::kOxford);
+  const NavtechFolder f = OpenNavtechFolder(dir_.path(), 0.5);
+  ASSERT_EQ(f.files.size(), 2U);
+  EXPECT_EQ(f.stamps_us, (std::vector<std::int64_t>{1000000, 1040000}));
+  EXPECT_EQ(f.pose_file, dir_ / "gt" / "radar_odometry.csv");
+  const NavtechSweep s = ReadNavtechSweep(f, 0);
+  // The row whose flag is not 255 is left out; azimuth = counter / 5600 · 2π.
+  ASSERT_EQ(s.azimuth_us, (std::vector<std::int64_t>{1000000, 1010000, 1030000}));
+  ASSERT_EQ(s.azimuth_rad.size(), 3U);
+  EXPECT_DOUBLE_EQ(s.azimuth_rad[1], M_PI / 2.0);
+  EXPECT_DOUBLE_EQ(s.azimuth_rad[2], 1.5 * M_PI);
+  EXPECT_EQ(s.range_bins, 30);
+  EXPECT_EQ(s.Row(1)[10], 200);
+  EXPECT_EQ(s.Row(1)[9], 10);
+  EXPECT_EQ(s.Row(0)[10], 10);
+}
+
+TEST_F(OxfordFolder, OdometryChainsInTheRadarsAxes) {
+  // Row 2 of a second file: 1 m forward, 1 m to the right (Oxford's +y), turned 0.1 rad clockwise
+  // (Oxford's +yaw): in x forward, y left, anticlockwise yaw: (2, -1), yaw -0.1.
+  Write(dir_ / "gt" / "radar_odometry.csv", std::string(kOdometryHeader) +
+                                                 "0,0,1.0,0.0,0,0,0,0.0,2000000,1000000\n"
+                                                 "0,0,1.0,1.0,0,0,0,0.1,3000000,2000000\n");
+  const RadarPoseTrack poses = ReadNavtechPoses(OpenNavtechFolder(dir_.path(), 0.5));
+  EXPECT_TRUE(poses.At(1000000, "t").isApprox(Eigen::Isometry3d::Identity(), 1e-12));
+  EXPECT_NEAR(poses.At(1500000, "t").translation().x(), 0.5, 1e-9);
+  const Eigen::Isometry3d p3 = poses.At(3000000, "t");
+  EXPECT_NEAR(p3.translation().x(), 2.0, 1e-9);
+  EXPECT_NEAR(p3.translation().y(), -1.0, 1e-9);
+  EXPECT_NEAR(std::atan2(p3.linear()(1, 0), p3.linear()(0, 0)), -0.1, 1e-9);
+}
+
+TEST_F(OxfordFolder, EachDetectionStandsWhereItsAzimuthsPoseSaysAndViewsAtTheSweepsStamp) {
+  // One strong bin (200) among 10s, k-strongest with k = 1 at least 100. The car is at x = 1 m at
+  // 1 s, driving 1 m/s: sweep 1 sees bin 10 (5 m) at 90° clockwise (the right: -y) at 1.01 s, when
+  // the car was at 1.01 m: world (1.01, -5); sweep 2 sees bin 4 (2 m) straight ahead at 1.04 s:
+  // world (3.04, 0).
+  SpinningRadarConfig c;
+  c.detect.detector = PolarDetector::kKStrongest;
+  c.detect.k_strongest = 1;
+  c.detect.threshold = 100.0;
+  c.min_range_m = 0.0;
+  c.range_step_m = 0.5;
+  c.sector_deg = 90.0;
+  const pipeline::SceneInput in = pipeline::FromNavtech(dir_.path(), c, 50.0);
+  EXPECT_EQ(in.format, "oxford");
+  ASSERT_EQ(in.mounts.size(), 4U);
+  // Sector 1 spans 90°-180° clockwise: it looks at -135° anticlockwise.
+  EXPECT_NEAR(std::atan2(in.mounts[1].ego_from_sensor.linear()(1, 0), in.mounts[1].ego_from_sensor.linear()(0, 0)),
+              -0.75 * M_PI, 1e-12);
+  std::vector<Eigen::Vector3d> world;
+  for (const pipeline::Cycle& cycle : in.cycles) {
+    const auto mount = std::find_if(in.mounts.begin(), in.mounts.end(), [&](const SensorMount& m) { return m.name == cycle.sensor; });
+    ASSERT_NE(mount, in.mounts.end());
+    ASSERT_TRUE(cycle.view_world_from_ego.has_value());
+    for (const RadarDetection& d : cycle.detections)
+      world.push_back(cycle.world_from_ego * mount->ego_from_sensor * Eigen::Vector3d(d.x_m, d.y_m, d.z_m));
+  }
+  // Sweep 1 has azimuths in sectors 0, 1 and 3 (one row not valid); sweep 2 in all four.
+  EXPECT_EQ(in.cycles.size(), 7U);
+  EXPECT_EQ(in.cycles[1].stamp_us, 1010000);  // a sector of one azimuth: its time
+  EXPECT_NEAR(in.cycles[1].world_from_ego.translation().x(), 1.01, 1e-9);
+  EXPECT_NEAR(in.cycles[6].view_world_from_ego->translation().x(), 1.04, 1e-9);  // sweep 2's stamp
+  ASSERT_EQ(world.size(), 2U);
+  EXPECT_NEAR(world[0].x(), 1.01, 1e-5);
+  EXPECT_NEAR(world[0].y(), -5.0, 1e-5);
+  EXPECT_NEAR(world[1].x(), 3.04, 1e-5);
+  EXPECT_NEAR(world[1].y(), 0.0, 1e-5);
+}
+
+// Runs 'f' and returns the InputError's message ("" if none).
+template <typename F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST_F(OxfordFolder, BadInputIsNamed) {
+  const fs::path png = dir_ / "radar" / "1040000.png";
+  const std::string png_name = png.string();
+  auto read_second = [&](double step) { return ReadNavtechSweep(OpenNavtechFolder(dir_.path(), step), 1); };
+  // A width that is not Oxford's 3779 pixels, with no range step given.
+  EXPECT_EQ(ErrorOf([&] { read_second(0.0); }), png_name + ": 41 pixels wide, not the Oxford format's 3779");
+  // Azimuth counters that go backwards.
+  WriteOxfordPng(png, {{1040000, 0}, {1050000, 2800}, {1060000, 1400}, {1070000, 4200}}, 30);
+  EXPECT_EQ(ErrorOf([&] { read_second(0.5); }),
+            png_name + ": row 2: azimuth counter 1400 does not increase (previous 2800)");
+  // A first azimuth out of step with radar.timestamps.
+  WriteOxfordPng(png, {{1040001, 0}, {1050000, 1400}}, 30);
+  EXPECT_EQ(ErrorOf([&] { read_second(0.5); }), png_name + ": first azimuth stamped 1040001, out of step with " +
+                                                     (dir_ / "radar.timestamps").string() + " (1040000)");
+  // A truncated PNG.
+  WriteOxfordPng(png, {{1040000, 0}, {1050000, 1400}}, 30);
+  const auto size = fs::file_size(png);
+  fs::resize_file(png, size / 2);
+  EXPECT_EQ(ErrorOf([&] { read_second(0.5); }), png_name + ": not a readable PNG (truncated or damaged)");
+  // A stamps file that lists an image that is not there, or stamps that do not increase.
+  Write(dir_ / "radar.timestamps", "1000000 1\n1040000 1\n1080000 1\n");
+  EXPECT_EQ(ErrorOf([&] { OpenNavtechFolder(dir_.path(), 0.5); }),
+            (dir_ / "radar.timestamps").string() + ":3: lists " + (dir_ / "radar" / "1080000.png").string() +
+                ", which is not there");
+  Write(dir_ / "radar.timestamps", "1040000 1\n1000000 1\n");
+  EXPECT_EQ(ErrorOf([&] { OpenNavtechFolder(dir_.path(), 0.5); }),
+            (dir_ / "radar.timestamps").string() + ":2: stamp 1000000 does not increase (previous 1040000)");
+  Write(dir_ / "radar.timestamps", "1000000 1\n");
+  // A sweep outside the poses' time range (they start at 1.5 s).
+  Write(dir_ / "gt" / "radar_odometry.csv", std::string(kOdometryHeader) + "0,0,1.0,0.0,0,0,0,0.0,2500000,1500000\n");
+  SpinningRadarConfig c;
+  c.range_step_m = 0.5;
+  const std::string outside = ErrorOf([&] { pipeline::FromNavtech(dir_.path(), c, 50.0); });
+  EXPECT_NE(outside.find((dir_ / "radar" / "1000000.png").string() + ": swept at 1000000 us, outside the poses of "),
+            std::string::npos)
+      << outside;
+  // No pose source.
+  fs::remove(dir_ / "gt" / "radar_odometry.csv");
+  EXPECT_EQ(ErrorOf([&] { OpenNavtechFolder(dir_.path(), 0.5); }),
+            dir_.path().string() + ": no pose source (gt/radar_odometry.csv or ego_poses.csv)");
+}
+
+TEST(RadiateFolder, ColumnsAreAzimuthsSpreadOverTheGapAndLidarPosesTurnIntoTheRadarsAxes) {
+  test::TempDir dir("navtech_radiate");
+  // 6 range rows x 400 azimuth columns; column 100 (90° clockwise) holds 200 at row 3.
+  for (const char* frame : {"000001", "000002"}) {
+    cv::Mat img(6, 400, CV_8UC1, cv::Scalar(10));
+    img.at<std::uint8_t>(3, 100) = 200;
+    fs::create_directories(dir / "Navtech_Polar");
+    ASSERT_TRUE(cv::imwrite((dir / "Navtech_Polar" / (std::string(frame) + ".png")).string(), img));
+  }
+  // Nine decimals, as RADIATE writes them: rounded to the microsecond.
+  Write(dir / "Navtech_Polar.txt", "Frame: 000001 Time: 10.000000400\nFrame: 000002 Time: 10.200000600\n");
+  Write(dir / "config" / "config.yaml", "sync:\n  lidar: 0.25\nradar_calib:\n  range_res: 0.5\n");
+  // LiDAR poses (x right, y forward): identity at 9.5 s, 1 m along LiDAR y at 10.5 s.
+  Write(dir / "derived" / "kiss_icp_lidar_poses.txt",
+        "# frame time T_world_lidar\n1 9.5 1 0 0 0 0 1 0 0 0 0 1 0\n2 10.5 1 0 0 0 0 1 0 1 0 0 1 0\n");
+  const NavtechFolder f = OpenNavtechFolder(dir.path());
+  EXPECT_EQ(f.layout, NavtechLayout::kRadiate);
+  EXPECT_EQ(f.stamps_us, (std::vector<std::int64_t>{10000000, 10200001}));
+  EXPECT_DOUBLE_EQ(f.range_step_m, 0.5);
+  EXPECT_DOUBLE_EQ(f.pose_time_offset_s, 0.25);
+  const NavtechSweep s = ReadNavtechSweep(f, 1);
+  ASSERT_EQ(s.azimuth_us.size(), 400U);
+  EXPECT_EQ(s.range_bins, 6);
+  EXPECT_EQ(s.Row(100)[3], 200);
+  EXPECT_EQ(s.Row(100)[2], 10);
+  EXPECT_DOUBLE_EQ(s.azimuth_rad[100], M_PI / 2.0);
+  // The last column at the stamp, the others evenly over the 200001 us since the sweep before.
+  EXPECT_EQ(s.azimuth_us[399], 10200001);
+  EXPECT_EQ(s.azimuth_us[0], 10200001 - std::llround(200001.0 * 399 / 400));
+  // The LiDAR's stamps plus the sync offset; radar forward = LiDAR y, radar left = -LiDAR x.
+  const RadarPoseTrack poses = ReadNavtechPoses(f);
+  EXPECT_EQ(poses.first_us(), 9750000);
+  const Eigen::Isometry3d p = poses.At(10250000, "t");
+  EXPECT_NEAR(p.translation().y(), 0.5, 1e-9);
+  EXPECT_TRUE((p.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-12));
+  EXPECT_TRUE((p.linear() * Eigen::Vector3d::UnitY()).isApprox(-Eigen::Vector3d::UnitX(), 1e-12));
+  // A PNG with another number of azimuth columns.
+  cv::Mat narrow(6, 399, CV_8UC1, cv::Scalar(10));
+  ASSERT_TRUE(cv::imwrite((dir / "Navtech_Polar" / "000002.png").string(), narrow));
+  EXPECT_EQ(ErrorOf([&] { ReadNavtechSweep(f, 1); }),
+            (dir / "Navtech_Polar" / "000002.png").string() + ": 399 columns, not RADIATE's 400 azimuths");
+}
+
+}  // namespace
+}  // namespace parmg
