@@ -14,15 +14,7 @@ vehicle:
 filter:
   max_range_m: 50.0                 # the view's half edge: nothing beyond it is drawn
 
-spinning_radar:
-  detector: k_strongest             # [Q] ca_cfar | os_cfar | k_strongest (docs/spinning-radar.md: measured on the Oxford sample)
-  guard_bins: 4
-  training_bins: 20
-  threshold: 90.0                   # [Q] k_strongest: the least power kept (counts); CFAR: counts over the noise estimate
-  os_rank: 0.75
-  k_strongest: 12
-  peaks_only: true
-  min_range_m: 2.0                  # the bright near-range band (~1.5 m on the Oxford scans)
+spinning_radar:                     # as config/nuscenes.yaml: k_strongest, 12 bins of at least 90 counts, 22.5 deg sectors
   sector_deg: 22.5                  # 16 virtual sensors: at 10 m/s a sector's azimuths lie within 8 cm of its pose
 
 sensor_model:

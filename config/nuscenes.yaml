@@ -27,6 +27,18 @@ layers:
   negative_stop_above_log_odds: 1.0  # [Q] free evidence past line of sight stops at a static cell at least this sure (0: off)
   negative_stop_margin_m: 0.5    # ... this short of it
 
+spinning_radar:                  # spinning radars' power images (Oxford format, RADIATE); docs/spinning-radar.md, config/navtech.yaml
+  detector: k_strongest          # ca_cfar | os_cfar | k_strongest, measured on the Oxford sample
+  guard_bins: 4                  # CFAR: bins either side of the cell under test left out of the noise
+  training_bins: 20              # CFAR: bins either side beyond the guard that estimate the noise
+  threshold: 90.0                # k_strongest: the least power kept, in the image's counts; CFAR: counts over the noise
+  os_rank: 0.75                  # OS-CFAR: the noise is this quantile of the training bins
+  k_strongest: 12                # bins kept per azimuth (CFEAR's k)
+  peaks_only: true               # the strongest bin of each run of adjacent detected bins
+  min_range_m: 2.0               # the bright near-range band (~1.5 m on the Oxford scans)
+  sector_deg: 22.5               # virtual sensors of this span, each at its own time and pose
+  range_step_m: 0.0              # metres per range bin (0: the format's own)
+
 split:
   method: velocity          # velocity: |v_comp| > v_dynamic_mps is dynamic; dyn_prop: by class [ISM 2]
   v_dynamic_mps: 1.0

@@ -75,7 +75,7 @@ endif()
 # Integration tests: the parmg command line, run as a user would.
 if(PARMG_BUILD_APPS)
   add_executable(parmg_cli_tests integration/cli_bench_test.cpp integration/cli_inspect_test.cpp integration/cli_map_test.cpp integration/cli_simulate_test.cpp integration/cli_plugins_test.cpp integration/cli_config_test.cpp
-                                 integration/cli_determinism_test.cpp integration/cli_rerun_test.cpp integration/cli_shard_test.cpp integration/cli_fog_test.cpp integration/cli_fuse_test.cpp integration/cli_study_test.cpp integration/cli_support.cpp)
+                                 integration/cli_determinism_test.cpp integration/cli_rerun_test.cpp integration/cli_shard_test.cpp integration/cli_fog_test.cpp integration/cli_fuse_test.cpp integration/cli_study_test.cpp integration/cli_spinning_test.cpp integration/cli_support.cpp)
   parmg_target_defaults(parmg_cli_tests)
   # parmg::core: which SIMD levels this build and CPU have (the determinism test runs each).
   target_link_libraries(parmg_cli_tests PRIVATE parmg_test_support parmg::core GTest::gtest_main nlohmann_json::nlohmann_json fmt::fmt)

@@ -234,3 +234,33 @@ TEST(RadiateFolder, ColumnsAreAzimuthsSpreadOverTheGapAndLidarPosesTurnIntoTheRa
 
 }  // namespace
 }  // namespace parmg
+
+namespace parmg {
+namespace {
+
+TEST(NavtechFixture, TheRealScansHoldWhatTheirReadmeSays) {
+  const NavtechFolder f = OpenNavtechFolder(std::filesystem::path(PARMG_FIXTURES_DIR) / "oxford_polar_mini");
+  ASSERT_EQ(f.files.size(), 3U);
+  EXPECT_DOUBLE_EQ(f.range_step_m, 0.0432);
+  for (std::size_t i = 0; i < f.files.size(); ++i) {
+    const NavtechSweep s = ReadNavtechSweep(f, i);
+    ASSERT_EQ(s.azimuth_rad.size(), 400U) << s.file;
+    EXPECT_EQ(s.range_bins, 3768);
+    // Counters 13, 27, ..., 5599: 14 counts (0.9°) apart.
+    for (std::size_t a = 0; a < 400; ++a) EXPECT_NEAR(s.azimuth_rad[a], (13.0 + 14.0 * a) / 5600.0 * 2.0 * M_PI, 1e-12);
+    EXPECT_EQ(s.azimuth_us.front(), std::stoll(s.file.stem().string()));
+    for (std::size_t a = 1; a < 400; ++a) EXPECT_GT(s.azimuth_us[a], s.azimuth_us[a - 1]);
+    const double sweep_s = static_cast<double>(s.azimuth_us.back() - s.azimuth_us.front()) * 1e-6;
+    EXPECT_GE(sweep_s, 0.247);
+    EXPECT_LE(sweep_s, 0.253);
+    EXPECT_LE(*std::max_element(s.power.begin(), s.power.end()), 136);  // values seen: 0-136
+  }
+  const RadarPoseTrack poses = ReadNavtechPoses(f);
+  // The first row leads back to the scan before the sample, 2.478813 m behind (x forward).
+  EXPECT_EQ(poses.first_us(), 1547131046100947);
+  EXPECT_NEAR(poses.At(1547131046353776, "t").translation().x(), 2.478813, 1e-9);
+  EXPECT_NEAR(poses.At(1547131046353776, "t").translation().y(), 0.013214, 1e-9);  // Oxford's y right: -(-0.013214)
+}
+
+}  // namespace
+}  // namespace parmg

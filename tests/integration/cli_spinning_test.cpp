@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// parmg map on a spinning-radar folder as it ships (three real Oxford scans), and a damaged one.
+#include <filesystem>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli_support.hpp"
+#include "files.hpp"
+#include "temp_dir.hpp"
+
+namespace parmg::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kOxford = fs::path(PARMG_FIXTURES_DIR) / "oxford_polar_mini";
+
+TEST(CliSpinning, AnOxfordFolderMapsEverySectorOfEverySweep) {
+  const TempDir out("spinning", TempDir::Create::kNo);
+  const CommandResult r =
+      RunParmg("map " + ShellQuote(kOxford.string()) + " --config navtech --out " + ShellQuote(out.path().string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path scene = out / "oxford_polar_mini";
+  const nlohmann::json s = nlohmann::json::parse(Slurp(scene / "summary.json"));
+  // 400 azimuths of 0.9° a sweep in 16 sectors of 22.5°: every sector has 25, three sweeps.
+  EXPECT_EQ(s["counts"]["scans"], 48);
+  EXPECT_EQ(s["counts"]["sensors"], 16);
+  EXPECT_GT(s["counts"]["points_in"].get<int>(), 0);
+  // k-strongest keeps at most 12 peaks an azimuth: 3 · 400 · 12.
+  EXPECT_LE(s["counts"]["points_in"].get<int>(), 3 * 400 * 12);
+  std::istringstream csv(Slurp(scene / "metrics.csv"));
+  std::string line;
+  int rows = 0;
+  std::getline(csv, line);
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 48);
+  EXPECT_TRUE(fs::is_regular_file(scene / "final.npy"));
+  EXPECT_TRUE(fs::is_regular_file(scene / "final.ot"));
+}
+
+TEST(CliSpinning, ADamagedScanFailsItsFolderNamingTheFileAndLeavesNothing) {
+  const TempDir tmp("spinning_bad");
+  const fs::path copy = tmp / "drive";
+  fs::copy(kOxford, copy, fs::copy_options::recursive);
+  const fs::path png = copy / "radar" / "1547131046606586.png";
+  fs::resize_file(png, fs::file_size(png) / 2);
+  const CommandResult r =
+      RunParmg("map " + ShellQuote(copy.string()) + " --config navtech --out " + ShellQuote((tmp / "out").string()));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find(png.string() + ": not a readable PNG (truncated or damaged)"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(tmp / "out" / "drive" / "final.npy"));
+}
+
+}  // namespace
+}  // namespace parmg::test
