@@ -146,8 +146,10 @@ Action RegisterMap(CLI::App& app) {
         jobs.emplace_back(name, [data, name] { return pipeline::FromNuScenes(*data, name); });
       }
     } else {
-      throw InputError(input.string() + ": neither a sequence directory (sequence.yaml), a spinning-radar folder "
-                       "(radar.timestamps or Navtech_Polar.txt) nor a nuScenes dataroot (" + opt->version + "/)");
+      throw InputError(input.string() +
+                       ": neither a sequence directory (sequence.yaml), a spinning-radar folder "
+                       "(radar.timestamps or Navtech_Polar.txt) nor a nuScenes dataroot (" +
+                       opt->version + "/)");
     }
     if (opt->reference == "lidar" && !dataset)
       throw InputError(input.string() + ": --reference lidar needs a nuScenes dataroot with LIDAR_TOP sweeps");

@@ -54,13 +54,15 @@ class OxfordFolder : public ::testing::Test {
   // 1 m per second: odometry rows 1 s apart, 1 m forward each.
   void SetUp() override {
     WriteOxfordPng(dir_ / "radar" / "1000000.png",
-                   {{1000000, 0, 255, -1}, {1010000, 1400, 255, 10}, {1020000, 2800, 0, -1}, {1030000, 4200, 255, -1}}, 30);
+                   {{1000000, 0, 255, -1}, {1010000, 1400, 255, 10}, {1020000, 2800, 0, -1}, {1030000, 4200, 255, -1}},
+                   30);
     WriteOxfordPng(dir_ / "radar" / "1040000.png",
-                   {{1040000, 0, 255, 4}, {1050000, 1400, 255, -1}, {1060000, 2800, 255, -1}, {1070000, 4200, 255, -1}}, 30);
+                   {{1040000, 0, 255, 4}, {1050000, 1400, 255, -1}, {1060000, 2800, 255, -1}, {1070000, 4200, 255, -1}},
+                   30);
     Write(dir_ / "radar.timestamps", "1000000 1\n1040000 1\n");
     Write(dir_ / "gt" / "radar_odometry.csv", std::string(kOdometryHeader) +
-                                                   "0,0,1.0,0.0,0,0,0,0.0,1000000,0\n"
-                                                   "0,0,1.0,0.0,0,0,0,0.0,2000000,1000000\n");
+                                                  "0,0,1.0,0.0,0,0,0,0.0,1000000,0\n"
+                                                  "0,0,1.0,0.0,0,0,0,0.0,2000000,1000000\n");
   }
   test::TempDir dir_{"navtech_oxford"};
 };
@@ -87,8 +89,8 @@ TEST_F(OxfordFolder, OdometryChainsInTheRadarsAxes) {
   // Row 2 of a second file: 1 m forward, 1 m to the right (Oxford's +y), turned 0.1 rad clockwise
   // (Oxford's +yaw): in x forward, y left, anticlockwise yaw: (2, -1), yaw -0.1.
   Write(dir_ / "gt" / "radar_odometry.csv", std::string(kOdometryHeader) +
-                                                 "0,0,1.0,0.0,0,0,0,0.0,2000000,1000000\n"
-                                                 "0,0,1.0,1.0,0,0,0,0.1,3000000,2000000\n");
+                                                "0,0,1.0,0.0,0,0,0,0.0,2000000,1000000\n"
+                                                "0,0,1.0,1.0,0,0,0,0.1,3000000,2000000\n");
   const RadarPoseTrack poses = ReadNavtechPoses(OpenNavtechFolder(dir_.path(), 0.5));
   EXPECT_TRUE(poses.At(1000000, "t").isApprox(Eigen::Isometry3d::Identity(), 1e-12));
   EXPECT_NEAR(poses.At(1500000, "t").translation().x(), 0.5, 1e-9);
@@ -118,7 +120,8 @@ TEST_F(OxfordFolder, EachDetectionStandsWhereItsAzimuthsPoseSaysAndViewsAtTheSwe
               -0.75 * M_PI, 1e-12);
   std::vector<Eigen::Vector3d> world;
   for (const pipeline::Cycle& cycle : in.cycles) {
-    const auto mount = std::find_if(in.mounts.begin(), in.mounts.end(), [&](const SensorMount& m) { return m.name == cycle.sensor; });
+    const auto mount =
+        std::find_if(in.mounts.begin(), in.mounts.end(), [&](const SensorMount& m) { return m.name == cycle.sensor; });
     ASSERT_NE(mount, in.mounts.end());
     ASSERT_TRUE(cycle.view_world_from_ego.has_value());
     for (const RadarDetection& d : cycle.detections)
@@ -160,7 +163,7 @@ TEST_F(OxfordFolder, BadInputIsNamed) {
   // A first azimuth out of step with radar.timestamps.
   WriteOxfordPng(png, {{1040001, 0}, {1050000, 1400}}, 30);
   EXPECT_EQ(ErrorOf([&] { read_second(0.5); }), png_name + ": first azimuth stamped 1040001, out of step with " +
-                                                     (dir_ / "radar.timestamps").string() + " (1040000)");
+                                                    (dir_ / "radar.timestamps").string() + " (1040000)");
   // A truncated PNG.
   WriteOxfordPng(png, {{1040000, 0}, {1050000, 1400}}, 30);
   const auto size = fs::file_size(png);
@@ -168,9 +171,9 @@ TEST_F(OxfordFolder, BadInputIsNamed) {
   EXPECT_EQ(ErrorOf([&] { read_second(0.5); }), png_name + ": not a readable PNG (truncated or damaged)");
   // A stamps file that lists an image that is not there, or stamps that do not increase.
   Write(dir_ / "radar.timestamps", "1000000 1\n1040000 1\n1080000 1\n");
-  EXPECT_EQ(ErrorOf([&] { OpenNavtechFolder(dir_.path(), 0.5); }),
-            (dir_ / "radar.timestamps").string() + ":3: lists " + (dir_ / "radar" / "1080000.png").string() +
-                ", which is not there");
+  EXPECT_EQ(ErrorOf([&] { OpenNavtechFolder(dir_.path(), 0.5); }), (dir_ / "radar.timestamps").string() + ":3: lists " +
+                                                                       (dir_ / "radar" / "1080000.png").string() +
+                                                                       ", which is not there");
   Write(dir_ / "radar.timestamps", "1040000 1\n1000000 1\n");
   EXPECT_EQ(ErrorOf([&] { OpenNavtechFolder(dir_.path(), 0.5); }),
             (dir_ / "radar.timestamps").string() + ":2: stamp 1000000 does not increase (previous 1040000)");

@@ -13,8 +13,8 @@
 #include <mrpt/poses/CPose3D.h>
 #include <mrpt/poses/CPose3DInterpolator.h>
 #include <mrpt/poses/CPose3DQuat.h>
-#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "parmg/core/error.hpp"
 
@@ -23,15 +23,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kOxfordMetaColumns = 11;        // 8 bytes stamp, 2 counter, 1 valid flag
-constexpr int kOxfordWidth = 3779;            // Oxford Radar RobotCar: 11 + 3768 range bins
+constexpr int kOxfordMetaColumns = 11;         // 8 bytes stamp, 2 counter, 1 valid flag
+constexpr int kOxfordWidth = 3779;             // Oxford Radar RobotCar: 11 + 3768 range bins
 constexpr double kOxfordRangeStep_m = 0.0432;  // shared/data/oxford_radar_polar/README.md: the fit of 0.0430-0.0434
-constexpr double kCountsPerTurn = 5600.0;     // the Navtech's azimuth encoder
+constexpr double kCountsPerTurn = 5600.0;      // the Navtech's azimuth encoder
 constexpr int kRadiateAzimuths = 400;
 constexpr double kRadiateRangeStep_m = 0.173611;  // the SDK's config.yaml range_res
 
 mrpt::Clock::time_point TimeOf(std::int64_t stamp_us) {
-  return mrpt::Clock::time_point(std::chrono::duration_cast<mrpt::Clock::duration>(std::chrono::microseconds(stamp_us)));
+  return mrpt::Clock::time_point(
+      std::chrono::duration_cast<mrpt::Clock::duration>(std::chrono::microseconds(stamp_us)));
 }
 
 bool IsFile(const fs::path& p) {
@@ -75,7 +76,8 @@ void ListOxford(NavtechFolder& f) {
     const std::string where = f.stamps_file.string() + ":" + std::to_string(n);
     if (!ParseInt64(stamp, t)) throw InputError(where + ": '" + stamp + "' is not a stamp in microseconds");
     if (!f.stamps_us.empty() && t <= f.stamps_us.back())
-      throw InputError(where + ": stamp " + stamp + " does not increase (previous " + std::to_string(f.stamps_us.back()) + ")");
+      throw InputError(where + ": stamp " + stamp + " does not increase (previous " +
+                       std::to_string(f.stamps_us.back()) + ")");
     const fs::path png = f.dir / "radar" / (stamp + ".png");
     if (!IsFile(png)) throw InputError(where + ": lists " + png.string() + ", which is not there");
     f.stamps_us.push_back(t);
@@ -114,7 +116,8 @@ void ListRadiate(NavtechFolder& f) {
   if (IsFile(config)) {
     try {
       const YAML::Node root = YAML::LoadFile(config.string());
-      if (root["radar_calib"] && root["radar_calib"]["range_res"]) range_res = root["radar_calib"]["range_res"].as<double>();
+      if (root["radar_calib"] && root["radar_calib"]["range_res"])
+        range_res = root["radar_calib"]["range_res"].as<double>();
       if (root["range_res"]) range_res = root["range_res"].as<double>();
       if (root["sync"] && root["sync"]["lidar"]) f.pose_time_offset_s = root["sync"]["lidar"].as<double>();
     } catch (const YAML::Exception& e) {
@@ -276,13 +279,17 @@ void ReadOxfordOdometry(const fs::path& file, RadarPoseTrack& track) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const std::vector<std::string> f = SplitCsv(line);
     const std::string where = file.string() + ":" + std::to_string(n);
-    if (f.size() < header.size()) throw InputError(where + ": " + std::to_string(f.size()) + " fields, the header has " + std::to_string(header.size()));
+    if (f.size() < header.size())
+      throw InputError(where + ": " + std::to_string(f.size()) + " fields, the header has " +
+                       std::to_string(header.size()));
     std::int64_t src = 0, dst = 0;
-    if (!ParseInt64(f[csrc], src) || !ParseInt64(f[cdst], dst)) throw InputError(where + ": a radar timestamp is not a whole number");
+    if (!ParseInt64(f[csrc], src) || !ParseInt64(f[cdst], dst))
+      throw InputError(where + ": a radar timestamp is not a whole number");
     if (previous < 0) {
       track.Add(dst, pose);
     } else if (dst != previous) {
-      throw InputError(where + ": destination " + f[cdst] + " is not the previous row's source " + std::to_string(previous));
+      throw InputError(where + ": destination " + f[cdst] + " is not the previous row's source " +
+                       std::to_string(previous));
     }
     const double x = NumberAt(f[cx], where), y = NumberAt(f[cy], where), yaw = NumberAt(f[cyaw], where);
     Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
@@ -311,7 +318,8 @@ void ReadLidarPoses(const fs::path& file, double offset_s, RadarPoseTrack& track
     double m[12];
     const std::string where = file.string() + ":" + std::to_string(n);
     std::int64_t t = 0;
-    if (!(words >> frame >> time) || !SecondsToMicros(time, t)) throw InputError(where + ": expected 'frame time' and 12 numbers");
+    if (!(words >> frame >> time) || !SecondsToMicros(time, t))
+      throw InputError(where + ": expected 'frame time' and 12 numbers");
     for (double& v : m) {
       std::string w;
       if (!(words >> w)) throw InputError(where + ": expected 12 numbers of the pose after the time");
@@ -383,8 +391,7 @@ void RadarPoseTrack::Add(std::int64_t t_us, const Eigen::Isometry3d& world_from_
   const Eigen::Quaterniond q(world_from_radar.linear());
   const Eigen::Vector3d p = world_from_radar.translation();
   const mrpt::math::CQuaternionDouble mq(q.w(), q.x(), q.y(), q.z());
-  impl_->path.insert(TimeOf(t_us),
-                     mrpt::poses::CPose3D(mrpt::poses::CPose3DQuat(p.x(), p.y(), p.z(), mq)).asTPose());
+  impl_->path.insert(TimeOf(t_us), mrpt::poses::CPose3D(mrpt::poses::CPose3DQuat(p.x(), p.y(), p.z(), mq)).asTPose());
   if (count_ == 0 || t_us < first_) first_ = t_us;
   if (count_ == 0 || t_us > last_) last_ = t_us;
   ++count_;
@@ -400,7 +407,8 @@ Eigen::Isometry3d RadarPoseTrack::At(std::int64_t t_us, const std::string& what)
   impl_->path.interpolate(TimeOf(t_us), pose, valid);
   if (!valid) throw InputError(file.string() + ": cannot interpolate a pose at " + std::to_string(t_us) + " us");
   const Eigen::Isometry3d out = FromCPose(pose);
-  if (!out.matrix().allFinite()) throw InputError(file.string() + ": the pose at " + std::to_string(t_us) + " us is not finite");
+  if (!out.matrix().allFinite())
+    throw InputError(file.string() + ": the pose at " + std::to_string(t_us) + " us is not finite");
   return out;
 }
 
@@ -413,8 +421,9 @@ std::optional<NavtechLayout> NavtechLayoutOf(const fs::path& dir) {
 NavtechFolder OpenNavtechFolder(const fs::path& dir, double range_step_m) {
   const std::optional<NavtechLayout> layout = NavtechLayoutOf(dir);
   if (!layout) {
-    throw InputError(dir.string() + ": not a spinning-radar folder (radar.timestamps and radar/, or Navtech_Polar.txt and "
-                                    "Navtech_Polar/)");
+    throw InputError(dir.string() +
+                     ": not a spinning-radar folder (radar.timestamps and radar/, or Navtech_Polar.txt and "
+                     "Navtech_Polar/)");
   }
   NavtechFolder f;
   f.layout = *layout;
@@ -433,8 +442,7 @@ NavtechFolder OpenNavtechFolder(const fs::path& dir, double range_step_m) {
                                                           : dir / "derived" / "kiss_icp_lidar_poses.txt";
   f.pose_file = IsFile(dir / "ego_poses.csv") ? dir / "ego_poses.csv" : own;
   if (!IsFile(f.pose_file)) {
-    throw InputError(dir.string() + ": no pose source (" + own.lexically_relative(dir).string() +
-                     " or ego_poses.csv)");
+    throw InputError(dir.string() + ": no pose source (" + own.lexically_relative(dir).string() + " or ego_poses.csv)");
   }
   return f;
 }

@@ -133,8 +133,8 @@ SceneInput FromNavtech(const fs::path& dir, const SpinningRadarConfig& spinning,
     const Eigen::Isometry3d view = poses.At(sweep.stamp_us, what);
     // Step 1: each azimuth's detections, placed in the world by the pose at its own time.
     const auto first_bin = static_cast<std::int32_t>(std::ceil(spinning.min_range_m / folder.range_step_m));
-    const auto last_bin = static_cast<std::int32_t>(
-        std::min<double>(sweep.range_bins, std::floor(gate_m / folder.range_step_m) + 1.0));
+    const auto last_bin =
+        static_cast<std::int32_t>(std::min<double>(sweep.range_bins, std::floor(gate_m / folder.range_step_m) + 1.0));
     std::vector<std::vector<std::size_t>> by_sector(sectors);
     for (std::size_t a = 0; a < sweep.azimuth_rad.size(); ++a) {
       by_sector[std::min(sectors - 1, static_cast<std::size_t>(sweep.azimuth_rad[a] / w))].push_back(a);
@@ -157,7 +157,8 @@ SceneInput FromNavtech(const fs::path& dir, const SpinningRadarConfig& spinning,
         const double bearing = sweep.azimuth_rad[a];  // clockwise: y = -r sin
         for (const PolarPeak& p : peaks) {
           const double r = p.bin * folder.range_step_m;
-          const Eigen::Vector3d at = sector_from_radar * Eigen::Vector3d(r * std::cos(bearing), -r * std::sin(bearing), 0.0);
+          const Eigen::Vector3d at =
+              sector_from_radar * Eigen::Vector3d(r * std::cos(bearing), -r * std::sin(bearing), 0.0);
           RadarDetection d;
           d.x_m = static_cast<float>(at.x()), d.y_m = static_cast<float>(at.y());
           d.rcs_dbsm = PseudoRcs(p.power);

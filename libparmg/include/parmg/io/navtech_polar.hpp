@@ -23,20 +23,22 @@ enum class NavtechLayout {
 /// One sweep: a row of power per azimuth, when and where it points.
 struct NavtechSweep {
   std::filesystem::path file;
-  std::int64_t stamp_us = 0;                ///< the sweep's stamp (Oxford: its first azimuth's; RADIATE: its line's)
-  std::vector<std::int64_t> azimuth_us;     ///< when each azimuth was swept
-  std::vector<double> azimuth_rad;          ///< clockwise from forward seen from above, in [0, 2π)
-  std::int32_t range_bins = 0;              ///< power values per azimuth
-  std::vector<std::uint8_t> power;          ///< azimuths × range_bins
-  [[nodiscard]] const std::uint8_t* Row(std::size_t a) const { return power.data() + a * static_cast<std::size_t>(range_bins); }
+  std::int64_t stamp_us = 0;             ///< the sweep's stamp (Oxford: its first azimuth's; RADIATE: its line's)
+  std::vector<std::int64_t> azimuth_us;  ///< when each azimuth was swept
+  std::vector<double> azimuth_rad;       ///< clockwise from forward seen from above, in [0, 2π)
+  std::int32_t range_bins = 0;           ///< power values per azimuth
+  std::vector<std::uint8_t> power;       ///< azimuths × range_bins
+  [[nodiscard]] const std::uint8_t* Row(std::size_t a) const {
+    return power.data() + a * static_cast<std::size_t>(range_bins);
+  }
 };
 
 /// A spinning-radar folder: its sweeps in time order and what places them.
 struct NavtechFolder {
   NavtechLayout layout = NavtechLayout::kOxford;
   std::filesystem::path dir;
-  std::string name;             ///< the folder's name
-  double range_step_m = 0.0;    ///< metres per range bin; bin k lies k·step out
+  std::string name;               ///< the folder's name
+  double range_step_m = 0.0;      ///< metres per range bin; bin k lies k·step out
   bool range_step_given = false;  ///< by the config: then an Oxford-layout PNG of any width is read (Boreas, MulRan)
   std::vector<std::filesystem::path> files;
   std::vector<std::int64_t> stamps_us;
