@@ -73,6 +73,7 @@ target_link_libraries(parmg_mapping PUBLIC parmg_core parmg_model)
 
 add_library(parmg_io
   src/io/config_file.cpp
+  src/io/csv_poses.cpp
   src/io/config_keys.cpp
   src/io/ground_truth.cpp
   src/io/lidar_reference.cpp

@@ -10,12 +10,10 @@
 #include <map>
 #include <sstream>
 
-#include <mrpt/poses/CPose3D.h>
-#include <mrpt/poses/CPose3DInterpolator.h>
-#include <mrpt/poses/CPose3DQuat.h>
 #include <yaml-cpp/yaml.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "csv_poses.hpp"
 #include "parmg/core/error.hpp"
 
 namespace parmg {
@@ -29,11 +27,6 @@ constexpr double kOxfordRangeStep_m = 0.0432;  // shared/data/oxford_radar_polar
 constexpr double kCountsPerTurn = 5600.0;      // the Navtech's azimuth encoder
 constexpr int kRadiateAzimuths = 400;
 constexpr double kRadiateRangeStep_m = 0.173611;  // the SDK's config.yaml range_res
-
-mrpt::Clock::time_point TimeOf(std::int64_t stamp_us) {
-  return mrpt::Clock::time_point(
-      std::chrono::duration_cast<mrpt::Clock::duration>(std::chrono::microseconds(stamp_us)));
-}
 
 bool IsFile(const fs::path& p) {
   std::error_code ec;
@@ -229,26 +222,6 @@ NavtechSweep ReadRadiate(const NavtechFolder& f, std::size_t index) {
   return s;
 }
 
-Eigen::Isometry3d FromCPose(const mrpt::poses::CPose3D& pose) {
-  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  const auto r = pose.getRotationMatrix();
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) out.linear()(a, b) = r(a, b);
-  out.translation() = Eigen::Vector3d(pose.x(), pose.y(), pose.z());
-  return out;
-}
-
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string field;
-  while (std::getline(ss, field, ',')) {
-    const auto b = field.find_first_not_of(" \t\r"), e = field.find_last_not_of(" \t\r");
-    out.push_back(b == std::string::npos ? "" : field.substr(b, e - b + 1));
-  }
-  return out;
-}
-
 double NumberAt(const std::string& text, const std::string& where) {
   try {
     std::size_t used = 0;
@@ -262,41 +235,28 @@ double NumberAt(const std::string& text, const std::string& where) {
 // Oxford's chained radar odometry: row r takes scan src_r into the frame of dst_r = src_{r-1};
 // x forward, y right, yaw clockwise, turned to y left and yaw anticlockwise.
 void ReadOxfordOdometry(const fs::path& file, RadarPoseTrack& track) {
-  std::ifstream in(file);
-  std::string line;
-  if (!std::getline(in, line)) throw InputError(file.string() + ": empty");
-  const std::vector<std::string> header = SplitCsv(line);
-  auto column = [&](const std::string& name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) throw InputError(file.string() + ": header lacks the column '" + name + "'");
-    return static_cast<std::size_t>(it - header.begin());
-  };
-  const std::size_t cx = column("x"), cy = column("y"), cyaw = column("yaw"), csrc = column("source_radar_timestamp"),
-                    cdst = column("destination_radar_timestamp");
+  const io_detail::Csv csv = io_detail::ReadCsv(file);
+  const std::size_t cx = csv.Column("x"), cy = csv.Column("y"), cyaw = csv.Column("yaw"),
+                    csrc = csv.Column("source_radar_timestamp"), cdst = csv.Column("destination_radar_timestamp");
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   std::int64_t previous = -1;
-  for (std::size_t n = 2; std::getline(in, line); ++n) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::vector<std::string> f = SplitCsv(line);
-    const std::string where = file.string() + ":" + std::to_string(n);
-    if (f.size() < header.size())
-      throw InputError(where + ": " + std::to_string(f.size()) + " fields, the header has " +
-                       std::to_string(header.size()));
-    std::int64_t src = 0, dst = 0;
-    if (!ParseInt64(f[csrc], src) || !ParseInt64(f[cdst], dst))
-      throw InputError(where + ": a radar timestamp is not a whole number");
+  for (const auto& [line, f] : csv.rows) {
+    const std::string where = file.string() + ":" + std::to_string(line);
+    const std::int64_t src = io_detail::Stamp(csv, line, csrc, f[csrc]),
+                       dst = io_detail::Stamp(csv, line, cdst, f[cdst]);
     if (previous < 0) {
       track.Add(dst, pose);
     } else if (dst != previous) {
       throw InputError(where + ": destination " + f[cdst] + " is not the previous row's source " +
                        std::to_string(previous));
     }
-    const double x = NumberAt(f[cx], where), y = NumberAt(f[cy], where), yaw = NumberAt(f[cyaw], where);
+    if (src <= dst) throw InputError(where + ": source " + f[csrc] + " is not later than destination " + f[cdst]);
+    const double x = io_detail::Number(csv, line, cx, f[cx]), y = io_detail::Number(csv, line, cy, f[cy]),
+                 yaw = io_detail::Number(csv, line, cyaw, f[cyaw]);
     Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
     step.translation() = Eigen::Vector3d(x, -y, 0.0);
     step.linear() = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     pose = pose * step;
-    if (src <= dst) throw InputError(where + ": source " + f[csrc] + " is not later than destination " + f[cdst]);
     track.Add(src, pose);
     previous = src;
   }
@@ -339,77 +299,37 @@ void ReadLidarPoses(const fs::path& file, double offset_s, RadarPoseTrack& track
   }
 }
 
-// A plain ego_poses.csv: timestamp_us, x, y, z, qw, qx, qy, qz.
-void ReadEgoPosesCsv(const fs::path& file, RadarPoseTrack& track) {
-  std::ifstream in(file);
-  std::string line;
-  if (!std::getline(in, line)) throw InputError(file.string() + ": empty");
-  const std::vector<std::string> header = SplitCsv(line);
-  std::size_t col[8];
-  const char* names[8] = {"timestamp_us", "x", "y", "z", "qw", "qx", "qy", "qz"};
-  for (int k = 0; k < 8; ++k) {
-    const auto it = std::find(header.begin(), header.end(), names[k]);
-    if (it == header.end()) throw InputError(file.string() + ": header lacks the column '" + names[k] + "'");
-    col[k] = static_cast<std::size_t>(it - header.begin());
-  }
-  std::int64_t last = 0;
-  bool any = false;
-  for (std::size_t n = 2; std::getline(in, line); ++n) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::vector<std::string> f = SplitCsv(line);
-    const std::string where = file.string() + ":" + std::to_string(n);
-    if (f.size() < header.size()) throw InputError(where + ": fewer fields than the header");
-    std::int64_t t = 0;
-    if (!ParseInt64(f[col[0]], t)) throw InputError(where + ": timestamp_us '" + f[col[0]] + "' is not a whole number");
-    if (any && t <= last) throw InputError(where + ": timestamp " + f[col[0]] + " does not increase");
-    double v[7];
-    for (int k = 0; k < 7; ++k) v[k] = NumberAt(f[col[k + 1]], where);
-    const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
-    if (!(std::abs(q.norm() - 1.0) < 1e-3)) throw InputError(where + ": rotation is not a unit quaternion");
-    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-    pose.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-    pose.linear() = q.normalized().toRotationMatrix();
-    track.Add(t, pose);
-    last = t, any = true;
-  }
-}
-
 }  // namespace
 
 struct RadarPoseTrack::Impl {
-  mrpt::poses::CPose3DInterpolator path;
+  io_detail::EgoPoses poses;
 };
 
-RadarPoseTrack::RadarPoseTrack() : impl_(std::make_unique<Impl>()) {
-  impl_->path.setInterpolationMethod(mrpt::poses::imLinearSlerp);
-}
+RadarPoseTrack::RadarPoseTrack() : impl_(std::make_unique<Impl>()) {}
 RadarPoseTrack::~RadarPoseTrack() = default;
 RadarPoseTrack::RadarPoseTrack(RadarPoseTrack&&) noexcept = default;
 RadarPoseTrack& RadarPoseTrack::operator=(RadarPoseTrack&&) noexcept = default;
 
 void RadarPoseTrack::Add(std::int64_t t_us, const Eigen::Isometry3d& world_from_radar) {
-  const Eigen::Quaterniond q(world_from_radar.linear());
-  const Eigen::Vector3d p = world_from_radar.translation();
-  const mrpt::math::CQuaternionDouble mq(q.w(), q.x(), q.y(), q.z());
-  impl_->path.insert(TimeOf(t_us), mrpt::poses::CPose3D(mrpt::poses::CPose3DQuat(p.x(), p.y(), p.z(), mq)).asTPose());
-  if (count_ == 0 || t_us < first_) first_ = t_us;
-  if (count_ == 0 || t_us > last_) last_ = t_us;
-  ++count_;
+  impl_->poses.Add(t_us, world_from_radar);
+}
+
+bool RadarPoseTrack::Covers(std::int64_t t_us) const {
+  return impl_->poses.count > 0 && t_us >= impl_->poses.first && t_us <= impl_->poses.last;
+}
+std::int64_t RadarPoseTrack::first_us() const {
+  return impl_->poses.first;
+}
+std::int64_t RadarPoseTrack::last_us() const {
+  return impl_->poses.last;
 }
 
 Eigen::Isometry3d RadarPoseTrack::At(std::int64_t t_us, const std::string& what) const {
   if (!Covers(t_us)) {
     throw InputError(what + ": swept at " + std::to_string(t_us) + " us, outside the poses of " + file.string() + " (" +
-                     std::to_string(first_) + " to " + std::to_string(last_) + " us)");
+                     std::to_string(first_us()) + " to " + std::to_string(last_us()) + " us)");
   }
-  mrpt::poses::CPose3D pose;
-  bool valid = false;
-  impl_->path.interpolate(TimeOf(t_us), pose, valid);
-  if (!valid) throw InputError(file.string() + ": cannot interpolate a pose at " + std::to_string(t_us) + " us");
-  const Eigen::Isometry3d out = FromCPose(pose);
-  if (!out.matrix().allFinite())
-    throw InputError(file.string() + ": the pose at " + std::to_string(t_us) + " us is not finite");
-  return out;
+  return impl_->poses.At(t_us);
 }
 
 std::optional<NavtechLayout> NavtechLayoutOf(const fs::path& dir) {
@@ -454,8 +374,9 @@ NavtechSweep ReadNavtechSweep(const NavtechFolder& folder, std::size_t index) {
 RadarPoseTrack ReadNavtechPoses(const NavtechFolder& folder) {
   RadarPoseTrack track;
   track.file = folder.pose_file;
+  track.impl_->poses.file = folder.pose_file;
   if (folder.pose_file.filename() == "ego_poses.csv") {
-    ReadEgoPosesCsv(folder.pose_file, track);
+    track.impl_->poses = io_detail::ReadEgoPoses(folder.pose_file);
   } else if (folder.layout == NavtechLayout::kOxford) {
     ReadOxfordOdometry(folder.pose_file, track);
   } else {

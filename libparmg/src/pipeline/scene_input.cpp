@@ -101,6 +101,68 @@ SceneInput FromSequence(const fs::path& dir) {
   return in;
 }
 
+namespace {
+
+// The virtual sensors: sector k spans [k·w, (k + 1)·w) clockwise from forward, the last one what
+// is left of the turn; each looks along its middle (anticlockwise yaw: minus the bearing).
+std::vector<SensorMount> SectorMounts(double sector_rad) {
+  const auto sectors = static_cast<std::size_t>(std::ceil(2.0 * M_PI / sector_rad - 1e-9));
+  std::vector<SensorMount> mounts;
+  for (std::size_t k = 0; k < sectors; ++k) {
+    const double lo = static_cast<double>(k) * sector_rad, hi = std::min(2.0 * M_PI, lo + sector_rad);
+    SensorMount m;
+    m.name = fmt::format("navtech_s{:02d}", k);
+    m.ego_from_sensor = Eigen::Isometry3d(Eigen::AngleAxisd(-(lo + hi) / 2.0, Eigen::Vector3d::UnitZ()));
+    mounts.push_back(m);
+  }
+  return mounts;
+}
+
+// What a sweep's detection needs besides the sweep: the folder's bins, the poses, the detector.
+struct SweepContext {
+  const NavtechFolder& folder;
+  const RadarPoseTrack& poses;
+  const SpinningRadarConfig& spinning;
+  std::int32_t first_bin, last_bin;  // within the near band and the range gate
+  std::vector<PolarPeak>& peaks;     // scratch
+};
+
+// One sector's cycle: at its azimuths' mean time and pose, each azimuth's detections placed in the
+// world by the pose at its own time, then in the sector's frame.
+Cycle SectorCycle(const NavtechSweep& sweep, const std::vector<std::size_t>& azimuths, const SensorMount& mount,
+                  const Eigen::Isometry3d& view, SweepContext& x) {
+  const std::string what = sweep.file.string();
+  double mean_us = 0.0;
+  for (const std::size_t a : azimuths) mean_us += static_cast<double>(sweep.azimuth_us[a] - sweep.stamp_us);
+  Cycle c;
+  c.sensor = mount.name;
+  c.stamp_us = sweep.stamp_us + std::llround(mean_us / static_cast<double>(azimuths.size()));
+  c.world_from_ego = x.poses.At(c.stamp_us, what);
+  c.view_world_from_ego = view;
+  const Eigen::Isometry3d sector_from_world = (c.world_from_ego * mount.ego_from_sensor).inverse();
+  for (const std::size_t a : azimuths) {
+    DetectAlongRange(sweep.Row(a), sweep.range_bins, x.first_bin, std::min(x.last_bin, sweep.range_bins),
+                     x.spinning.detect, x.peaks);
+    if (x.peaks.empty()) continue;
+    const Eigen::Isometry3d sector_from_radar = sector_from_world * x.poses.At(sweep.azimuth_us[a], what);
+    const double bearing = sweep.azimuth_rad[a];  // clockwise: y = -r sin
+    for (const PolarPeak& p : x.peaks) {
+      const double r = p.bin * x.folder.range_step_m;
+      const Eigen::Vector3d at =
+          sector_from_radar * Eigen::Vector3d(r * std::cos(bearing), -r * std::sin(bearing), 0.0);
+      RadarDetection d;
+      d.x_m = static_cast<float>(at.x()), d.y_m = static_cast<float>(at.y());
+      d.rcs_dbsm = PseudoRcs(p.power);
+      d.dyn_prop = 1;  // no Doppler: everything is taken as stationary
+      d.ambig_state = 3;
+      c.detections.push_back(d);
+    }
+  }
+  return c;
+}
+
+}  // namespace
+
 SceneInput FromNavtech(const fs::path& dir, const SpinningRadarConfig& spinning, double max_range_m) {
   const NavtechFolder folder = OpenNavtechFolder(dir, spinning.range_step_m);
   const RadarPoseTrack poses = ReadNavtechPoses(folder);
@@ -112,62 +174,27 @@ SceneInput FromNavtech(const fs::path& dir, const SpinningRadarConfig& spinning,
   in.sources = folder.files;
   in.sources.push_back(folder.stamps_file);
   in.sources.push_back(folder.pose_file);
-  // The virtual sensors: sector k spans [k·w, (k + 1)·w) clockwise from forward, the last one
-  // what is left of the turn; each looks along its middle (anticlockwise yaw: minus the bearing).
-  const double w = spinning.sector_deg * M_PI / 180.0;
-  const auto sectors = static_cast<std::size_t>(std::ceil(2.0 * M_PI / w - 1e-9));
-  std::vector<Eigen::Isometry3d> ego_from_sector;
-  for (std::size_t k = 0; k < sectors; ++k) {
-    const double lo = static_cast<double>(k) * w, hi = std::min(2.0 * M_PI, lo + w);
-    SensorMount m;
-    m.name = fmt::format("navtech_s{:02d}", k);
-    m.ego_from_sensor = Eigen::Isometry3d(Eigen::AngleAxisd(-(lo + hi) / 2.0, Eigen::Vector3d::UnitZ()));
-    ego_from_sector.push_back(m.ego_from_sensor);
-    in.mounts.push_back(m);
-  }
-  const double gate_m = std::min(max_range_m, 1e6);
+  const double sector_rad = spinning.sector_deg * M_PI / 180.0;
+  in.mounts = SectorMounts(sector_rad);
   std::vector<PolarPeak> peaks;
+  const double gate_m = std::min(max_range_m, 1e6);
+  SweepContext x{folder,
+                 poses,
+                 spinning,
+                 static_cast<std::int32_t>(std::ceil(spinning.min_range_m / folder.range_step_m)),
+                 static_cast<std::int32_t>(std::min(1e9, std::floor(gate_m / folder.range_step_m) + 1.0)),
+                 peaks};
   for (std::size_t i = 0; i < folder.files.size(); ++i) {
+    // Step 1: the sweep, and its azimuths by sector.
     const NavtechSweep sweep = ReadNavtechSweep(folder, i);
-    const std::string what = sweep.file.string();
-    const Eigen::Isometry3d view = poses.At(sweep.stamp_us, what);
-    // Step 1: each azimuth's detections, placed in the world by the pose at its own time.
-    const auto first_bin = static_cast<std::int32_t>(std::ceil(spinning.min_range_m / folder.range_step_m));
-    const auto last_bin =
-        static_cast<std::int32_t>(std::min<double>(sweep.range_bins, std::floor(gate_m / folder.range_step_m) + 1.0));
-    std::vector<std::vector<std::size_t>> by_sector(sectors);
-    for (std::size_t a = 0; a < sweep.azimuth_rad.size(); ++a) {
-      by_sector[std::min(sectors - 1, static_cast<std::size_t>(sweep.azimuth_rad[a] / w))].push_back(a);
-    }
-    // Step 2: a cycle per sector with azimuths, at their mean time.
-    for (std::size_t k = 0; k < sectors; ++k) {
-      if (by_sector[k].empty()) continue;
-      double mean_us = 0.0;
-      for (const std::size_t a : by_sector[k]) mean_us += static_cast<double>(sweep.azimuth_us[a] - sweep.stamp_us);
-      Cycle c;
-      c.sensor = in.mounts[k].name;
-      c.stamp_us = sweep.stamp_us + std::llround(mean_us / static_cast<double>(by_sector[k].size()));
-      c.world_from_ego = poses.At(c.stamp_us, what);
-      c.view_world_from_ego = view;
-      const Eigen::Isometry3d sector_from_world = (c.world_from_ego * ego_from_sector[k]).inverse();
-      for (const std::size_t a : by_sector[k]) {
-        DetectAlongRange(sweep.Row(a), sweep.range_bins, first_bin, last_bin, spinning.detect, peaks);
-        if (peaks.empty()) continue;
-        const Eigen::Isometry3d sector_from_radar = sector_from_world * poses.At(sweep.azimuth_us[a], what);
-        const double bearing = sweep.azimuth_rad[a];  // clockwise: y = -r sin
-        for (const PolarPeak& p : peaks) {
-          const double r = p.bin * folder.range_step_m;
-          const Eigen::Vector3d at =
-              sector_from_radar * Eigen::Vector3d(r * std::cos(bearing), -r * std::sin(bearing), 0.0);
-          RadarDetection d;
-          d.x_m = static_cast<float>(at.x()), d.y_m = static_cast<float>(at.y());
-          d.rcs_dbsm = PseudoRcs(p.power);
-          d.dyn_prop = 1;  // no Doppler: everything is taken as stationary
-          d.ambig_state = 3;
-          c.detections.push_back(d);
-        }
-      }
-      in.cycles.push_back(std::move(c));
+    const Eigen::Isometry3d view = poses.At(sweep.stamp_us, sweep.file.string());
+    std::vector<std::vector<std::size_t>> by_sector(in.mounts.size());
+    for (std::size_t a = 0; a < sweep.azimuth_rad.size(); ++a)
+      by_sector[std::min(by_sector.size() - 1, static_cast<std::size_t>(sweep.azimuth_rad[a] / sector_rad))].push_back(
+          a);
+    // Step 2: a cycle per sector that has azimuths.
+    for (std::size_t k = 0; k < by_sector.size(); ++k) {
+      if (!by_sector[k].empty()) in.cycles.push_back(SectorCycle(sweep, by_sector[k], in.mounts[k], view, x));
     }
   }
   if (in.cycles.empty()) throw InputError(dir.string() + ": no sweep");

@@ -72,18 +72,17 @@ class RadarPoseTrack {
   RadarPoseTrack(RadarPoseTrack&&) noexcept;
   RadarPoseTrack& operator=(RadarPoseTrack&&) noexcept;
   void Add(std::int64_t t_us, const Eigen::Isometry3d& world_from_radar);
-  [[nodiscard]] bool Covers(std::int64_t t_us) const { return count_ > 0 && t_us >= first_ && t_us <= last_; }
+  [[nodiscard]] bool Covers(std::int64_t t_us) const;
   /// The pose at t; InputError naming 'what' (a file) when t lies outside the samples.
   [[nodiscard]] Eigen::Isometry3d At(std::int64_t t_us, const std::string& what) const;
-  [[nodiscard]] std::int64_t first_us() const { return first_; }
-  [[nodiscard]] std::int64_t last_us() const { return last_; }
+  [[nodiscard]] std::int64_t first_us() const;
+  [[nodiscard]] std::int64_t last_us() const;
   std::filesystem::path file;
 
  private:
+  friend RadarPoseTrack ReadNavtechPoses(const NavtechFolder& folder);
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  std::int64_t first_ = 0, last_ = 0;
-  std::size_t count_ = 0;
 };
 
 /// The folder's poses: Oxford's ground-truth radar odometry chained (gt/radar_odometry.csv, each
