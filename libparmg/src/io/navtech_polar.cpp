@@ -4,9 +4,11 @@
 #include "parmg/io/navtech_polar.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -41,7 +43,7 @@ bool IsDir(const fs::path& p) {
 bool SecondsToMicros(const std::string& text, std::int64_t& us) {
   const auto dot = text.find('.');
   const std::string whole = text.substr(0, dot), frac = dot == std::string::npos ? "" : text.substr(dot + 1);
-  if (whole.empty() || whole.size() > 12 || frac.size() > 9) return false;
+  if (whole.empty() || whole.size() > 11 || frac.size() > 9) return false;  // < 1e17 us: within MRPT's clock
   if (!std::all_of(whole.begin(), whole.end(), ::isdigit) || !std::all_of(frac.begin(), frac.end(), ::isdigit))
     return false;
   std::string f = frac;
@@ -50,10 +52,12 @@ bool SecondsToMicros(const std::string& text, std::int64_t& us) {
   return true;
 }
 
+// A stamp in microseconds within what MRPT's clock holds (100 ns ticks in 64 bits).
+constexpr std::int64_t kMaxStampUs = std::numeric_limits<std::int64_t>::max() / 10;
+
 bool ParseInt64(const std::string& text, std::int64_t& v) {
-  if (text.empty() || text.size() > 19 || !std::all_of(text.begin(), text.end(), ::isdigit)) return false;
-  v = std::stoll(text);
-  return true;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  return ec == std::errc() && ptr == text.data() + text.size() && v >= 0 && v <= kMaxStampUs;
 }
 
 // Oxford: radar.timestamps, "<stamp> 1" a line; radar/<stamp>.png each.
@@ -116,8 +120,8 @@ void ListRadiate(NavtechFolder& f) {
     } catch (const YAML::Exception& e) {
       throw InputError(config.string() + ": " + e.what());
     }
-    if (!(range_res > 0.0) || !std::isfinite(f.pose_time_offset_s))
-      throw InputError(config.string() + ": range_res must be positive and sync.lidar finite");
+    if (!(range_res > 0.0 && range_res < 1e3) || !(std::abs(f.pose_time_offset_s) < 1e6))
+      throw InputError(config.string() + ": range_res must lie in (0, 1000) m and sync.lidar within 1e6 s");
   }
   if (f.range_step_m <= 0.0) f.range_step_m = range_res;
   // Sweeps come one period apart: the median gap (one sweep: the Navtech's 4 Hz).
@@ -137,6 +141,18 @@ cv::Mat ReadGreyPng(const fs::path& file) {
   static const std::uint8_t kIend[8] = {'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
   if (bytes.size() < 8 || std::memcmp(bytes.data() + bytes.size() - 8, kIend, 8) != 0)
     throw InputError(file.string() + ": not a readable PNG (truncated or damaged)");
+  // IHDR's width and height (big-endian at bytes 16-23): a scan is a few million pixels; far more
+  // is not one, and is refused before the decoder allocates it.
+  constexpr std::uint64_t kMaxPixels = 64ULL << 20;
+  if (bytes.size() >= 24) {
+    auto be32 = [&](std::size_t at) {
+      return (std::uint64_t{bytes[at]} << 24) | (std::uint64_t{bytes[at + 1]} << 16) |
+             (std::uint64_t{bytes[at + 2]} << 8) | std::uint64_t{bytes[at + 3]};
+    };
+    if (be32(16) * be32(20) > kMaxPixels)
+      throw InputError(file.string() + ": " + std::to_string(be32(16)) + " x " + std::to_string(be32(20)) +
+                       " pixels: larger than any radar scan");
+  }
   cv::Mat img;
   if (!bytes.empty()) {
     try {
@@ -292,6 +308,9 @@ void ReadLidarPoses(const fs::path& file, double offset_s, RadarPoseTrack& track
       for (int c = 0; c < 3; ++c) world_from_lidar.linear()(r, c) = m[4 * r + c];
       world_from_lidar.translation()(r) = m[4 * r + 3];
     }
+    const Eigen::Matrix3d r = world_from_lidar.linear();
+    if (!((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-3 && r.determinant() > 0.0))
+      throw InputError(where + ": the pose's 3 x 3 part is not a rotation");
     Eigen::Isometry3d world_from_radar = world_from_lidar;
     world_from_radar.linear() = world_from_lidar.linear() * lidar_from_radar;
     track.Add(t, world_from_radar);

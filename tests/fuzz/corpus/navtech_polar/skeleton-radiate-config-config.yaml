@@ -1,0 +1,4 @@
+	sync:
+  lidar: 0.25
+radar_calib:
+  range_res: 0.5
