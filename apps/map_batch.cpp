@@ -97,6 +97,17 @@ std::string Detail(const Json& scene) {
 
 // One scene's state in 'request.out' (docs/map-outputs.md, "Status"): running, done, failed,
 // outdated or missing, with what explains it.
+}  // namespace
+
+std::shared_ptr<const LidarReferenceInput> SceneLidar(const NuScenesDataset* data, const pipeline::SceneInput& in,
+                                                      std::string* why) {
+  if (data != nullptr) return LidarReferenceFor(*data, in.name, why);
+  if (!in.lidar && why != nullptr) *why = in.no_lidar;
+  return in.lidar;
+}
+
+namespace {
+
 Json SceneStatus(const StatusRequest& request, const SceneJob& job) {
   std::string name = job.first;
   std::string read_error;
@@ -106,9 +117,9 @@ Json SceneStatus(const StatusRequest& request, const SceneJob& job) {
     name = in.name;
     pipeline::SceneExtras extras;
     extras.ground_truth_path = GroundTruthPath(request.input, in);
-    if (request.lidar_reference_data != nullptr) {  // as the run made it (map_command.cpp)
+    if (request.lidar_reference) {  // as the run made it (map_command.cpp)
       extras.ground_truth_path.clear();
-      extras.lidar_reference = LidarReferenceFor(*request.lidar_reference_data, in.name);
+      extras.lidar_reference = SceneLidar(request.lidar_reference_data, in, nullptr);
     }
     fingerprint = pipeline::SceneFingerprint(in, *request.config, request.run, extras);
   } catch (const std::exception& e) {

@@ -73,10 +73,16 @@ struct StatusRequest {
   pipeline::SceneRunOptions run;
   Shard shard;
   bool json = false;
-  /// The dataroot's tables when the run scores against the LiDAR (--reference lidar): its sweeps
-  /// are part of each scene's fingerprint. Null otherwise.
+  /// Whether the run scores against the LiDAR (--reference lidar), whose sweeps are part of each
+  /// scene's fingerprint, and the dataroot's tables that list them (null: the scene's own stream).
+  bool lidar_reference = false;
   const NuScenesDataset* lidar_reference_data = nullptr;
 };
+
+/// A scene's LiDAR-visible reference input: from the dataroot's tables ('data'), else the stream
+/// the scene's folder carries (RADIATE); null with 'why' set when there is none.
+std::shared_ptr<const LidarReferenceInput> SceneLidar(const NuScenesDataset* data, const pipeline::SceneInput& in,
+                                                      std::string* why);
 
 /// Prints every scene of 'jobs' (already the shard's) with its state: done, outdated, failed,
 /// running or missing, as a table or as JSON (schema parmg.map-status/1). Reads only: maps and

@@ -151,8 +151,10 @@ Action RegisterMap(CLI::App& app) {
                        "(radar.timestamps or Navtech_Polar.txt) nor a nuScenes dataroot (" +
                        opt->version + "/)");
     }
-    if (opt->reference == "lidar" && !dataset)
-      throw InputError(input.string() + ": --reference lidar needs a nuScenes dataroot with LIDAR_TOP sweeps");
+    if (opt->reference == "lidar" && !dataset && !NavtechLayoutOf(input))
+      throw InputError(input.string() +
+                       ": --reference lidar needs a nuScenes dataroot with LIDAR_TOP sweeps or a RADIATE folder "
+                       "with velo_lidar/");
     // Each scene once; with --shard, this shard's share of them (map_batch.hpp).
     const std::size_t all_scenes = ShardOf(jobs, Shard{}).size();
     jobs = ShardOf(jobs, shard);
@@ -176,6 +178,7 @@ Action RegisterMap(CLI::App& app) {
       request.shard = shard;
       request.json = opt->json;
       if (opt->reference == "lidar") request.lidar_reference_data = dataset.get();
+      request.lidar_reference = opt->reference == "lidar";
       return PrintStatus(request, jobs);
     }
     if (jobs.empty()) return 0;
@@ -202,7 +205,7 @@ Action RegisterMap(CLI::App& app) {
           extras.ground_truth_path = GroundTruthPath(input, in);
           if (opt->reference == "lidar") {
             extras.ground_truth_path.clear();  // the LiDAR instead
-            extras.lidar_reference = LidarReferenceFor(*dataset, in.name, &extras.not_scored);
+            extras.lidar_reference = SceneLidar(dataset.get(), in, &extras.not_scored);
             if (!extras.lidar_reference) {
               progress.Line(fmt::format("scene {}: {}", in.name, extras.not_scored));
             }

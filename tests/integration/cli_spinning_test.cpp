@@ -40,6 +40,17 @@ TEST(CliSpinning, AnOxfordFolderMapsEverySectorOfEverySweep) {
   EXPECT_TRUE(fs::is_regular_file(scene / "final.ot"));
 }
 
+TEST(CliSpinning, AFolderWithoutALidarStreamIsMappedAndNotScoredSayingWhy) {
+  const TempDir out("spinning_lidar", TempDir::Create::kNo);
+  const CommandResult r = RunParmg("map " + ShellQuote(kOxford.string()) +
+                                   " --config navtech --reference lidar --out " + ShellQuote(out.path().string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("scene oxford_polar_mini: no LiDAR stream (velo_lidar.txt)"), std::string::npos) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(Slurp(out / "oxford_polar_mini" / "summary.json"));
+  EXPECT_EQ(s["accuracy"]["reference"], "lidar");
+  EXPECT_EQ(s["accuracy"]["not_scored"], "no LiDAR stream (velo_lidar.txt)");
+}
+
 TEST(CliSpinning, ADamagedScanFailsItsFolderNamingTheFileAndLeavesNothing) {
   const TempDir tmp("spinning_bad");
   const fs::path copy = tmp / "drive";

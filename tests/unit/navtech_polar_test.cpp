@@ -11,6 +11,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "parmg/core/error.hpp"
+#include "parmg/io/lidar_pcd_bin.hpp"
+#include "parmg/io/lidar_reference.hpp"
 #include "parmg/pipeline/scene_run.hpp"
 #include "temp_dir.hpp"
 
@@ -228,6 +230,26 @@ TEST(RadiateFolder, ColumnsAreAzimuthsSpreadOverTheGapAndLidarPosesTurnIntoTheRa
   EXPECT_NEAR(p.translation().y(), 0.5, 1e-9);
   EXPECT_TRUE((p.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-12));
   EXPECT_TRUE((p.linear() * Eigen::Vector3d::UnitY()).isApprox(-Eigen::Vector3d::UnitX(), 1e-12));
+  // No velo_lidar.txt: no LiDAR stream, and why.
+  std::string why;
+  EXPECT_EQ(RadiateLidarStream(f, poses, &why), nullptr);
+  EXPECT_EQ(why, "no LiDAR stream (velo_lidar.txt)");
+  // Three stamped frames: 000003's file is missing, 000004 lies past the poses (10.75 s on the
+  // radar's clock); 000002 at 10.0 s LiDAR time is 10.25 s on the radar's.
+  Write(dir / "velo_lidar.txt", "Frame: 000002 Time: 10.000000\nFrame: 000003 Time: 10.1\nFrame: 000004 Time: 10.6\n");
+  Write(dir / "velo_lidar" / "000002.csv", "0,10,-1.1,5,12\n");
+  Write(dir / "velo_lidar" / "000004.csv", "0,10,-1.1,5,12\n");
+  const auto stream = RadiateLidarStream(f, poses, &why);
+  ASSERT_NE(stream, nullptr);
+  ASSERT_EQ(stream->sweeps.size(), 1U);
+  const NuScenesSweep& sweep = stream->sweeps[0];
+  EXPECT_EQ(sweep.stamp_us, 10250000);
+  EXPECT_EQ(sweep.file, dir / "velo_lidar" / "000002.csv");
+  EXPECT_TRUE(sweep.world_from_ego.isApprox(poses.At(10250000, "t"), 1e-12));
+  // A return 10 m along LiDAR y (forward), 1.1 m below the LiDAR: 10 m ahead, 1.0 m above the ground.
+  const Eigen::Vector3d ego = sweep.ego_from_sensor * Eigen::Vector3d(0.0, 10.0, -1.1);
+  EXPECT_TRUE(ego.isApprox(Eigen::Vector3d(10.0, 0.0, 1.0), 1e-12)) << ego.transpose();
+  EXPECT_TRUE((sweep.ego_from_sensor.linear() * Eigen::Vector3d::UnitX()).isApprox(-Eigen::Vector3d::UnitY(), 1e-12));
   // A PNG with another number of azimuth columns.
   cv::Mat narrow(6, 399, CV_8UC1, cv::Scalar(10));
   ASSERT_TRUE(cv::imwrite((dir / "Navtech_Polar" / "000002.png").string(), narrow));
@@ -263,6 +285,39 @@ TEST(NavtechFixture, TheRealScansHoldWhatTheirReadmeSays) {
   EXPECT_EQ(poses.first_us(), 1547131046100947);
   EXPECT_NEAR(poses.At(1547131046353776, "t").translation().x(), 2.478813, 1e-9);
   EXPECT_NEAR(poses.At(1547131046353776, "t").translation().y(), 0.013214, 1e-9);  // Oxford's y right: -(-0.013214)
+}
+
+}  // namespace
+}  // namespace parmg
+
+namespace parmg {
+namespace {
+
+TEST(LidarCsv, RadiateSweepsReadAsWrittenAndBadLinesNamed) {
+  test::TempDir dir("lidar_csv");
+  const fs::path file = dir / "000001.csv";
+  Write(file, "1,2,3,4,5\n-0.5, 0.25 ,1e-3,0,31\r\n\n");
+  std::vector<LidarPoint> points;
+  ReadLidarCsv(file, points);
+  ASSERT_EQ(points.size(), 2U);
+  EXPECT_EQ(points[0].x, 1.0F);
+  EXPECT_EQ(points[0].ring, 5.0F);
+  EXPECT_EQ(points[1].x, -0.5F);
+  EXPECT_EQ(points[1].y, 0.25F);
+  EXPECT_EQ(points[1].z, 1e-3F);
+  EXPECT_EQ(points[1].ring, 31.0F);
+  const std::pair<const char*, const char*> bad[] = {
+      {"1,2,3,4,5\n1,2,3,4\n", ":2: expected five comma-separated numbers"},
+      {"1,2,x,4,5\n", ":1: expected five finite numbers x, y, z, intensity, ring"},
+      {"1,2,nan,4,5\n", ":1: expected five finite numbers x, y, z, intensity, ring"},
+      {"1,2,3,4,5,6\n", ":1: more than five fields"},
+  };
+  for (const auto& [text, message] : bad) {
+    Write(file, text);
+    EXPECT_EQ(ErrorOf([&] { ReadLidarCsv(file, points); }), file.string() + message) << text;
+  }
+  EXPECT_EQ(ErrorOf([&] { ReadLidarCsv(dir / "missing.csv", points); }),
+            (dir / "missing.csv").string() + ": cannot open LiDAR sweep");
 }
 
 }  // namespace

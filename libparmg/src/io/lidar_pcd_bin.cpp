@@ -4,9 +4,11 @@
 #include <sys/stat.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <memory>
 #include <string>
 
@@ -63,6 +65,37 @@ void ReadLidarPcdBin(const fs::path& path, std::vector<LidarPoint>& out) {
       }
     }
     // Finite fields whose sum overflowed: fine.
+  }
+}
+
+void ReadLidarCsv(const fs::path& path, std::vector<LidarPoint>& out) {
+  std::ifstream in(path);
+  std::error_code ec;
+  if (!in || !fs::is_regular_file(path, ec)) throw InputError(path.string() + ": cannot open LiDAR sweep");
+  out.clear();
+  std::string line;
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    float v[5];
+    const char* p = line.data();
+    const char* end = line.data() + line.size();
+    for (int f = 0; f < 5; ++f) {
+      while (p < end && (*p == ' ' || *p == '\t')) ++p;
+      const auto [next, err] = std::from_chars(p, end, v[f]);
+      if (err != std::errc() || !std::isfinite(v[f]))
+        throw InputError(path.string() + ":" + std::to_string(n) +
+                         ": expected five finite numbers x, y, z, "
+                         "intensity, ring");
+      p = next;
+      while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
+      if (f < 4) {
+        if (p >= end || *p != ',')
+          throw InputError(path.string() + ":" + std::to_string(n) + ": expected five comma-separated numbers");
+        ++p;
+      }
+    }
+    if (p != end) throw InputError(path.string() + ":" + std::to_string(n) + ": more than five fields");
+    out.push_back({v[0], v[1], v[2], v[3], v[4]});
   }
 }
 

@@ -87,7 +87,11 @@ void LidarReference::AddScan(std::int64_t stamp_us, double x_m, double y_m, doub
   const std::vector<NuScenesSweep>& sweeps = input_->sweeps;
   for (; next_sweep_ < sweeps.size() && sweeps[next_sweep_].stamp_us <= stamp_us; ++next_sweep_) {
     const NuScenesSweep& s = sweeps[next_sweep_];
-    ReadLidarPcdBin(s.file, points_);
+    if (s.file.extension() == ".csv") {
+      ReadLidarCsv(s.file, points_);  // RADIATE's velo_lidar
+    } else {
+      ReadLidarPcdBin(s.file, points_);
+    }
     AddSweep(s.stamp_us, s.world_from_ego, s.ego_from_sensor, points_);
   }
   // 2. What this radar scan could see.

@@ -17,6 +17,7 @@
 
 #include "csv_poses.hpp"
 #include "parmg/core/error.hpp"
+#include "parmg/io/lidar_reference.hpp"
 
 namespace parmg {
 namespace {
@@ -403,6 +404,50 @@ RadarPoseTrack ReadNavtechPoses(const NavtechFolder& folder) {
   }
   if (track.first_us() == track.last_us()) throw InputError(folder.pose_file.string() + ": fewer than two poses");
   return track;
+}
+
+std::shared_ptr<const LidarReferenceInput> RadiateLidarStream(const NavtechFolder& folder, const RadarPoseTrack& poses,
+                                                              std::string* why) {
+  constexpr double kLidarAboveGround_m = 2.1;  // the ground at LiDAR z = -2.1 m (the data's README)
+  auto none = [&](const std::string& reason) {
+    if (why != nullptr) *why = reason;
+    return std::shared_ptr<const LidarReferenceInput>();
+  };
+  const fs::path stamps = folder.dir / "velo_lidar.txt";
+  if (folder.layout != NavtechLayout::kRadiate || !IsFile(stamps)) return none("no LiDAR stream (velo_lidar.txt)");
+  Eigen::Isometry3d ego_from_lidar = Eigen::Isometry3d::Identity();
+  ego_from_lidar.linear() << 0, 1, 0, -1, 0, 0, 0, 0, 1;  // LiDAR y forward = ego x, LiDAR x right = -ego y
+  ego_from_lidar.translation() = Eigen::Vector3d(0.0, 0.0, kLidarAboveGround_m);
+  auto input = std::make_shared<LidarReferenceInput>();
+  std::ifstream in(stamps);
+  std::string line;
+  const auto offset_us = static_cast<std::int64_t>(std::llround(folder.pose_time_offset_s * 1e6));
+  std::size_t listed = 0;
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
+    std::istringstream words(line);
+    std::string frame_key, frame, time_key, time;
+    if (!(words >> frame_key)) continue;
+    std::int64_t t = 0;
+    if (!(words >> frame >> time_key >> time) || frame_key != "Frame:" || time_key != "Time:" ||
+        !SecondsToMicros(time, t))
+      throw InputError(stamps.string() + ":" + std::to_string(n) + ": expected 'Frame: <number> Time: <seconds>'");
+    ++listed;
+    NuScenesSweep s;
+    s.channel = "velo_lidar";
+    s.token = frame;
+    s.stamp_us = t + offset_us;  // on the radar's clock
+    s.file = folder.dir / "velo_lidar" / (frame + ".csv");
+    s.filename = "velo_lidar/" + frame + ".csv";
+    if (!IsFile(s.file) || !poses.Covers(s.stamp_us)) continue;
+    if (!input->sweeps.empty() && s.stamp_us <= input->sweeps.back().stamp_us)
+      throw InputError(stamps.string() + ":" + std::to_string(n) + ": time " + time + " does not increase");
+    s.world_from_ego = poses.At(s.stamp_us, stamps.string());
+    s.ego_from_sensor = ego_from_lidar;
+    input->sweeps.push_back(std::move(s));
+  }
+  if (input->sweeps.empty())
+    return none(stamps.string() + ": none of its " + std::to_string(listed) + " frames has a file within the poses");
+  return input;
 }
 
 }  // namespace parmg

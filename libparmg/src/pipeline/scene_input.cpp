@@ -176,6 +176,7 @@ SceneInput FromNavtech(const fs::path& dir, const SpinningRadarConfig& spinning,
   in.sources.push_back(folder.pose_file);
   const double sector_rad = spinning.sector_deg * M_PI / 180.0;
   in.mounts = SectorMounts(sector_rad);
+  in.lidar = RadiateLidarStream(folder, poses, &in.no_lidar);
   std::vector<PolarPeak> peaks;
   const double gate_m = std::min(max_range_m, 1e6);
   SweepContext x{folder,

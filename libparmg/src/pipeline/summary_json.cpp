@@ -39,9 +39,11 @@ Json AccuracySection(const SceneSummary::Accuracy& a) {
   const bool lidar = a.reference == "lidar";
   Json j = {{"reference", a.reference},
             {"ground_truth", a.ground_truth},
-            {"definition", lidar ? "LiDAR-visible reference: the drive's LIDAR_TOP rays over what the radars could see "
-                                   "(docs/map-outputs.md)"
-                                 : "visible ground truth, ray-cast from the radars (docs/map-outputs.md)"},
+            {"definition",
+             lidar ? "LiDAR-visible reference: the drive's own LiDAR rays (LIDAR_TOP, RADIATE's velo_lidar) over what "
+                     "the radars could see "
+                     "(docs/map-outputs.md)"
+                   : "visible ground truth, ray-cast from the radars (docs/map-outputs.md)"},
             {"tolerance_cells", 1},
             {"frames_scored", a.frames_scored},
             {"final", AccuracyJson(a.final)},

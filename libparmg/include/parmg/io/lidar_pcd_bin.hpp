@@ -34,6 +34,11 @@ inline constexpr std::size_t kLidarRecordBytes = sizeof(LidarPoint);
 void ReadLidarPcdBin(const std::filesystem::path& path, std::vector<LidarPoint>& out);
 std::vector<LidarPoint> ReadLidarPcdBin(const std::filesystem::path& path);
 
+/// Reads a RADIATE `velo_lidar/<frame>.csv` sweep into 'out': text lines of x, y, z [m, the
+/// LiDAR's frame: x right, y forward, z up], intensity and ring, no header. InputError naming the
+/// file and line for a missing file, a line without five numbers or a value that is not finite.
+void ReadLidarCsv(const std::filesystem::path& path, std::vector<LidarPoint>& out);
+
 /// Writes 'points' as a `.pcd.bin` file atomically (a temporary file in the same folder, renamed
 /// over 'path'); InputError naming the file if it cannot be written whole (a full disk, a size limit).
 void WriteLidarPcdBin(const std::filesystem::path& path, const std::vector<LidarPoint>& points);

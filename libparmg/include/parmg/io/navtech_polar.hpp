@@ -15,6 +15,8 @@
 
 namespace parmg {
 
+struct LidarReferenceInput;
+
 enum class NavtechLayout {
   kOxford,   ///< radar/<stamp>.png (a row per azimuth: 8 bytes stamp, 2 counter, 1 valid, then power), radar.timestamps
   kRadiate,  ///< Navtech_Polar/<frame>.png (a row per range bin, a column per azimuth), Navtech_Polar.txt
@@ -91,5 +93,15 @@ class RadarPoseTrack {
 /// forward, its times plus the LiDAR sync offset), or a plain ego_poses.csv (timestamp_us, x, y,
 /// z, qw, qx, qy, qz; the radar at the ego origin), which wins where present.
 RadarPoseTrack ReadNavtechPoses(const NavtechFolder& folder);
+
+/// RADIATE's LiDAR as the stream of the LiDAR-visible reference (parmg/io/lidar_reference.hpp):
+/// the frames velo_lidar.txt stamps (frames without a stamp are left out, and so are those whose
+/// file is missing), each at its stamp plus the LiDAR's sync offset on the radar's clock, placed
+/// by 'poses' (the radar's) with the LiDAR's axes (x right, y forward) turned into the radar's and
+/// the ground, 2.1 m below the LiDAR (shared/data/radiate_fog_6_0/README.md), at the ego frame's
+/// z = 0. Null, with 'why' set, for a folder without velo_lidar.txt or a usable frame; no
+/// annotations (moving things are freed by the rays that follow them, lidar_reference.hpp).
+std::shared_ptr<const LidarReferenceInput> RadiateLidarStream(const NavtechFolder& folder, const RadarPoseTrack& poses,
+                                                              std::string* why);
 
 }  // namespace parmg

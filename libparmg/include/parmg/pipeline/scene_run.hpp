@@ -55,6 +55,9 @@ struct SceneInput {
   /// sequence: its three files) and the folder they are named relative to in the fingerprint.
   std::filesystem::path root;
   std::vector<std::filesystem::path> sources;
+  /// A LiDAR stream the folder carries (RADIATE's velo_lidar), for --reference lidar; else why not.
+  std::shared_ptr<const LidarReferenceInput> lidar;
+  std::string no_lidar;
 };
 
 /// A scene of a nuScenes dataroot; InputError for a calibration that changes or no sweeps.
