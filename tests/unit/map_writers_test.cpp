@@ -89,6 +89,26 @@ TEST_F(MapWriters, PngColoursTheThreeStatesApartAndDrawsTheVehicle) {
   EXPECT_EQ(image.at<cv::Vec3b>(300 - 0.4 * 4.08 / 2 * 240, 300), cv::Vec3b(255, 255, 255));
 }
 
+TEST_F(MapWriters, PointsOverTheMapStandInTheirCells) {
+  // 5 cells of 0.5 m enlarged to 120 px; the reference at (10, 20) heading +y (yaw 90°). A point
+  // 1 m ahead (world (10, 21)) lies in row 2 - 2 = 0, column 2; one 1 m to the right (world (11, 20))
+  // in row 2, column 2 + 2 = 4; one 3 m ahead is outside the view and left out.
+  view_.reference_x_m = 10.0, view_.reference_y_m = 20.0, view_.yaw_rad = M_PI / 2.0;
+  const std::vector<Eigen::Vector2d> points = {{10.0, 21.0}, {11.0, 20.0}, {10.0, 23.0}};
+  WritePngWithPoints(dir_ / "over.png", view_, points, "");
+  WritePng(dir_ / "map.png", view_);
+  const cv::Mat over = cv::imread((dir_ / "over.png").string(), cv::IMREAD_COLOR);
+  const cv::Mat map = cv::imread((dir_ / "map.png").string(), cv::IMREAD_COLOR);
+  ASSERT_EQ(over.size(), map.size());
+  const cv::Vec3b green(60, 230, 60);
+  EXPECT_EQ(over.at<cv::Vec3b>(0 * 120 + 60, 2 * 120 + 60), green);
+  EXPECT_EQ(over.at<cv::Vec3b>(2 * 120 + 60, 4 * 120 + 60), green);
+  // Elsewhere the picture is the map's: one mark of 120 x 120 pixels per point in the view.
+  cv::Mat diff;
+  cv::absdiff(over, map, diff);
+  EXPECT_LE(cv::countNonZero(diff.reshape(1)), 3 * 2 * 120 * 120);  // three channels a pixel at most
+}
+
 TEST_F(MapWriters, AtomicWritesLeaveNothingBehindOnFailure) {
   EXPECT_THROW(WriteNpy(dir_ / "missing" / "p.npy", view_), InputError);
   try {

@@ -98,6 +98,12 @@ void LidarReference::AddScan(std::int64_t stamp_us, double x_m, double y_m, doub
   Cover(stamp_us, x_m, y_m, yaw_rad);
 }
 
+std::vector<Eigen::Vector2d> LidarReference::RecentSurfacePoints() const {
+  std::vector<Eigen::Vector2d> out;
+  for (const auto& sweep : recent_) out.insert(out.end(), sweep.begin(), sweep.end());
+  return out;
+}
+
 std::uint8_t LidarReference::Classify(std::size_t i, std::int64_t stamp_us) const {
   if (moving_us_[i] != kNever && stamp_us - moving_us_[i] <= VisibleGroundTruth::kMovingSurfaceKeep_us)
     return kVisibleSurface;
@@ -127,6 +133,8 @@ void LidarReference::AddSweep(std::int64_t stamp_us, const Eigen::Isometry3d& wo
   };
   std::vector<End> ends;
   ends.reserve(points.size() / 4);
+  if (recent_.size() == kRecentSweeps) recent_.erase(recent_.begin());
+  recent_.emplace_back();
   for (const LidarPoint& p : points) {
     const Eigen::Vector3d in_ego = ego_from_sensor * Eigen::Vector3d(p.x, p.y, p.z);
     if (std::hypot(in_ego.x(), in_ego.y()) < opt.own_vehicle_m) continue;
@@ -136,6 +144,7 @@ void LidarReference::AddSweep(std::int64_t stamp_us, const Eigen::Isometry3d& wo
     const auto i = static_cast<std::size_t>(c);
     const int height_class = in_ego.z() < opt.band_min_m ? 1 : in_ego.z() <= opt.band_max_m ? 2 : 4;
     if (height_class == 2) {
+      recent_.back().emplace_back(w.x(), w.y());
       if (std::any_of(moving.begin(), moving.end(), [&](const OrientedBox& b) { return b.Contains(w.x(), w.y()); })) {
         moving_us_[i] = stamp_us;
       } else if (hit_in_[i] != id) {

@@ -262,6 +262,35 @@ void WritePng(const fs::path& path, const EgoGrid& view, const CellStateThreshol
   EncodeAtomically(path, ".png", RenderMapImage(view, thresholds, style));
 }
 
+void WritePngWithPoints(const fs::path& path, const EgoGrid& view, const std::vector<Eigen::Vector2d>& world_points,
+                        const std::string& caption, const CellStateThresholds& thresholds, const PngStyle& style) {
+  cv::Mat image = RenderMapImage(view, thresholds, style);
+  const int n = static_cast<int>(view.size_cells), k = image.cols / std::max(1, n);
+  // A world point's place in the view: ForEachViewCell's cell centres, inverted (row 0 forward,
+  // column 0 left, the reference at cell (n - 1) / 2).
+  const double c = (n - 1) / 2.0, cy = std::cos(view.yaw_rad), sy = std::sin(view.yaw_rad);
+  const cv::Scalar mark(60, 230, 60);  // BGR green: apart from the map's blues, greys and reds
+  const int side = std::max(1, k);
+  for (const Eigen::Vector2d& w : world_points) {
+    const double dx = w.x() - view.reference_x_m, dy = w.y() - view.reference_y_m;
+    const double fwd = cy * dx + sy * dy, left = -sy * dx + cy * dy;
+    const double row = c - fwd / view.resolution_m, col = c - left / view.resolution_m;
+    if (!(row >= -0.5 && col >= -0.5 && row < n - 0.5 && col < n - 0.5)) continue;
+    const int px = static_cast<int>(std::lround((col + 0.5) * k)) - side / 2;
+    const int py = static_cast<int>(std::lround((row + 0.5) * k)) - side / 2;
+    cv::rectangle(image, cv::Rect(px, py, side, side), mark, cv::FILLED);
+  }
+  if (!caption.empty()) {
+    const double font = std::max(0.5, image.cols / 1400.0);
+    const int thick = std::max(1, image.cols / 700);
+    cv::putText(image, caption, cv::Point(8, 8 + static_cast<int>(24 * font)), cv::FONT_HERSHEY_SIMPLEX, font,
+                cv::Scalar(0, 0, 0), thick + 2);
+    cv::putText(image, caption, cv::Point(8, 8 + static_cast<int>(24 * font)), cv::FONT_HERSHEY_SIMPLEX, font,
+                cv::Scalar(255, 255, 255), thick);
+  }
+  EncodeAtomically(path, ".png", image);
+}
+
 void WritePngSideBySide(const fs::path& path, const std::vector<const EgoGrid*>& views,
                         const std::vector<std::string>& captions, const CellStateThresholds& thresholds,
                         const PngStyle& style) {

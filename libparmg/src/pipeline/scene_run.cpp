@@ -170,6 +170,12 @@ class SceneRun {
                  summary_.written);
       WriteMrptGridMap(dir_ / "final.gridmap.gz", mapper_->layers());
       summary_.written.push_back(dir_ / "final.gridmap.gz");
+      if (lidar_) {  // the map over the LiDAR's returns of its last sweeps, for people
+        WritePngWithPoints(dir_ / "final_lidar.png", view_, lidar_->RecentSurfacePoints(),
+                           "radar map, LiDAR returns 0.3-2.0 m up (green), last " +
+                               std::to_string(LidarReference::kRecentSweeps) + " sweeps");
+        summary_.written.push_back(dir_ / "final_lidar.png");
+      }
       WriteFileAtomically(dir_ / "metrics.csv", [&](std::ostream& o) { o << csv_.str(); });
       summary_.written.push_back(dir_ / "metrics.csv");
     }

@@ -84,6 +84,10 @@ class LidarReference {
   void Label(const EgoGrid& view, std::vector<std::uint8_t>& labels) const;
 
   [[nodiscard]] std::size_t sweeps() const { return sweeps_added_; }
+  /// The returns in the height band of the last kRecentSweeps sweeps added, in the world frame
+  /// (x, y): what a picture of the map over the LiDAR draws.
+  [[nodiscard]] std::vector<Eigen::Vector2d> RecentSurfacePoints() const;
+  static constexpr std::size_t kRecentSweeps = 5;
 
  private:
   [[nodiscard]] std::int64_t CellIndex(double x_m, double y_m) const;
@@ -107,6 +111,7 @@ class LidarReference {
   std::vector<std::uint8_t> ended_classes_;
   std::size_t next_sweep_ = 0, sweeps_added_ = 0;
   std::vector<LidarPoint> points_;
+  std::vector<std::vector<Eigen::Vector2d>> recent_;  // the band returns of the last sweeps, oldest first
   static constexpr std::int64_t kNever = INT64_MIN;
   static constexpr std::uint8_t kRadarSeen = 1, kRadarHidden = 2;
 };

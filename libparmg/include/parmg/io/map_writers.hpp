@@ -6,6 +6,9 @@
 #include <memory>
 #include <ostream>
 #include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "parmg/core/ego_view.hpp"
 
@@ -74,6 +77,12 @@ struct PngStyle {
 /// occupied in orange to dark red; the vehicle outlined with its heading; a metre scale bar.
 void WritePng(const std::filesystem::path& path, const EgoGrid& view, const CellStateThresholds& thresholds = {},
               const PngStyle& style = {});
+
+/// The view as WritePng draws it with points of the world frame (x, y) over it as small marks, e.g.
+/// the LiDAR's returns over the radar map (final_lidar.png); points outside the view are left out.
+void WritePngWithPoints(const std::filesystem::path& path, const EgoGrid& view,
+                        const std::vector<Eigen::Vector2d>& world_points, const std::string& caption,
+                        const CellStateThresholds& thresholds = {}, const PngStyle& style = {});
 
 /// Several views in one PNG, side by side, each drawn as WritePng draws it with its caption above
 /// it (e.g. the demo's three configurations). 'captions' has one entry per view.
