@@ -135,8 +135,12 @@ void ListRadiate(NavtechFolder& f) {
 }
 
 cv::Mat ReadGreyPng(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The whole file in one read (a scan is ~0.5 MB; a byte-wise stream read took most of its time).
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
+  const std::streamoff size = in ? static_cast<std::streamoff>(in.tellg()) : 0;
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(std::max<std::streamoff>(size, 0)));
+  in.seekg(0);
+  if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()), size)) bytes.clear();
   // A PNG ends with its IEND chunk: a truncated file is refused before the decoder (whose
   // libpng would print its own line too).
   static const std::uint8_t kIend[8] = {'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The scenes a run maps: a nuScenes scene's sweeps or a sequence directory's scans, as cycles.
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <string>
@@ -75,6 +76,7 @@ SceneInput FromNuScenes(const NuScenesDataset& data, const std::string& name) {
 }
 
 SceneInput FromSequence(const fs::path& dir) {
+  const auto t0 = std::chrono::steady_clock::now();
   Sequence seq = LoadSequenceDir(dir);
   CheckSceneName(seq.name, (dir / "sequence.yaml").string() + ": name");
   SceneInput in;
@@ -98,6 +100,7 @@ SceneInput FromSequence(const fs::path& dir) {
     in.cycles.push_back(std::move(c));
   }
   if (in.cycles.empty()) throw InputError(dir.string() + ": detections.csv holds no detection");
+  in.read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return in;
 }
 
@@ -164,6 +167,7 @@ Cycle SectorCycle(const NavtechSweep& sweep, const std::vector<std::size_t>& azi
 }  // namespace
 
 SceneInput FromNavtech(const fs::path& dir, const SpinningRadarConfig& spinning, double max_range_m) {
+  const auto t0 = std::chrono::steady_clock::now();
   const NavtechFolder folder = OpenNavtechFolder(dir, spinning.range_step_m);
   const RadarPoseTrack poses = ReadNavtechPoses(folder);
   CheckSceneName(folder.name, dir.string());
@@ -199,6 +203,7 @@ SceneInput FromNavtech(const fs::path& dir, const SpinningRadarConfig& spinning,
     }
   }
   if (in.cycles.empty()) throw InputError(dir.string() + ": no sweep");
+  in.read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return in;
 }
 

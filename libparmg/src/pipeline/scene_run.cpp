@@ -380,9 +380,10 @@ class SceneRun {
     s.timings.update_ms_total = std::accumulate(update_ms_.begin(), update_ms_.end(), 0.0);
     clock_.Lap(stages_.other);
     s.timings.stages = stages_;
+    s.timings.stages.read += in_.read_s;  // what was read before the run
     s.timings.metrics_recounted = recounted_;
     s.timings.peak_rss_mb = PeakRssMb();
-    s.timings.total_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+    s.timings.total_s = std::chrono::duration<double>(Clock::now() - t_start).count() + in_.read_s;
   }
 
   // The scores of the last scan's view (scored already when it was emitted), their means over the

@@ -58,6 +58,9 @@ struct SceneInput {
   /// A LiDAR stream the folder carries (RADIATE's velo_lidar), for --reference lidar; else why not.
   std::shared_ptr<const LidarReferenceInput> lidar;
   std::string no_lidar;
+  /// Seconds spent reading the input before the run (a sequence's files, a spinning radar's PNGs
+  /// and their detection): the run adds them to its read stage and total.
+  double read_s = 0.0;
 };
 
 /// A scene of a nuScenes dataroot; InputError for a calibration that changes or no sweeps.
