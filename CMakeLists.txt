@@ -61,6 +61,9 @@ else()
   find_package(mrpt-maps REQUIRED)   # the final map as MRPT's occupancy grid (io), the bench's peer
   find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
   find_package(octomap 1.9 REQUIRED)
+  # libdeflate inflates spinning-radar PNGs 1.7x faster than zlib (docs/architecture.md); no CMake config ships.
+  find_library(LIBDEFLATE_LIBRARY deflate REQUIRED)
+  find_path(LIBDEFLATE_INCLUDE_DIR libdeflate.h REQUIRED)
 endif()
 
 add_subdirectory(libparmg)  # stops after the SDK targets when PARMG_SDK_ONLY

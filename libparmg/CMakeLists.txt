@@ -74,6 +74,7 @@ target_link_libraries(parmg_mapping PUBLIC parmg_core parmg_model)
 add_library(parmg_io
   src/io/config_file.cpp
   src/io/csv_poses.cpp
+  src/io/grey_png.cpp
   src/io/config_keys.cpp
   src/io/ground_truth.cpp
   src/io/lidar_reference.cpp
@@ -90,8 +91,8 @@ add_library(parmg_io
 )
 add_library(parmg::io ALIAS parmg_io)
 parmg_target_defaults(parmg_io)
-target_link_libraries(parmg_io PUBLIC parmg_mapping PRIVATE fmt::fmt yaml-cpp nlohmann_json::nlohmann_json pcl_common pcl_io mrpt::poses mrpt::maps opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio octomap)
-target_include_directories(parmg_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(parmg_io PUBLIC parmg_mapping PRIVATE fmt::fmt yaml-cpp nlohmann_json::nlohmann_json pcl_common pcl_io mrpt::poses mrpt::maps opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio octomap ${LIBDEFLATE_LIBRARY})
+target_include_directories(parmg_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${LIBDEFLATE_INCLUDE_DIR})
 # OctoMap prints debug lines from its header templates unless told not to.
 target_compile_definitions(parmg_io PRIVATE OCTOMAP_NODEBUGOUT)
 

@@ -38,6 +38,7 @@ add_executable(parmg_unit_tests
   unit/radar_pcd_fields_test.cpp
   unit/sequence_dir_test.cpp
   unit/navtech_polar_test.cpp
+  unit/grey_png_test.cpp
   unit/radar_sim_test.cpp
   unit/sim_dataset_test.cpp
   unit/contract_kit_test.cpp
@@ -50,8 +51,9 @@ add_executable(parmg_unit_tests
 parmg_target_defaults(parmg_unit_tests)
 # Hand-computed expectations mix int and float freely; -Wconversion guards the library, not these.
 target_compile_options(parmg_unit_tests PRIVATE -Wno-conversion)
-target_link_libraries(parmg_unit_tests PRIVATE parmg_test_support parmg::io parmg::sim parmg::pipeline parmg::lidar parmg::study GTest::gtest_main fmt::fmt nlohmann_json::nlohmann_json pcl_common pcl_io opencv_core opencv_imgcodecs opencv_videoio octomap mrpt::maps)
-target_include_directories(parmg_unit_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(parmg_unit_tests PRIVATE parmg_test_support parmg::io parmg::sim parmg::pipeline parmg::lidar parmg::study GTest::gtest_main fmt::fmt nlohmann_json::nlohmann_json pcl_common pcl_io opencv_core opencv_imgcodecs opencv_videoio octomap mrpt::maps ${LIBDEFLATE_LIBRARY})
+target_include_directories(parmg_unit_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${LIBDEFLATE_INCLUDE_DIR})
+target_include_directories(parmg_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/libparmg/src/io")  # grey_png.hpp, private to io
 target_compile_definitions(parmg_unit_tests PRIVATE PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
                                                     PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}")
 add_dependencies(parmg_unit_tests parmg_plugin_radar_ism parmg_plugin_umrr_ism parmg_plugin_bad_abi parmg_plugin_no_entry

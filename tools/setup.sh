@@ -25,7 +25,7 @@ done
 # gnuplot-nox draws `parmg study`'s plots.
 packages=(
   build-essential cmake ninja-build pkg-config ccache clang-format
-  libeigen3-dev libpcl-dev mpi-default-dev liboctomap-dev libmrpt-dev libopencv-dev
+  libeigen3-dev libpcl-dev mpi-default-dev liboctomap-dev libmrpt-dev libopencv-dev libdeflate-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   googletest libgtest-dev catch2
   python3 python3-venv

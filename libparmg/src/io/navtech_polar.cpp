@@ -16,6 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "csv_poses.hpp"
+#include "grey_png.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/lidar_reference.hpp"
 
@@ -158,8 +159,9 @@ cv::Mat ReadGreyPng(const fs::path& file) {
       throw InputError(file.string() + ": " + std::to_string(be32(16)) + " x " + std::to_string(be32(20)) +
                        " pixels: larger than any radar scan");
   }
-  cv::Mat img;
-  if (!bytes.empty()) {
+  // Spinning radars ship 8-bit greyscale: the fast reader; any other kind through OpenCV.
+  cv::Mat img = io_detail::DecodeGreyPng(bytes, file);
+  if (img.empty()) {
     try {
       img = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
     } catch (const cv::Exception&) {
