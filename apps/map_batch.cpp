@@ -20,6 +20,7 @@
 #include "parmg/core/error.hpp"
 #include "parmg/io/lidar_reference.hpp"
 #include "parmg/io/map_writers.hpp"
+#include "parmg/io/navtech_polar.hpp"
 #include "parmg/pipeline/fingerprint.hpp"
 
 namespace parmg::cli {
@@ -117,6 +118,12 @@ Json SceneStatus(const StatusRequest& request, const SceneJob& job) {
     name = in.name;
     pipeline::SceneExtras extras;
     extras.ground_truth_path = GroundTruthPath(request.input, in);
+    if (request.radar_reference) {  // as the run made it (map_command.cpp)
+      extras.ground_truth_path.clear();
+      extras.scan_reference = std::make_shared<const DenseScanReference>(
+          OpenNavtechFolder(request.input, request.config->spinning.range_step_m), request.config->spinning.min_range_m,
+          request.config->mapper.filter.max_range_m);
+    }
     if (request.lidar_reference) {  // as the run made it (map_command.cpp)
       extras.ground_truth_path.clear();
       extras.lidar_reference = SceneLidar(request.lidar_reference_data, in, nullptr);

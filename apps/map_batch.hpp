@@ -76,6 +76,7 @@ struct StatusRequest {
   /// Whether the run scores against the LiDAR (--reference lidar), whose sweeps are part of each
   /// scene's fingerprint, and the dataroot's tables that list them (null: the scene's own stream).
   bool lidar_reference = false;
+  bool radar_reference = false;  ///< --reference radar: the scene's own dense scans (no other input)
   const NuScenesDataset* lidar_reference_data = nullptr;
 };
 

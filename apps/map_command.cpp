@@ -106,10 +106,12 @@ Action RegisterMap(CLI::App& app) {
   sub->add_flag("--status", opt->status,
                 "Map nothing: list every scene (of --scene, of --shard) with its state in --out: done, outdated, "
                 "failed, running or missing; exit code 0 when all are done, 4 otherwise");
-  sub->add_option("--reference", opt->reference,
-                  "What the maps are scored against: truth (parmg_ground_truth/, where the root has it) or lidar (the "
-                  "scene's own LIDAR_TOP sweeps over what the radars could see; docs/map-outputs.md)")
-      ->check(CLI::IsMember({"truth", "lidar"}))
+  sub->add_option(
+         "--reference", opt->reference,
+         "What the maps are scored against: truth (parmg_ground_truth/, where the root has it), radar (a spinning "
+         "radar's own dense scans: docs/spinning-radar.md) or lidar (the "
+         "scene's own LIDAR_TOP sweeps over what the radars could see; docs/map-outputs.md)")
+      ->check(CLI::IsMember({"truth", "lidar", "radar"}))
       ->capture_default_str();
   sub->add_flag("--json", opt->json, "With --status: one JSON object (schema in docs/map-outputs.md)");
 
@@ -151,6 +153,8 @@ Action RegisterMap(CLI::App& app) {
                        "(radar.timestamps or Navtech_Polar.txt) nor a nuScenes dataroot (" +
                        opt->version + "/)");
     }
+    if (opt->reference == "radar" && !NavtechLayoutOf(input))
+      throw InputError(input.string() + ": --reference radar needs a spinning-radar folder (its own dense scans)");
     if (opt->reference == "lidar" && !dataset && !NavtechLayoutOf(input))
       throw InputError(input.string() +
                        ": --reference lidar needs a nuScenes dataroot with LIDAR_TOP sweeps or a RADIATE folder "
@@ -179,6 +183,7 @@ Action RegisterMap(CLI::App& app) {
       request.json = opt->json;
       if (opt->reference == "lidar") request.lidar_reference_data = dataset.get();
       request.lidar_reference = opt->reference == "lidar";
+      request.radar_reference = opt->reference == "radar";
       return PrintStatus(request, jobs);
     }
     if (jobs.empty()) return 0;
@@ -203,6 +208,12 @@ Action RegisterMap(CLI::App& app) {
           SceneExtras extras;
           extras.sensor_models = sensor_models;
           extras.ground_truth_path = GroundTruthPath(input, in);
+          if (opt->reference == "radar") {
+            extras.ground_truth_path.clear();  // the radar's own scans instead
+            extras.scan_reference = std::make_shared<const DenseScanReference>(
+                OpenNavtechFolder(input, config.spinning.range_step_m), config.spinning.min_range_m,
+                config.mapper.filter.max_range_m);
+          }
           if (opt->reference == "lidar") {
             extras.ground_truth_path.clear();  // the LiDAR instead
             extras.lidar_reference = SceneLidar(dataset.get(), in, &extras.not_scored);

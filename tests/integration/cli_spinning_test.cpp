@@ -51,6 +51,24 @@ TEST(CliSpinning, AFolderWithoutALidarStreamIsMappedAndNotScoredSayingWhy) {
   EXPECT_EQ(s["accuracy"]["not_scored"], "no LiDAR stream (velo_lidar.txt)");
 }
 
+TEST(CliSpinning, ReferenceRadarScoresAgainstTheScansOwnStrongReturns) {
+  const TempDir out("spinning_radar_ref", TempDir::Create::kNo);
+  const CommandResult r = RunParmg("map " + ShellQuote(kOxford.string()) +
+                                   " --config navtech --reference radar --out " + ShellQuote(out.path().string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json a = nlohmann::json::parse(Slurp(out / "oxford_polar_mini" / "summary.json"))["accuracy"];
+  EXPECT_EQ(a["reference"], "radar_scan");
+  EXPECT_GT(a["frames_scored"].get<int>(), 0);
+  // Every emitted frame is scored against a reference of its own sweep: surfaces and free cells exist.
+  EXPECT_GT(a["final"]["visible_surface"].get<int>(), 0);
+  EXPECT_GT(a["final"]["visible_free"].get<int>(), a["final"]["visible_surface"].get<int>());
+  // Not a spinning-radar folder: refused before anything is mapped.
+  const CommandResult bad = RunParmg("map " + ShellQuote((fs::path(PARMG_FIXTURES_DIR) / "sequence_street").string()) +
+                                     " --reference radar --out " + ShellQuote((out / "bad").string()));
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--reference radar needs a spinning-radar folder"), std::string::npos) << bad.err;
+}
+
 TEST(CliSpinning, ADamagedScanFailsItsFolderNamingTheFileAndLeavesNothing) {
   const TempDir tmp("spinning_bad");
   const fs::path copy = tmp / "drive";

@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "parmg/core/accuracy.hpp"
+#include "parmg/core/ego_view.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/lidar_pcd_bin.hpp"
 #include "parmg/io/lidar_reference.hpp"
@@ -139,6 +141,47 @@ TEST_F(OxfordFolder, EachDetectionStandsWhereItsAzimuthsPoseSaysAndViewsAtTheSwe
   EXPECT_NEAR(world[0].y(), -5.0, 1e-5);
   EXPECT_NEAR(world[1].x(), 3.04, 1e-5);
   EXPECT_NEAR(world[1].y(), 0.0, 1e-5);
+}
+
+TEST_F(OxfordFolder, TheDenseScanReferenceLabelsTheStrongestCellsSurfacesAndTheWeakestFree) {
+  // Sweep 2 again, bins 0-9 at 5 counts, 10-29 at 10, bin 4 of the forward azimuth at 200: a view
+  // at its stamp (1.04 s, the car at x = 1.04 m, heading +x), 0.5 m cells, 41 a side.
+  std::vector<OxRow> rows = {{1040000, 0}, {1050000, 1400}, {1060000, 2800}, {1070000, 4200}};
+  cv::Mat img(4, 11 + 30, CV_8UC1, cv::Scalar(0));
+  for (int r = 0; r < 4; ++r) {
+    auto* p = img.ptr<std::uint8_t>(r);
+    for (int b = 0; b < 8; ++b) p[b] = static_cast<std::uint8_t>((rows[r].stamp >> (8 * b)) & 0xFF);
+    p[8] = static_cast<std::uint8_t>(rows[r].counter & 0xFF), p[9] = static_cast<std::uint8_t>(rows[r].counter >> 8);
+    p[10] = 255;
+    for (int b = 0; b < 30; ++b) p[11 + b] = b < 10 ? 5 : 10;
+  }
+  img.at<std::uint8_t>(0, 11 + 4) = 200;
+  ASSERT_TRUE(cv::imwrite((dir_ / "radar" / "1040000.png").string(), img));
+  const DenseScanReference reference(OpenNavtechFolder(dir_.path(), 0.5), 0.0, 50.0);
+  EgoGrid view;
+  view.size_cells = 41, view.resolution_m = 0.5, view.stamp_us = 1040000 + 30000;  // a sector's time in sweep 2
+  view.reference_x_m = 1.04, view.reference_y_m = 0.0, view.yaw_rad = 0.0;
+  std::vector<std::uint8_t> labels;
+  reference.Label(view, labels);
+  ASSERT_EQ(labels.size(), 41U * 41U);
+  // The 200 lies 2 m ahead (row 20 - 4, column 20): the one surface (the 10s are not above the
+  // median, 10). Bins 0-9 (5 counts) are free: the cells within 4.5 m along the four azimuths,
+  // the centre shared (one cell has the 200 instead); the rest is unseen.
+  std::size_t surfaces = 0, free = 0;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    surfaces += labels[i] == kVisibleSurface;
+    free += labels[i] == kVisibleFree;
+  }
+  EXPECT_EQ(labels[16 * 41 + 20], kVisibleSurface);
+  EXPECT_EQ(surfaces, 1U);
+  EXPECT_EQ(labels[20 * 41 + 20], kVisibleFree);  // r = 0 of every azimuth: the centre
+  EXPECT_EQ(labels[20 * 41 + 29], kVisibleFree);  // 4.5 m along 90° clockwise: the right, column 20 + 9
+  EXPECT_EQ(labels[20 * 41 + 30], kUnseen);       // 5 m out: 10 counts, neither
+  EXPECT_EQ(free, 4U * 9U + 1U - 1U);             // 9 cells a direction past the centre, less the 200's
+  // A view before the first sweep: all unseen.
+  view.stamp_us = 999999;
+  reference.Label(view, labels);
+  EXPECT_EQ(std::count(labels.begin(), labels.end(), kUnseen), 41 * 41);
 }
 
 // Runs 'f' and returns the InputError's message ("" if none).

@@ -11,12 +11,15 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <utility>
 
 #include <yaml-cpp/yaml.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "csv_poses.hpp"
 #include "grey_png.hpp"
+#include "parmg/core/accuracy.hpp"
+#include "parmg/core/ego_view.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/io/lidar_reference.hpp"
 
@@ -454,6 +457,67 @@ std::shared_ptr<const LidarReferenceInput> RadiateLidarStream(const NavtechFolde
   if (input->sweeps.empty())
     return none(stamps.string() + ": none of its " + std::to_string(listed) + " frames has a file within the poses");
   return input;
+}
+
+DenseScanReference::DenseScanReference(NavtechFolder folder, double min_range_m, double max_range_m,
+                                       double strong_fraction, double weak_fraction)
+    : folder_(std::move(folder)),
+      poses_(ReadNavtechPoses(folder_)),
+      min_range_m_(min_range_m),
+      max_range_m_(max_range_m),
+      strong_(strong_fraction),
+      weak_(weak_fraction) {}
+
+void DenseScanReference::Label(const EgoGrid& view, std::vector<std::uint8_t>& labels) const {
+  const auto cells = static_cast<std::size_t>(view.size_cells * view.size_cells);
+  labels.assign(cells, kUnseen);
+  // 1. The sweep the view stands in.
+  const auto next = std::upper_bound(folder_.stamps_us.begin(), folder_.stamps_us.end(), view.stamp_us);
+  if (next == folder_.stamps_us.begin()) return;
+  const NavtechSweep sweep = ReadNavtechSweep(folder_, static_cast<std::size_t>(next - folder_.stamps_us.begin()) - 1);
+  // 2. Every bin in range, at its azimuth's pose, max-splatted onto the view's cells
+  //    (ForEachViewCell's centres: row 0 forward, column 0 left, the reference at (n - 1) / 2).
+  const auto n = view.size_cells;
+  const double c = static_cast<double>(n - 1) / 2.0, cy = std::cos(view.yaw_rad), sy = std::sin(view.yaw_rad);
+  std::vector<float> power(cells, -1.0F);
+  const auto first = static_cast<std::int32_t>(std::ceil(min_range_m_ / folder_.range_step_m));
+  const auto last = static_cast<std::int32_t>(
+      std::min<double>(sweep.range_bins, std::floor(max_range_m_ / folder_.range_step_m) + 1.0));
+  for (std::size_t a = 0; a < sweep.azimuth_rad.size(); ++a) {
+    const Eigen::Isometry3d pose = poses_.At(sweep.azimuth_us[a], sweep.file.string());
+    const double ca = std::cos(sweep.azimuth_rad[a]), sa = -std::sin(sweep.azimuth_rad[a]);  // clockwise
+    const std::uint8_t* row = sweep.Row(a);
+    for (std::int32_t b = std::max(first, 0); b < last; ++b) {
+      const double r = b * folder_.range_step_m;
+      const Eigen::Vector3d w = pose * Eigen::Vector3d(r * ca, r * sa, 0.0);
+      const double dx = w.x() - view.reference_x_m, dy = w.y() - view.reference_y_m;
+      const auto vr = static_cast<std::int64_t>(std::lround(c - (cy * dx + sy * dy) / view.resolution_m));
+      const auto vc = static_cast<std::int64_t>(std::lround(c - (-sy * dx + cy * dy) / view.resolution_m));
+      if (vr < 0 || vc < 0 || vr >= n || vc >= n) continue;
+      float& p = power[static_cast<std::size_t>(vr * n + vc)];
+      p = std::max(p, static_cast<float>(row[b]));
+    }
+  }
+  // 3. The strongest cells are surfaces, the weakest free.
+  std::vector<float> seen;
+  for (const float p : power) {
+    if (p >= 0.0F) seen.push_back(p);
+  }
+  if (seen.empty()) return;
+  auto quantile = [&](double q) {
+    const auto k = std::min(seen.size() - 1, static_cast<std::size_t>(q * static_cast<double>(seen.size())));
+    std::nth_element(seen.begin(), seen.begin() + static_cast<std::ptrdiff_t>(k), seen.end());
+    return seen[k];
+  };
+  const float strong = quantile(1.0 - strong_), weak = quantile(weak_);
+  for (std::size_t i = 0; i < cells; ++i) {
+    if (power[i] < 0.0F) continue;
+    if (power[i] >= strong && power[i] > weak) {  // ties at a flat scan's one value are neither
+      labels[i] = kVisibleSurface;
+    } else if (power[i] < weak) {
+      labels[i] = kVisibleFree;
+    }
+  }
 }
 
 }  // namespace parmg

@@ -118,6 +118,7 @@ Fingerprint SceneFingerprint(const SceneInput& in, const ConfigFile& config, con
     std::sort(truth.begin(), truth.end());
     for (const fs::path& file : truth) input.Add(file, RelativeName(file, in.root));
   }
+  if (extras.scan_reference) f.options["reference"] = "radar_scan";  // the scans are the scene's sources already
   if (extras.lidar_reference) {  // scored against the LiDAR: its sweeps are inputs too
     f.options["reference"] = "lidar";
     for (const NuScenesSweep& s : extras.lidar_reference->sweeps) input.Add(s.file, RelativeName(s.file, in.root));

@@ -134,7 +134,9 @@ class SceneRun {
     mapper_ = std::make_unique<Mapper>(config.mapper, sensors_);
     filter_ = std::make_unique<RadarFilter>(config.mapper.filter);
     // Scores against what the ground truth lets the radars see (docs/map-outputs.md, "Accuracy").
-    if (extras.lidar_reference) {
+    if (extras.scan_reference) {
+      scan_reference_ = extras.scan_reference;
+    } else if (extras.lidar_reference) {
       lidar_ = MakeLidarReference(in, extras.lidar_reference, config.mapper);
     } else if (extras.ground_truth) {
       visible_ = std::make_unique<VisibleGroundTruth>(extras.ground_truth, config.mapper.resolution_m,
@@ -180,7 +182,7 @@ class SceneRun {
       summary_.written.push_back(dir_ / "metrics.csv");
     }
     clock_.Lap(stages_.outputs);
-    if (visible_ || lidar_) FinalAccuracy();
+    if (visible_ || lidar_ || scan_reference_) FinalAccuracy();
     if (!extras_.not_scored.empty()) {
       summary_.accuracy = SceneSummary::Accuracy{};
       summary_.accuracy->reference = "lidar";
@@ -294,7 +296,7 @@ class SceneRun {
       ++summary_.counts.frames;
       clock_.Lap(stages_.outputs);
     }
-    step.scored = step.emit && (visible_ || lidar_);
+    step.scored = step.emit && (visible_ || lidar_ || scan_reference_);
     last_scored_ = step.scored;
     if (step.scored) {
       Score();
@@ -341,7 +343,9 @@ class SceneRun {
   }
 
   void Score() {
-    if (lidar_) {
+    if (scan_reference_) {
+      scan_reference_->Label(view_, labels_);
+    } else if (lidar_) {
       lidar_->Label(view_, labels_);
     } else {
       visible_->Label(view_, labels_);
@@ -408,6 +412,10 @@ class SceneRun {
       a.ground_truth = in_.root.string();
       a.lidar_sweeps = lidar_->sweeps();
     }
+    if (scan_reference_) {
+      a.reference = "radar_scan";
+      a.ground_truth = in_.root.string();
+    }
     a.frames_scored = frames_scored_;
     a.final = accuracy_;
     a.mean_over_frames = AccuracyMetrics{};
@@ -428,6 +436,7 @@ class SceneRun {
   std::unique_ptr<RadarFilter> filter_;
   std::unique_ptr<VisibleGroundTruth> visible_;
   std::unique_ptr<LidarReference> lidar_;
+  std::shared_ptr<const DenseScanReference> scan_reference_;
   std::ostringstream csv_;
   std::int64_t next_emit_ = 0, cadence_us_ = 0;
   bool by_key_frames_ = false;

@@ -36,19 +36,17 @@ Json AccuracySection(const SceneSummary::Accuracy& a) {
   Json mean;
   for (const auto& [name, member] : AccuracyScores()) mean[name] = Rate(a.mean_over_frames.*member);
   if (!a.not_scored.empty()) return {{"reference", a.reference}, {"not_scored", a.not_scored}};
-  const bool lidar = a.reference == "lidar";
-  Json j = {{"reference", a.reference},
-            {"ground_truth", a.ground_truth},
-            {"definition",
-             lidar ? "LiDAR-visible reference: the drive's own LiDAR rays (LIDAR_TOP, RADIATE's velo_lidar) over what "
-                     "the radars could see "
-                     "(docs/map-outputs.md)"
-                   : "visible ground truth, ray-cast from the radars (docs/map-outputs.md)"},
-            {"tolerance_cells", 1},
-            {"frames_scored", a.frames_scored},
-            {"final", AccuracyJson(a.final)},
+  const char* definition =
+      a.reference == "lidar" ? "LiDAR-visible reference: the drive's own LiDAR rays (LIDAR_TOP, RADIATE's velo_lidar) "
+                               "over what the radars could see (docs/map-outputs.md)"
+      : a.reference == "radar_scan" ? "the radar's own dense scan at the view's sweep: its strongest 5 % of cells "
+                                      "surfaces, its weakest 50 % free "
+                                      "(docs/spinning-radar.md)"
+                                    : "visible ground truth, ray-cast from the radars (docs/map-outputs.md)";
+  Json j = {{"reference", a.reference}, {"ground_truth", a.ground_truth},   {"definition", definition},
+            {"tolerance_cells", 1},     {"frames_scored", a.frames_scored}, {"final", AccuracyJson(a.final)},
             {"mean_over_frames", mean}};
-  if (lidar) j["lidar_sweeps"] = a.lidar_sweeps;
+  if (a.reference == "lidar") j["lidar_sweeps"] = a.lidar_sweeps;
   return j;
 }
 

@@ -16,6 +16,7 @@
 namespace parmg {
 
 struct LidarReferenceInput;
+struct EgoGrid;
 
 enum class NavtechLayout {
   kOxford,   ///< radar/<stamp>.png (a row per azimuth: 8 bytes stamp, 2 counter, 1 valid, then power), radar.timestamps
@@ -103,5 +104,26 @@ RadarPoseTrack ReadNavtechPoses(const NavtechFolder& folder);
 /// annotations (moving things are freed by the rays that follow them, lidar_reference.hpp).
 std::shared_ptr<const LidarReferenceInput> RadiateLidarStream(const NavtechFolder& folder, const RadarPoseTrack& poses,
                                                               std::string* why);
+
+/// A reference from the radar's own scans (shared/tools/score-radar-scan's idea, docs/spinning-radar.md):
+/// for a view, the sweep it stands in (the latest stamp not after the view's), every bin between
+/// min_range_m and max_range_m placed by the pose at its azimuth's time and max-splatted onto the
+/// view's cells; of the cells a bin reached, those at least as strong as the (1 - strong_fraction)
+/// quantile and stronger than the weak_fraction quantile are surfaces (kVisibleSurface), those
+/// weaker than the weak_fraction quantile free (kVisibleFree), the rest and the cells no bin
+/// reached unseen. It says what this radar returns strongly from, not what stands there: a
+/// radar's view of a radar's map.
+class DenseScanReference {
+ public:
+  DenseScanReference(NavtechFolder folder, double min_range_m, double max_range_m, double strong_fraction = 0.05,
+                     double weak_fraction = 0.5);
+  /// A VisibleLabel for every cell of 'view'. InputError naming the sweep's file if it cannot be read.
+  void Label(const EgoGrid& view, std::vector<std::uint8_t>& labels) const;
+
+ private:
+  NavtechFolder folder_;
+  RadarPoseTrack poses_;
+  double min_range_m_, max_range_m_, strong_, weak_;
+};
 
 }  // namespace parmg

@@ -26,6 +26,7 @@
 #include "parmg/io/config_file.hpp"
 #include "parmg/io/ground_truth.hpp"
 #include "parmg/io/lidar_reference.hpp"
+#include "parmg/io/navtech_polar.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
 
 namespace parmg::pipeline {
@@ -91,6 +92,8 @@ struct SceneExtras {
   /// Score against the drive's own LiDAR instead (docs/map-outputs.md, "Scores against the
   /// drive's own LiDAR"); wins over 'ground_truth'.
   std::shared_ptr<const LidarReferenceInput> lidar_reference;
+  /// Score against a spinning radar's own dense scans instead (docs/spinning-radar.md); wins over both.
+  std::shared_ptr<const DenseScanReference> scan_reference;
   /// Why a scene asked to be scored is not: summary.json's accuracy.not_scored (the scene is mapped).
   std::string not_scored;
   /// Sensors with their own model (the config's sensors[i].sensor_model), made once by the caller.
@@ -155,7 +158,7 @@ struct SceneSummary {
   GridMetrics final_metrics;      ///< of the map's last ego view
   GridMetrics final_raw_metrics;  ///< of the raw-detection baseline on the same grid
   struct Accuracy {
-    std::string reference = "ground_truth";  ///< "ground_truth" or "lidar"
+    std::string reference = "ground_truth";  ///< "ground_truth", "lidar" or "radar_scan"
     std::string ground_truth;                ///< its folder (the dataroot for "lidar")
     std::string not_scored;                  ///< why nothing was scored; then nothing else is set
     std::size_t lidar_sweeps = 0;            ///< "lidar": the sweeps read
