@@ -141,9 +141,16 @@ CLI::Option* AddBenchOptions(CLI::App* sub, BenchOptions& opt) {
   sub->add_flag("--quality", opt.quality,
                 "Compare configurations on simulated scenes against their visible ground truth instead of timing");
   sub->add_option("--reference", opt.q.reference,
-                  "With --quality: score against the simulator's ground truth (truth) or the scenes' own simulated "
-                  "LIDAR_TOP sweeps (lidar; docs/map-outputs.md)")
-      ->check(CLI::IsMember({"truth", "lidar"}))
+                  "With --quality: score against the ground truth (truth), the scenes' own LIDAR_TOP sweeps (lidar; "
+                  "docs/map-outputs.md) or, with --dataroot, a spinning radar's own dense scans (radar)")
+      ->check(CLI::IsMember({"truth", "lidar", "radar"}))
+      ->capture_default_str();
+  sub->add_option("--dataroot", opt.q.dataroot,
+                  "With --quality: the scenes of this input (a nuScenes dataroot, a sequence directory or a spinning "
+                  "radar's folder, as parmg map takes) instead of simulated seeds");
+  sub->add_option("--scene", opt.q.scenes,
+                  "With --quality --dataroot: a scene to compare on (repeatable; default all)");
+  sub->add_option("--version", opt.q.version, "With --quality --dataroot: the nuScenes version folder")
       ->capture_default_str();
   sub->add_option("--seeds", opt.q.seeds, "With --quality: simulator seeds, e.g. 101-108 or 1,4,7-9")
       ->capture_default_str();
@@ -320,8 +327,9 @@ Action RegisterBench(CLI::App& app) {
       "on the same detections; one core");
   CLI::Option* resolution = AddBenchOptions(sub, *opt);
   CLI::Option* jobs = sub->get_option("--jobs");
+  auto sub_option_count = [sub](const char* name) { return sub->get_option(name)->count(); };
 
-  return [opt, resolution, jobs]() {
+  return [opt, resolution, jobs, sub_option_count]() {
     if (static_cast<int>(opt->quality) + static_cast<int>(opt->pipeline) + static_cast<int>(opt->lidar) > 1) {
       throw InputError("--quality, --pipeline and --lidar: one bench at a time");
     }
@@ -351,6 +359,14 @@ Action RegisterBench(CLI::App& app) {
       return RunPipelineBench(p);
     }
     if (opt->quality) {
+      if (!opt->q.dataroot.empty()) {
+        for (const char* name : {"--seeds", "--duration"}) {
+          if (sub_option_count(name) > 0)
+            throw InputError(std::string(name) + ": simulated scenes only, not with --dataroot");
+        }
+      } else if (!opt->q.scenes.empty()) {
+        throw InputError("--scene: only with --dataroot (simulated scenes are chosen by --seeds)");
+      }
       opt->q.json = opt->json;
       opt->q.configs = opt->configs;
       if (resolution->count() > 0) opt->q.resolution_m = opt->resolution_m;

@@ -98,17 +98,6 @@ std::string Detail(const Json& scene) {
 
 // One scene's state in 'request.out' (docs/map-outputs.md, "Status"): running, done, failed,
 // outdated or missing, with what explains it.
-}  // namespace
-
-std::shared_ptr<const LidarReferenceInput> SceneLidar(const NuScenesDataset* data, const pipeline::SceneInput& in,
-                                                      std::string* why) {
-  if (data != nullptr) return LidarReferenceFor(*data, in.name, why);
-  if (!in.lidar && why != nullptr) *why = in.no_lidar;
-  return in.lidar;
-}
-
-namespace {
-
 Json SceneStatus(const StatusRequest& request, const SceneJob& job) {
   std::string name = job.first;
   std::string read_error;
@@ -117,17 +106,7 @@ Json SceneStatus(const StatusRequest& request, const SceneJob& job) {
     const pipeline::SceneInput in = job.second();
     name = in.name;
     pipeline::SceneExtras extras;
-    extras.ground_truth_path = GroundTruthPath(request.input, in);
-    if (request.radar_reference) {  // as the run made it (map_command.cpp)
-      extras.ground_truth_path.clear();
-      extras.scan_reference = std::make_shared<const DenseScanReference>(
-          OpenNavtechFolder(request.input, request.config->spinning.range_step_m), request.config->spinning.min_range_m,
-          request.config->mapper.filter.max_range_m);
-    }
-    if (request.lidar_reference) {  // as the run made it (map_command.cpp)
-      extras.ground_truth_path.clear();
-      extras.lidar_reference = SceneLidar(request.lidar_reference_data, in, nullptr);
-    }
+    request.sources->AttachReference(in, extras);  // as the run made it (map_command.cpp)
     fingerprint = pipeline::SceneFingerprint(in, *request.config, request.run, extras);
   } catch (const std::exception& e) {
     read_error = e.what();
@@ -224,13 +203,6 @@ std::vector<SceneJob> ShardOf(const std::vector<SceneJob>& jobs, const Shard& sh
     if (taken.erase(job.first) == 1) out.push_back(job);
   }
   return out;
-}
-
-std::string GroundTruthPath(const fs::path& input, const pipeline::SceneInput& in) {
-  if (in.format != "nuscenes") return "";
-  const fs::path gt = input / "parmg_ground_truth" / in.name;
-  std::error_code ec;
-  return fs::is_regular_file(gt / "static.yaml", ec) ? gt.string() : "";
 }
 
 fs::path FailureRecordPath(const fs::path& out, const std::string& scene) {

@@ -16,6 +16,7 @@
 #include "parmg/io/config_file.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
 #include "parmg/pipeline/scene_run.hpp"
+#include "parmg/pipeline/scene_sources.hpp"
 
 namespace parmg::cli {
 
@@ -36,17 +37,11 @@ constexpr std::size_t kMaxShards = 1000000;
 /// `--shard VALUE: <what is wrong>` otherwise.
 Shard ParseShard(const std::string& value);
 
-/// A scene of the input by the name its output folder has (for a sequence directory, the folder's
-/// name until sequence.yaml is read), and how to read it.
-using SceneJob = std::pair<std::string, std::function<pipeline::SceneInput()>>;
+using pipeline::SceneJob;
 
 /// The jobs the shard takes: each name once (its first job), the names sorted by byte value, the
 /// i-th taken when i % N == K. Depends only on the set of names, never on their order.
 std::vector<SceneJob> ShardOf(const std::vector<SceneJob>& jobs, const Shard& shard);
-
-/// The ground truth a nuScenes scene is scored against (`INPUT/parmg_ground_truth/<scene>/` when
-/// it holds static.yaml), or "": what SceneExtras::ground_truth_path is for `parmg map`.
-std::string GroundTruthPath(const std::filesystem::path& input, const pipeline::SceneInput& in);
 
 /// `OUT/<scene>.failed.json`: the record of a scene's last failed run (schema parmg.map-failure/1).
 std::filesystem::path FailureRecordPath(const std::filesystem::path& out, const std::string& scene);
@@ -73,17 +68,10 @@ struct StatusRequest {
   pipeline::SceneRunOptions run;
   Shard shard;
   bool json = false;
-  /// Whether the run scores against the LiDAR (--reference lidar), whose sweeps are part of each
-  /// scene's fingerprint, and the dataroot's tables that list them (null: the scene's own stream).
-  bool lidar_reference = false;
-  bool radar_reference = false;  ///< --reference radar: the scene's own dense scans (no other input)
-  const NuScenesDataset* lidar_reference_data = nullptr;
+  /// The input's scenes and the reference the run scores them against (a LiDAR's sweeps and a
+  /// spinning radar's scans are part of each scene's fingerprint).
+  const pipeline::SceneSources* sources = nullptr;
 };
-
-/// A scene's LiDAR-visible reference input: from the dataroot's tables ('data'), else the stream
-/// the scene's folder carries (RADIATE); null with 'why' set when there is none.
-std::shared_ptr<const LidarReferenceInput> SceneLidar(const NuScenesDataset* data, const pipeline::SceneInput& in,
-                                                      std::string* why);
 
 /// Prints every scene of 'jobs' (already the shard's) with its state: done, outdated, failed,
 /// running or missing, as a table or as JSON (schema parmg.map-status/1). Reads only: maps and

@@ -123,42 +123,15 @@ Action RegisterMap(CLI::App& app) {
     std::error_code ec;
     const ConfigFile config = LoadConfig(opt->config, opt->sets);
     const fs::path input = opt->input;
-    if (!fs::exists(input, ec)) throw InputError(input.string() + ": no such file or folder");
+    // What to map: every scene of a dataroot, or the one sequence; what each is scored against.
+    const pipeline::SceneSources sources(input, opt->version, opt->scenes, config,
+                                         pipeline::ParseReferenceKind(opt->reference));
     if (!opt->status) {
       fs::create_directories(opt->out, ec);
       if (ec || !fs::is_directory(opt->out)) throw InputError(opt->out + ": cannot create the output folder");
       if (::access(opt->out.c_str(), W_OK) != 0) throw InputError(opt->out + ": the output folder is not writable");
     }
-
-    // What to map: every scene of a dataroot, or the one sequence.
-    std::vector<SceneJob> jobs;
-    std::unique_ptr<NuScenesDataset> dataset;
-    if (fs::is_regular_file(input / "sequence.yaml", ec)) {
-      jobs.emplace_back(input.filename().string(), [input] { return pipeline::FromSequence(input); });
-    } else if (NavtechLayoutOf(input)) {
-      const SpinningRadarConfig spinning = config.spinning;
-      const double gate_m = config.mapper.filter.max_range_m;
-      jobs.emplace_back(fs::absolute(input).lexically_normal().filename().string(),
-                        [input, spinning, gate_m] { return pipeline::FromNavtech(input, spinning, gate_m); });
-    } else if (fs::is_directory(input / opt->version, ec)) {
-      dataset = std::make_unique<NuScenesDataset>(input, opt->version);
-      std::vector<std::string> names = opt->scenes.empty() ? dataset->SceneNames() : opt->scenes;
-      for (const std::string& name : names) {
-        const NuScenesDataset* data = dataset.get();
-        jobs.emplace_back(name, [data, name] { return pipeline::FromNuScenes(*data, name); });
-      }
-    } else {
-      throw InputError(input.string() +
-                       ": neither a sequence directory (sequence.yaml), a spinning-radar folder "
-                       "(radar.timestamps or Navtech_Polar.txt) nor a nuScenes dataroot (" +
-                       opt->version + "/)");
-    }
-    if (opt->reference == "radar" && !NavtechLayoutOf(input))
-      throw InputError(input.string() + ": --reference radar needs a spinning-radar folder (its own dense scans)");
-    if (opt->reference == "lidar" && !dataset && !NavtechLayoutOf(input))
-      throw InputError(input.string() +
-                       ": --reference lidar needs a nuScenes dataroot with LIDAR_TOP sweeps or a RADIATE folder "
-                       "with velo_lidar/");
+    std::vector<SceneJob> jobs = sources.jobs();
     // Each scene once; with --shard, this shard's share of them (map_batch.hpp).
     const std::size_t all_scenes = ShardOf(jobs, Shard{}).size();
     jobs = ShardOf(jobs, shard);
@@ -181,9 +154,7 @@ Action RegisterMap(CLI::App& app) {
       request.run = run;
       request.shard = shard;
       request.json = opt->json;
-      if (opt->reference == "lidar") request.lidar_reference_data = dataset.get();
-      request.lidar_reference = opt->reference == "lidar";
-      request.radar_reference = opt->reference == "radar";
+      request.sources = &sources;
       return PrintStatus(request, jobs);
     }
     if (jobs.empty()) return 0;
@@ -207,20 +178,8 @@ Action RegisterMap(CLI::App& app) {
           name = in.name;
           SceneExtras extras;
           extras.sensor_models = sensor_models;
-          extras.ground_truth_path = GroundTruthPath(input, in);
-          if (opt->reference == "radar") {
-            extras.ground_truth_path.clear();  // the radar's own scans instead
-            extras.scan_reference = std::make_shared<const DenseScanReference>(
-                OpenNavtechFolder(input, config.spinning.range_step_m), config.spinning.min_range_m,
-                config.mapper.filter.max_range_m);
-          }
-          if (opt->reference == "lidar") {
-            extras.ground_truth_path.clear();  // the LiDAR instead
-            extras.lidar_reference = SceneLidar(dataset.get(), in, &extras.not_scored);
-            if (!extras.lidar_reference) {
-              progress.Line(fmt::format("scene {}: {}", in.name, extras.not_scored));
-            }
-          }
+          sources.AttachReference(in, extras);
+          if (!extras.not_scored.empty()) progress.Line(fmt::format("scene {}: {}", in.name, extras.not_scored));
           // Skipped only when its outputs were made by what this run would make them from.
           const fs::path dir = fs::path(opt->out) / in.name;
           const pipeline::Fingerprint fingerprint = SceneFingerprint(in, config, run, extras);

@@ -16,7 +16,12 @@ struct QualityOptions {
   std::vector<std::string> sets;     // --set overrides applied to every configuration
   int jobs = 2;
   bool json = false;
-  std::string reference = "truth";  // truth: the simulator's ground truth; lidar: the scene's simulated LIDAR_TOP
+  std::string reference = "truth";  // truth: the ground truth; lidar: the scenes' LIDAR_TOP; radar: dense scans
+  /// A real input instead of simulated seeds (a nuScenes dataroot, a sequence directory or a
+  /// spinning radar's folder), its scenes (empty: all) and nuScenes version.
+  std::string dataroot;
+  std::vector<std::string> scenes;
+  std::string version = "v1.0-mini";
 };
 
 /// "101-108", "5", "1,4,7-9" to the seeds; InputError naming the text for anything else or a

@@ -117,6 +117,7 @@ add_library(parmg_pipeline
   src/pipeline/fingerprint.cpp
   src/pipeline/scene_input.cpp
   src/pipeline/scene_run.cpp
+  src/pipeline/scene_sources.cpp
   src/pipeline/summary_json.cpp
 )
 add_library(parmg::pipeline ALIAS parmg_pipeline)

@@ -43,6 +43,7 @@ add_executable(parmg_unit_tests
   unit/sim_dataset_test.cpp
   unit/contract_kit_test.cpp
   unit/umrr_ism_test.cpp
+  unit/power_row_test.cpp
   unit/ground_truth_test.cpp
   unit/lidar_reference_test.cpp
   unit/scene_run_test.cpp
@@ -56,7 +57,7 @@ target_include_directories(parmg_unit_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} $
 target_include_directories(parmg_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/libparmg/src/io")  # grey_png.hpp, private to io
 target_compile_definitions(parmg_unit_tests PRIVATE PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
                                                     PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}")
-add_dependencies(parmg_unit_tests parmg_plugin_radar_ism parmg_plugin_umrr_ism parmg_plugin_bad_abi parmg_plugin_no_entry
+add_dependencies(parmg_unit_tests parmg_plugin_radar_ism parmg_plugin_umrr_ism parmg_plugin_power_row parmg_plugin_bad_abi parmg_plugin_no_entry
                  parmg_plugin_throwing)
 gtest_discover_tests(parmg_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 

@@ -72,6 +72,22 @@ TEST(PolarDetect, KStrongestKeepsTheMostPowerNearerFirstOnTies) {
   EXPECT_TRUE(Bins(row, c).empty());
 }
 
+TEST(PolarDetect, PowerKeepsEveryBinOfAtLeastTheThresholdWithItsPower) {
+  // At least 20 counts: bins 1 (80), 2 (20), 3 (80), 4 (90): every one, peaks_only or not (the
+  // row itself is the evidence), each with its own power; within [2, 6): 2, 3, 4.
+  const std::vector<std::uint8_t> row = {5, 80, 20, 80, 90, 10};
+  PolarDetectConfig c;
+  c.detector = PolarDetector::kPower;
+  c.threshold = 20.0, c.peaks_only = true;
+  EXPECT_EQ(Bins(row, c), (std::vector<std::int32_t>{1, 2, 3, 4}));
+  std::vector<PolarPeak> out;
+  DetectAlongRange(row.data(), static_cast<std::int32_t>(row.size()), 2, 6, c, out);
+  ASSERT_EQ(out.size(), 3U);
+  EXPECT_EQ(out[0].power, 20.0F);
+  EXPECT_EQ(out[1].power, 80.0F);
+  EXPECT_EQ(out[2].power, 90.0F);
+}
+
 TEST(PolarDetect, PeaksOnlyKeepsTheStrongestOfEachRunAndRangesAreClipped) {
   // CA, guard 0, training 3, 5 counts: the plateau 30, 50, 40 in zeros is detected at all three
   // bins (bin 4's noise (0 + 0 + 30 + 40 + 0 + 0) / 6 = 11.7, and 50 > 16.7; bin 3's (0 + 0 + 0 +

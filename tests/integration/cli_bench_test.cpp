@@ -8,10 +8,13 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "files.hpp"
 #include "temp_dir.hpp"
 
 namespace parmg::test {
 namespace {
+
+namespace fs = std::filesystem;
 
 TEST(CliBench, JsonDocumentOfASmallRunWithPeers) {
   const CommandResult r = RunParmg("bench --json --resolution 1.0 --frames 6");
@@ -103,6 +106,110 @@ TEST(CliBench, QualityBadInputIsOneLineAndNothingElse) {
   const CommandResult two = RunParmg("bench --config thesis --config nuscenes --frames 1");
   EXPECT_EQ(two.exit_code, 1);
   EXPECT_NE(two.err.find("one config for the timing bench"), std::string::npos) << two.err;
+}
+
+// bench --quality on a real input reports, per scene, the scores `parmg map --reference` writes in
+// that scene's summary.json (issue 23: the same scores from every command), for each reference a
+// root can have: the simulator's ground truth and the LiDAR on a simulated root whose scene-0002's
+// LiDAR is taken away (listed as not scored, and left out of the mean), a spinning radar's own scans.
+TEST(CliBench, QualityOnARealInputReportsWhatParmgMapScores) {
+  const TempDir tmp("bench_quality_root");
+  const fs::path root = tmp.path() / "root";
+  ASSERT_EQ(RunParmg("simulate --out " + ShellQuote(root.string()) + " --scenes 2 --duration 3 --seed 41").exit_code,
+            0);
+  // scene-0002 loses its LiDAR files (the tables still list them): mapped by map, not scored.
+  std::size_t removed = 0;
+  for (const char* folder : {"samples/LIDAR_TOP", "sweeps/LIDAR_TOP"}) {
+    for (const auto& e : fs::directory_iterator(root / folder)) {
+      if (e.path().filename().string().find("-0002__") == std::string::npos) continue;
+      fs::remove(e.path());
+      ++removed;
+    }
+  }
+  ASSERT_GT(removed, 0U) << "the simulator names LiDAR files after their scene's log (parmgsim-seed41-0002__)";
+  const std::string root_q = ShellQuote(root.string());
+  for (const char* reference : {"truth", "lidar"}) {
+    SCOPED_TRACE(reference);
+    const CommandResult q = RunParmg("bench --quality --dataroot " + root_q + " --reference " + reference +
+                                     " --config nuscenes --config thesis --resolution 0.5 --json");
+    ASSERT_EQ(q.exit_code, 0) << q.err;
+    const nlohmann::json j = nlohmann::json::parse(q.out);
+    EXPECT_EQ(j["reference"], std::string(reference) == "truth" ? "ground_truth" : "lidar");
+    EXPECT_EQ(j["input"], root.string());
+    EXPECT_FALSE(j.contains("seeds"));
+    ASSERT_EQ(j["scenes"].size(), 2U);
+    EXPECT_EQ(j["scenes"][0]["scene"], "scene-0001");
+    EXPECT_TRUE(j["scenes"][0]["not_scored"].is_null());
+    const bool lidar = std::string(reference) == "lidar";
+    EXPECT_EQ(j["scenes"][1]["not_scored"].is_null(), !lidar) << j["scenes"][1];
+    for (std::size_t c = 0; c < 2; ++c) {
+      const std::string config = j["configs"][c]["name"];
+      const fs::path out = tmp.path() / (config + "-" + reference);
+      const CommandResult m = RunParmg("map " + root_q + " --out " + ShellQuote(out.string()) + " --config " + config +
+                                       " --set grid.resolution_m=0.5 --reference " + reference);
+      ASSERT_EQ(m.exit_code, 0) << m.err;
+      const nlohmann::json a = nlohmann::json::parse(Slurp(out / "scene-0001" / "summary.json"))["accuracy"];
+      for (const auto& [score, value] : j["configs"][c]["scores"].items()) {
+        const nlohmann::json& per_scene = value["per_scene"];
+        ASSERT_TRUE(a["mean_over_frames"].contains(score)) << score;
+        if (a["mean_over_frames"][score].is_null()) {
+          EXPECT_TRUE(per_scene[0].is_null()) << config << " " << score;
+        } else {
+          EXPECT_NEAR(per_scene[0].get<double>(), a["mean_over_frames"][score].get<double>(), 5e-7)
+              << config << " " << score;  // summary.json holds six digits
+        }
+        EXPECT_EQ(per_scene[1].is_null(), lidar) << config << " " << score;
+        EXPECT_EQ(value["scenes"], lidar ? 1 : 2) << config << " " << score;
+      }
+    }
+  }
+}
+
+// Each configuration reads the folder with its own detection: navtech's k strongest bins and
+// navtech_power's every bin, each scored as its own `parmg map` run scores it.
+TEST(CliBench, QualityOnASpinningRadarScoresAgainstItsScans) {
+  const fs::path oxford = fs::path(PARMG_FIXTURES_DIR) / "oxford_polar_mini";
+  const TempDir tmp("bench_quality_radar");
+  const CommandResult q = RunParmg("bench --quality --dataroot " + ShellQuote(oxford.string()) +
+                                   " --reference radar --config navtech --config navtech_power --json");
+  ASSERT_EQ(q.exit_code, 0) << q.err;
+  const nlohmann::json j = nlohmann::json::parse(q.out);
+  EXPECT_EQ(j["reference"], "radar_scan");
+  ASSERT_EQ(j["configs"].size(), 2U);
+  for (std::size_t c = 0; c < 2; ++c) {
+    const std::string config = j["configs"][c]["name"];
+    const fs::path out = tmp.path() / config;
+    const CommandResult m =
+        RunParmg("map " + ShellQuote(oxford.string()) + " --config " + config +
+                 " --reference radar --set grid.resolution_m=0.25 --out " + ShellQuote(out.string()));
+    ASSERT_EQ(m.exit_code, 0) << m.err;
+    const nlohmann::json a =
+        nlohmann::json::parse(Slurp(out / "oxford_polar_mini" / "summary.json"))["accuracy"]["mean_over_frames"];
+    for (const char* score : {"roc_auc", "free_recall", "occupied_precision"}) {
+      EXPECT_NEAR(j["configs"][c]["scores"][score]["per_scene"][0].get<double>(), a[score].get<double>(), 5e-7)
+          << config << " " << score;
+    }
+  }
+  // The two read the folder differently, so they score differently.
+  EXPECT_NE(j["configs"][0]["scores"]["free_recall"]["mean"], j["configs"][1]["scores"]["free_recall"]["mean"]);
+}
+
+TEST(CliBench, QualityOnARealInputBadInputIsOneLine) {
+  const std::string mini = ShellQuote((fs::path(PARMG_FIXTURES_DIR) / "nuscenes_mini").string());
+  const std::string street = ShellQuote((fs::path(PARMG_FIXTURES_DIR) / "sequence_street").string());
+  for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"--dataroot " + mini + " --reference lidar", "no scene has a reference to score against"},
+           {"--dataroot " + mini + " --seeds 1-2", "--seeds: simulated scenes only, not with --dataroot"},
+           {"--dataroot " + mini + " --duration 5", "--duration: simulated scenes only"},
+           {"--scene scene-0001", "--scene: only with --dataroot"},
+           {"--reference radar", "--reference radar: needs --dataroot"},
+           {"--dataroot " + street + " --reference radar", "--reference radar needs a spinning-radar folder"},
+           {"--dataroot /nonexistent", "/nonexistent: no such file or folder"}}) {
+    const CommandResult r = RunParmg("bench --quality " + args);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(r.out, "") << args;
+  }
 }
 
 // The end-to-end bench on two tiny scenes with two jobs: what it reports adds up, the runs

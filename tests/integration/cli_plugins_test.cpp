@@ -32,7 +32,7 @@ TEST(CliPlugins, ListsModelsAbiAndOrigin) {
     EXPECT_EQ(p["origin"], "next to the executable");
     EXPECT_TRUE(fs::is_regular_file(p["path"].get<std::string>()));
   }
-  EXPECT_TRUE(names.count("radar_ism") && names.count("umrr_ism"));
+  EXPECT_TRUE(names.count("radar_ism") && names.count("umrr_ism") && names.count("power_row"));
   const CommandResult text = RunParmg("plugins");
   EXPECT_NE(text.out.find("umrr_ism         1  next to the executable"), std::string::npos) << text.out;
 }
@@ -54,9 +54,9 @@ TEST(CliPlugins, BadLibrariesOnTheSearchPathAreListedAndFailTheCommand) {
     }
   }
   EXPECT_EQ(errors, 2);  // bad ABI, no entry symbol
-  // The throwing, NaN, segfaulting and hanging test models and the two in-tree ones: listing only
+  // The throwing, NaN, segfaulting and hanging test models and the three in-tree ones: listing only
   // loads a library, so one whose code crashes or hangs when called is listed like any other.
-  EXPECT_EQ(loaded, 6);
+  EXPECT_EQ(loaded, 7);
   std::set<std::string> names;
   for (const auto& p : j["plugins"])
     if (p["name"].is_string()) names.insert(p["name"].get<std::string>());
@@ -109,7 +109,7 @@ TEST_F(CliPluginsCheck, CrashingAndHangingPluginsAreNamedTheGoodOnesPass) {
   const auto in_dir = [&](const std::string& model) {
     return by_path.at((dir_ / ("libparmg_" + model + ".so")).string());
   };
-  ASSERT_EQ(by_path.size(), 8U) << r.out;  // the six above and the two in-tree ones next to the executable
+  ASSERT_EQ(by_path.size(), 9U) << r.out;  // the six above and the three in-tree ones next to the executable
 
   const auto good = in_dir("radar_ism");
   EXPECT_EQ(good["name"], "radar_ism");
@@ -152,7 +152,7 @@ TEST_F(CliPluginsCheck, CrashingAndHangingPluginsAreNamedTheGoodOnesPass) {
   EXPECT_EQ(abi["check"]["stage"], "load");
   EXPECT_NE(abi["error"].get<std::string>().find("plugin ABI version 999"), std::string::npos) << abi;
 
-  EXPECT_EQ(j["check"]["passed"], 3);
+  EXPECT_EQ(j["check"]["passed"], 4);  // radar_ism twice (on the path, in tree), umrr_ism, power_row
   EXPECT_EQ(j["check"]["failed"], 5);
 }
 
@@ -165,8 +165,8 @@ TEST_F(CliPluginsCheck, TheTextNamesEveryFailure) {
 #endif
   EXPECT_NE(r.out.find("HUNG: killed after " + std::to_string(kTimeoutS) + " s in the contract kit"), std::string::npos)
       << r.out;
-  EXPECT_NE(r.out.find("contract check: 3 passed, 5 failed"), std::string::npos) << r.out;
-  EXPECT_NE(r.err.find("parmg: error: 5 of 8 plugin libraries failed the check: libparmg_bad_abi.so (failed), "
+  EXPECT_NE(r.out.find("contract check: 4 passed, 5 failed"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("parmg: error: 5 of 9 plugin libraries failed the check: libparmg_bad_abi.so (failed), "
                        "libparmg_crash_on_load.so (crashed), hang_evidence (hung), nan_evidence (failed), "
                        "segfault_evidence (crashed)"),
             std::string::npos)

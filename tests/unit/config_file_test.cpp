@@ -163,6 +163,35 @@ TEST(ConfigFile, ExtendsMergesOntoItsBaseKeyByKey) {
   fs::remove(child);
 }
 
+TEST(ConfigFile, AnotherModelThanTheBasesStartsFromItsOwnParams) {
+  const fs::path base = WriteConfig("base_model.yaml",
+                                    "grid: {resolution_m: 0.5}\n"
+                                    "sensor_model: {name: radar_ism, params: {p_hit: 0.8, penetration: 0.5}}\n");
+  // The same model: params merged, key by key.
+  const fs::path same = WriteConfig("same_model.yaml",
+                                    "extends: base_model\n"
+                                    "sensor_model: {name: radar_ism, params: {p_hit: 0.7}}\n");
+  ConfigFile c = LoadConfigFile(same, {});
+  EXPECT_DOUBLE_EQ(c.model.params.Number("p_hit", 0.0), 0.7);
+  EXPECT_DOUBLE_EQ(c.model.params.Number("penetration", 0.0), 0.5);
+  // Another model: only its own params (and --set's); the rest of the base still merged.
+  const fs::path other = WriteConfig("other_model.yaml",
+                                     "extends: base_model\n"
+                                     "sensor_model: {name: power_row, params: {p_max: 0.9}}\n");
+  c = LoadConfigFile(other, {"sensor_model.params.p_free=0.4"});
+  EXPECT_EQ(c.model.name, "power_row");
+  EXPECT_DOUBLE_EQ(c.model.params.Number("p_max", 0.0), 0.9);
+  EXPECT_DOUBLE_EQ(c.model.params.Number("p_free", 0.0), 0.4);
+  EXPECT_DOUBLE_EQ(c.model.params.Number("p_hit", -1.0), -1.0);  // not inherited
+  EXPECT_DOUBLE_EQ(c.model.params.Number("penetration", -1.0), -1.0);
+  EXPECT_DOUBLE_EQ(c.mapper.resolution_m, 0.5);
+  // Another model and no params of its own: none at all.
+  const fs::path bare = WriteConfig("bare_model.yaml", "extends: base_model\nsensor_model: {name: umrr_ism}\n");
+  c = LoadConfigFile(bare, {});
+  EXPECT_DOUBLE_EQ(c.model.params.Number("p_hit", -1.0), -1.0);
+  for (const fs::path& p : {base, same, other, bare}) fs::remove(p);
+}
+
 TEST(ConfigFile, ExtendsThatCannotBeFollowedNameTheFile) {
   ExpectError("extends: no_such_base\n", "key 'extends'");
   ExpectError("extends: [a, b]\n", "key 'extends' must name a config file");

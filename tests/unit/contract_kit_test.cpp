@@ -15,7 +15,7 @@ namespace parmg {
 namespace {
 
 TEST(ContractKit, TheInTreePluginsPass) {
-  for (const char* name : {"radar_ism", "umrr_ism"}) {
+  for (const char* name : {"radar_ism", "umrr_ism", "power_row"}) {
     const auto model = CreateModel(LoadPluginByName(name), ModelParams{});
     const contract::Report report = contract::CheckSensorModel(*model);
     EXPECT_TRUE(report.passed) << name << ": " << report.Text();

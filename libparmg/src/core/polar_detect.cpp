@@ -62,6 +62,14 @@ void KStrongest(const std::uint8_t* row, std::int32_t first, std::int32_t last, 
   for (const std::int32_t i : idx) out.push_back({i, static_cast<float>(row[i])});
 }
 
+// power: every bin of at least 'threshold', in range order.
+void AtLeast(const std::uint8_t* row, std::int32_t first, std::int32_t last, const PolarDetectConfig& c,
+             std::vector<PolarPeak>& out) {
+  for (std::int32_t i = first; i < last; ++i) {
+    if (row[i] >= c.threshold) out.push_back({i, static_cast<float>(row[i])});
+  }
+}
+
 // The strongest of each run of adjacent detected bins (ties: the nearest).
 void KeepPeaks(std::vector<PolarPeak>& peaks) {
   std::size_t n = 0;
@@ -93,6 +101,9 @@ void DetectAlongRange(const std::uint8_t* row, std::int32_t bins, std::int32_t f
     case PolarDetector::kKStrongest:
       KStrongest(row, first, last, config, out);
       break;
+    case PolarDetector::kPower:
+      AtLeast(row, first, last, config, out);
+      return;  // the row itself: every bin stays
   }
   // Step 2: one detection per run of adjacent bins.
   if (config.peaks_only) KeepPeaks(out);

@@ -203,7 +203,22 @@ YAML::Node LoadWithBase(const fs::path& path, int depth) {
   if (!fs::is_regular_file(base, ec))
     throw InputError(path.string() + ": key 'extends': " + base.string() + ": no such config file");
   root.remove("extends");
-  return Merge(LoadWithBase(base, depth + 1), root, path);
+  const YAML::Node base_root = LoadWithBase(base, depth + 1);
+  YAML::Node merged = Merge(base_root, root, path);
+  // A file that names another sensor model than its base does not inherit the base model's
+  // params: they belong to that model, whose keys the new one would refuse.
+  const auto model_name = [](const YAML::Node& n) {  // "" where the file names none
+    const YAML::Node model = n.IsMap() ? n["sensor_model"] : YAML::Node();
+    if (!model || !model.IsMap()) return std::string();  // a missing key's node is false (IsMap would throw)
+    const YAML::Node named = model["name"];
+    return named && named.IsScalar() ? named.Scalar() : std::string();
+  };
+  const std::string base_model = model_name(base_root).empty() ? SensorModelChoice{}.name : model_name(base_root);
+  if (!model_name(root).empty() && model_name(root) != base_model) {
+    const YAML::Node own = root["sensor_model"]["params"];
+    merged["sensor_model"]["params"] = own ? YAML::Clone(own) : YAML::Node(YAML::NodeType::Map);
+  }
+  return merged;
 }
 
 }  // namespace

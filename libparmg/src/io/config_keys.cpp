@@ -309,11 +309,13 @@ const std::vector<ConfigKey>& ConfigKeys() {
           [](auto& c) -> auto& { return c.mapper.filter.max_range_m; }),
       Choice<C>(
           "spinning_radar.detector",
-          "spinning radars' power images: ca_cfar (cell-averaging), os_cfar (ordered statistic) or k_strongest "
-          "bins per azimuth (docs/spinning-radar.md)",
+          "spinning radars' power images: ca_cfar (cell-averaging), os_cfar (ordered statistic), k_strongest "
+          "bins per azimuth, or power (no detection: every bin of at least the threshold, with its power, for "
+          "the power_row model; docs/spinning-radar.md)",
           std::vector<std::pair<std::string, PolarDetector>>{{"ca_cfar", PolarDetector::kCaCfar},
                                                              {"os_cfar", PolarDetector::kOsCfar},
-                                                             {"k_strongest", PolarDetector::kKStrongest}},
+                                                             {"k_strongest", PolarDetector::kKStrongest},
+                                                             {"power", PolarDetector::kPower}},
           [](auto& c) -> auto& { return c.spinning.detect.detector; }),
       Key<C>(
           "spinning_radar.guard_bins", "bins", "CFAR: bins either side of the cell under test left out",
@@ -323,7 +325,7 @@ const std::vector<ConfigKey>& ConfigKeys() {
           Within(1, 10000), [](auto& c) -> auto& { return c.spinning.detect.training_bins; }),
       Key<C>(
           "spinning_radar.threshold", "counts",
-          "CFAR: power above the noise estimate, in the image's counts; k_strongest: the least power kept",
+          "CFAR: power above the noise estimate, in the image's counts; k_strongest and power: the least power kept",
           NonNegative(), [](auto& c) -> auto& { return c.spinning.detect.threshold; }),
       Key<C>(
           "spinning_radar.os_rank", "", "OS-CFAR: the noise is this quantile of the training bins", Within(0.0, 1.0),
@@ -332,7 +334,8 @@ const std::vector<ConfigKey>& ConfigKeys() {
           "spinning_radar.k_strongest", "bins", "k_strongest: bins kept per azimuth", Within(1, 10000),
           [](auto& c) -> auto& { return c.spinning.detect.k_strongest; }),
       Key<C>(
-          "spinning_radar.peaks_only", "", "keep only the strongest bin of each run of adjacent detected bins", Any(),
+          "spinning_radar.peaks_only", "",
+          "keep only the strongest bin of each run of adjacent detected bins (not with power)", Any(),
           [](auto& c) -> auto& { return c.spinning.detect.peaks_only; }),
       Key<C>(
           "spinning_radar.min_range_m", "m", "bins nearer than this are the radar's near-range band", NonNegative(),

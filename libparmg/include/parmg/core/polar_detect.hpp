@@ -9,7 +9,9 @@
 
 namespace parmg {
 
-enum class PolarDetector { kCaCfar, kOsCfar, kKStrongest };
+/// kPower is no detection: every bin of at least 'threshold', for a model that takes the power
+/// row itself as evidence (plugins/power_row).
+enum class PolarDetector { kCaCfar, kOsCfar, kKStrongest, kPower };
 
 /// Power is in the image's own units (a byte per bin; Navtech's bytes are log power, so a
 /// threshold in counts is a ratio).
@@ -17,10 +19,10 @@ struct PolarDetectConfig {
   PolarDetector detector = PolarDetector::kKStrongest;  ///< docs/spinning-radar.md: chosen on the Oxford sample
   int guard_bins = 4;       ///< CFAR: bins either side of the cell under test left out of the noise estimate
   int training_bins = 20;   ///< CFAR: bins either side, beyond the guard, that estimate the noise
-  double threshold = 90.0;  ///< CFAR: counts above the noise estimate; k-strongest: the least power kept
+  double threshold = 90.0;  ///< CFAR: counts above the noise estimate; k-strongest, power: the least power kept
   double os_rank = 0.75;    ///< OS-CFAR: the noise is this quantile of the training bins (0 lowest, 1 highest)
   int k_strongest = 12;     ///< k-strongest: bins kept per azimuth
-  bool peaks_only = true;   ///< keep only the strongest bin of each run of adjacent detected bins
+  bool peaks_only = true;   ///< keep only the strongest bin of each run of adjacent detected bins (not kPower)
 };
 
 /// One detected range bin and its power.

@@ -47,15 +47,23 @@ void OccupiedFootprints::BuildBoxes(const PolarEvidence& evidence, const SensorP
     }
     b.isolated = true;
   }
+  // Which boxes meet another (with the slack): a sweep in order of x_lo, so each box is tested
+  // only against those that start before it ends. For a pair in that order a.x_lo <= b.x_lo <=
+  // b.x_hi, so "a.x_lo - slack <= b.x_hi" always holds and the sweep stops at the first b with
+  // b.x_lo - slack > a.x_hi: the same pairs as testing all of them, in O(n log n + overlaps)
+  // (a power row's 1,400 one-bin patches a sector made the all-pairs test most of its time).
   const double slack = 2.0 * res;
+  by_x_.resize(n_patches);
+  for (std::size_t i = 0; i < n_patches; ++i) by_x_[i] = static_cast<std::uint32_t>(i);
+  std::sort(by_x_.begin(), by_x_.end(), [&](std::uint32_t i, std::uint32_t j) {
+    return boxes_[i].x_lo != boxes_[j].x_lo ? boxes_[i].x_lo < boxes_[j].x_lo : i < j;
+  });
   for (std::size_t i = 0; i < n_patches; ++i) {
-    Box& a = boxes_[i];
+    Box& a = boxes_[by_x_[i]];
     for (std::size_t j = i + 1; j < n_patches; ++j) {
-      Box& b = boxes_[j];
-      if (a.x_lo - slack <= b.x_hi && b.x_lo - slack <= a.x_hi && a.y_lo - slack <= b.y_hi &&
-          b.y_lo - slack <= a.y_hi) {
-        a.isolated = b.isolated = false;
-      }
+      Box& b = boxes_[by_x_[j]];
+      if (b.x_lo - slack > a.x_hi) break;
+      if (a.y_lo - slack <= b.y_hi && b.y_lo - slack <= a.y_hi) a.isolated = b.isolated = false;
     }
   }
 }

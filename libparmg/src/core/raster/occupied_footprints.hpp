@@ -36,6 +36,7 @@ class OccupiedFootprints {
                          const ScrollingLayers& layers);
 
   std::vector<Box> boxes_;
+  std::vector<std::uint32_t> by_x_;  // the boxes in order of x_lo (BuildBoxes' overlap sweep)
   std::vector<kernels::PatchSpan> spans_;
   std::vector<std::int32_t> hit_spans_, hit_cols_;  // the kernel's output: span, column, value
   std::vector<float> hit_values_;
