@@ -43,7 +43,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 find_program(PARMG_CCACHE ccache)
 if(PARMG_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${PARMG_CCACHE}")
+  # ccache caches a precompiled header's users only with these sloppinesses (apps/CMakeLists.txt).
+  set(CMAKE_CXX_COMPILER_LAUNCHER env CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime
+                                  "${PARMG_CCACHE}")
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

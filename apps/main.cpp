@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "parmg/core/error.hpp"
+#include "parmg/core/simd.hpp"
 
 namespace parmg::cli {
 
@@ -78,6 +79,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   return parmg::app::RunWithExitCodes([&] {
+    if (const std::string bad = parmg::SimdEnvironmentError(); !bad.empty()) throw parmg::InputError(bad);
     for (const auto& [sub, action] : actions) {
       if (sub->parsed()) return action();
     }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
 #include "files.hpp"
@@ -45,6 +46,10 @@ TEST(CliDeterminism, EveryJobsCountRunAndSimdLevelWritesTheSameBytes) {
   std::vector<fs::path> runs;
   for (const SimdLevel level : levels) {
     ::setenv("PARMG_SIMD_LEVEL", SimdName(level), 1);
+    // The level took effect: the bench names the kernels that ran.
+    const CommandResult bench = RunParmg("bench --json --frames 1 --resolution 1 --no-peers");
+    ASSERT_EQ(bench.exit_code, 0) << bench.err;
+    EXPECT_EQ(nlohmann::json::parse(bench.out)["simd"], SimdName(level));
     for (const int jobs : {1, 2}) {
       for (const int run : {1, 2}) {
         const fs::path out =
@@ -56,6 +61,13 @@ TEST(CliDeterminism, EveryJobsCountRunAndSimdLevelWritesTheSameBytes) {
       }
     }
   }
+  // A level that is not one is refused, before anything runs (it would otherwise mean "no cap").
+  ::setenv("PARMG_SIMD_LEVEL", "avx-2", 1);
+  const CommandResult bad =
+      RunParmg("map " + ShellQuote(data.string()) + " --out " + ShellQuote((tmp / "bad").string()));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("PARMG_SIMD_LEVEL=avx-2: expected scalar, avx2 or avx512"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(tmp / "bad"));
   ::unsetenv("PARMG_SIMD_LEVEL");
   ASSERT_GE(runs.size(), 4U);
 
@@ -89,6 +101,16 @@ TEST(CliDeterminism, EveryJobsCountRunAndSimdLevelWritesTheSameBytes) {
   EXPECT_EQ(c.exit_code, 1) << c.out;
   EXPECT_NE(c.out.find("differs: scene-0002/final.ot"), std::string::npos) << c.out;
   EXPECT_NE(c.out.find(std::to_string(files) + " files, 1 differ"), std::string::npos) << c.out;
+
+  // Nothing to compare is not "alike": two empty folders (two runs that wrote nothing), or one missing.
+  fs::create_directories(tmp / "empty_a");
+  fs::create_directories(tmp / "empty_b");
+  const CommandResult empty = CompareOutputs(tmp / "empty_a", tmp / "empty_b", tmp.path());
+  EXPECT_EQ(empty.exit_code, 1) << empty.out;
+  EXPECT_NE(empty.out.find("hold no file: nothing was compared"), std::string::npos) << empty.out;
+  const CommandResult missing = CompareOutputs(reference, tmp / "no_such_run", tmp.path());
+  EXPECT_EQ(missing.exit_code, 1) << missing.out;
+  EXPECT_NE(missing.out.find("no_such_run: no such folder"), std::string::npos) << missing.out;
 }
 
 }  // namespace

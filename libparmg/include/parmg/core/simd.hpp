@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <string>
+
 namespace parmg {
 
 /// The widest vector code the hot loops (ego view, rasteriser) may use. A build with
@@ -21,5 +23,9 @@ void LimitSimd(SimdLevel level);
 
 /// "scalar", "avx2" or "avx512".
 [[nodiscard]] const char* SimdName(SimdLevel level);
+
+/// "" when $PARMG_SIMD_LEVEL is unset or names a level; otherwise the one-line error an
+/// application reports before it runs (a misspelt level would otherwise mean "no cap").
+[[nodiscard]] std::string SimdEnvironmentError();
 
 }  // namespace parmg

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <initializer_list>
+#include <string>
 
 #include "kernels.hpp"
 #include "parmg/core/simd.hpp"
@@ -12,8 +13,9 @@
 namespace parmg {
 namespace {
 
-// The cap starts at $PARMG_SIMD_LEVEL (scalar, avx2 or avx512; anything else: no cap), so a user
-// can compare the kernels' levels on their own data without a rebuild.
+// The cap starts at $PARMG_SIMD_LEVEL (scalar, avx2 or avx512; anything else: no cap, which
+// SimdEnvironmentError reports for the application to refuse), so a user can compare the kernels'
+// levels on their own data without a rebuild.
 SimdLevel LevelFromEnvironment() {
   const char* value = std::getenv("PARMG_SIMD_LEVEL");
   if (value == nullptr) return SimdLevel::kAvx512;
@@ -57,6 +59,15 @@ SimdLevel ActiveSimd() {
     if (limit >= level && CpuHas(level)) return level;
   }
   return SimdLevel::kScalar;
+}
+
+std::string SimdEnvironmentError() {
+  const char* value = std::getenv("PARMG_SIMD_LEVEL");
+  if (value == nullptr) return "";
+  for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
+    if (std::strcmp(value, SimdName(level)) == 0) return "";
+  }
+  return std::string("PARMG_SIMD_LEVEL=") + value + ": expected scalar, avx2 or avx512 (unset: the widest the CPU has)";
 }
 
 const char* SimdName(SimdLevel level) {
