@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # The commands: parse, call the library, print. They are a third of a cold build's compile time
 # and none of the run time, so they are built at -O1 on one precompiled header of what they all
-# include (CLI11, nlohmann/json, fmt, Eigen): 25 -> 10 s a file (docs/architecture.md, "Build
+# include (CLI11, nlohmann/json, fmt, Eigen): 25 -> 13 s a file (docs/architecture.md, "Build
 # time"). The bench's own loops (bench/) keep the release flags: they are timed.
 set(PARMG_APP_COMMANDS
   main.cpp
@@ -40,9 +40,7 @@ target_include_directories(parmg PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The bench loads the reference model as the application does.
 add_dependencies(parmg parmg_plugin_radar_ism parmg_plugin_umrr_ism parmg_plugin_power_row)
 
-target_compile_definitions(parmg PRIVATE
-  PARMG_VERSION="${PROJECT_VERSION}"
-  PARMG_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+target_compile_definitions(parmg PRIVATE PARMG_VERSION="${PROJECT_VERSION}")
 
 # The engine half of `parmg bench` in a lean process: --as-needed drops the heavy libraries the
 # io target could drag in, so the RSS it reports is the engine's.

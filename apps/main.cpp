@@ -12,17 +12,12 @@
 #include "exit_codes.hpp"
 #include "parmg/core/error.hpp"
 #include "parmg/core/simd.hpp"
+#include "parmg/io/config_file.hpp"
 
 namespace parmg::cli {
 
 std::string ConfigDir() {
-  std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "parmg" / "config";
-    if (std::filesystem::is_regular_file(installed / "nuscenes.yaml", ec)) return installed.string();
-  }
-  return PARMG_CONFIG_DIR;
+  return ConfigPresetDir().string();
 }
 
 std::string DefaultConfig() {

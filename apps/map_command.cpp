@@ -9,7 +9,6 @@
 #include <iostream>
 #include <map>
 #include <memory>
-#include <thread>
 #include <vector>
 
 #include <fmt/format.h>
@@ -24,6 +23,7 @@
 #include "parmg/io/navtech_polar.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
 #include "parmg/pipeline/fingerprint.hpp"
+#include "parmg/pipeline/parallel.hpp"
 #include "parmg/pipeline/scene_run.hpp"
 #include "progress.hpp"
 
@@ -167,66 +167,61 @@ Action RegisterMap(CLI::App& app) {
     }
     Progress progress;
     progress.scenes = jobs.size();
-    std::atomic<std::size_t> next{0};
     std::atomic<int> failed{0}, skipped{0};
-    auto worker = [&] {
-      for (std::size_t k = next++; k < jobs.size(); k = next++) {
-        std::string name = jobs[k].first;  // a sequence's folder name until its sequence.yaml is read
-        std::string digest;
-        try {
-          const SceneInput in = jobs[k].second();
-          name = in.name;
-          SceneExtras extras;
-          extras.sensor_models = sensor_models;
-          sources.AttachReference(in, extras);
-          if (!extras.not_scored.empty()) progress.Line(fmt::format("scene {}: {}", in.name, extras.not_scored));
-          // Skipped only when its outputs were made by what this run would make them from.
-          const fs::path dir = fs::path(opt->out) / in.name;
-          const pipeline::Fingerprint fingerprint = SceneFingerprint(in, config, run, extras);
-          digest = fingerprint.digest;
-          const std::string why = opt->force ? "--force" : WhyOutdated(dir / "summary.json", fingerprint, config);
-          extras.fingerprint = pipeline::FingerprintJson(fingerprint);
-          if (why.empty()) {
-            ++skipped;
-            RemoveFailureRecord(opt->out, in.name);
-            progress.Line(
-                fmt::format("scene {}: done already with this fingerprint, skipped (--force redoes it)", in.name));
-          } else {
-            if (fs::exists(dir)) progress.Line(fmt::format("scene {}: recomputing: {}", in.name, why));
-            extras.on_progress = progress.For(in.name);
-            if (!extras.ground_truth_path.empty())
-              extras.ground_truth = std::make_shared<const GroundTruth>(extras.ground_truth_path);
-            // Written beside its final folder and moved into place whole: a kill, a full disk or a
-            // bad scene leaves the previous outputs (or none), never a mix.
-            const pipeline::SceneSummary s = RunStaged(dir, shard, [&](const fs::path& staging) {
-              return pipeline::RunScene(in, config, config_model, staging, run, extras);
-            });
-            RemoveFailureRecord(opt->out, in.name);
-            progress.Line(fmt::format(
-                "scene {}: {} scans, {} frames, sparsity {:.3f} (raw {:.3f}), entropy {:.4f} (raw "
-                "{:.4f}), {:.1f} s",
-                in.name, s.counts.scans, s.counts.frames, s.final_metrics.sparsity, s.final_raw_metrics.sparsity,
-                s.final_metrics.entropy, s.final_raw_metrics.entropy, s.timings.total_s));
-          }
-        } catch (const std::exception& e) {
-          ++failed;
-          progress.Line(fmt::format("parmg: error: scene {}: {}", name, e.what()));
-          // For every machine that shares the output folder to see (--status); the outputs in
-          // place, if any, stay as they were.
-          try {
-            WriteFailureRecord(opt->out, name, e.what(), shard, input.string(), digest);
-          } catch (const std::exception& record) {
-            progress.Line(fmt::format("parmg: error: scene {}: cannot record the failure: {}", name, record.what()));
-          }
+    // Each scene on its own: a failure is recorded beside its folder and the others go on.
+    pipeline::ParallelFor(jobs.size(), opt->jobs, [&](std::size_t k) {
+      std::string name = jobs[k].first;  // a sequence's folder name until its sequence.yaml is read
+      std::string digest;
+      bool mapped = false;
+      try {
+        const SceneInput in = jobs[k].second();
+        name = in.name;
+        SceneExtras extras;
+        extras.sensor_models = sensor_models;
+        sources.AttachReference(in, extras);
+        if (!extras.not_scored.empty()) progress.Line(fmt::format("scene {}: {}", in.name, extras.not_scored));
+        // Skipped only when its outputs were made by what this run would make them from.
+        const fs::path dir = fs::path(opt->out) / in.name;
+        const pipeline::Fingerprint fingerprint = SceneFingerprint(in, config, run, extras);
+        digest = fingerprint.digest;
+        const std::string why = opt->force ? "--force" : WhyOutdated(dir / "summary.json", fingerprint, config);
+        extras.fingerprint = pipeline::FingerprintJson(fingerprint);
+        if (why.empty()) {
+          ++skipped;
+          RemoveFailureRecord(opt->out, in.name);
+          progress.Line(
+              fmt::format("scene {}: done already with this fingerprint, skipped (--force redoes it)", in.name));
+        } else {
+          if (fs::exists(dir)) progress.Line(fmt::format("scene {}: recomputing: {}", in.name, why));
+          extras.on_progress = progress.For(in.name);
+          if (!extras.ground_truth_path.empty())
+            extras.ground_truth = std::make_shared<const GroundTruth>(extras.ground_truth_path);
+          // Written beside its final folder and moved into place whole: a kill, a full disk or a
+          // bad scene leaves the previous outputs (or none), never a mix.
+          const pipeline::SceneSummary s = RunStaged(dir, shard, [&](const fs::path& staging) {
+            return pipeline::RunScene(in, config, config_model, staging, run, extras);
+          });
+          RemoveFailureRecord(opt->out, in.name);
+          mapped = true;
+          progress.Line(fmt::format(
+              "scene {}: {} scans, {} frames, sparsity {:.3f} (raw {:.3f}), entropy {:.4f} (raw "
+              "{:.4f}), {:.1f} s, in {}",
+              in.name, s.counts.scans, s.counts.frames, s.final_metrics.sparsity, s.final_raw_metrics.sparsity,
+              s.final_metrics.entropy, s.final_raw_metrics.entropy, s.timings.total_s, dir.string()));
         }
-        ++progress.done;
+      } catch (const std::exception& e) {
+        ++failed;
+        progress.Line(fmt::format("parmg: error: scene {}: {}", name, e.what()));
+        // For every machine that shares the output folder to see (--status); the outputs in
+        // place, if any, stay as they were.
+        try {
+          WriteFailureRecord(opt->out, name, e.what(), shard, input.string(), digest);
+        } catch (const std::exception& record) {
+          progress.Line(fmt::format("parmg: error: scene {}: cannot record the failure: {}", name, record.what()));
+        }
       }
-    };
-    std::vector<std::thread> threads;
-    const int n = std::min<int>(opt->jobs, static_cast<int>(jobs.size()));
-    for (int t = 1; t < n; ++t) threads.emplace_back(worker);
-    worker();
-    for (std::thread& t : threads) t.join();
+      progress.Finished(name, mapped);
+    });
     std::cout << fmt::format("mapped {} of {} scene(s) into {} ({} skipped, {} failed)\n",
                              jobs.size() - static_cast<std::size_t>(failed) - static_cast<std::size_t>(skipped),
                              jobs.size(), opt->out, skipped.load(), failed.load());

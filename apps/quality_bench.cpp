@@ -6,16 +6,13 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <mutex>
 #include <optional>
-#include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -25,6 +22,7 @@
 #include "parmg/io/config_file.hpp"
 #include "parmg/io/lidar_reference.hpp"
 #include "parmg/io/nuscenes_dataset.hpp"
+#include "parmg/pipeline/parallel.hpp"
 #include "parmg/pipeline/scene_run.hpp"
 #include "parmg/pipeline/scene_sources.hpp"
 #include "parmg/sim/simulate.hpp"
@@ -204,28 +202,16 @@ std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
 
 namespace {
 
-// Runs work(0) ... work(count - 1) on 'jobs' threads; the first error is rethrown as InputError.
+// Runs work(0) ... work(count - 1) on 'jobs' threads; the first error stops the rest and is
+// rethrown as InputError (one line, exit code 1).
 void Parallel(int jobs, std::size_t count, const std::function<void(std::size_t)>& work) {
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::mutex mutex;
-  std::string first_error;
-  auto worker = [&] {
-    for (std::size_t k = next++; k < count && !failed; k = next++) {
-      try {
-        work(k);
-      } catch (const std::exception& e) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        if (first_error.empty()) first_error = e.what();
-        failed = true;
-      }
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int t = 1; t < std::min<int>(jobs, static_cast<int>(count)); ++t) threads.emplace_back(worker);
-  worker();
-  for (std::thread& t : threads) t.join();
-  if (!first_error.empty()) throw InputError(first_error);
+  try {
+    pipeline::ParallelFor(count, jobs, work);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(e.what());
+  }
 }
 
 // A scene to map with every configuration, and what it is scored against: read once, or once

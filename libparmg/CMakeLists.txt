@@ -93,6 +93,8 @@ add_library(parmg::io ALIAS parmg_io)
 parmg_target_defaults(parmg_io)
 target_link_libraries(parmg_io PUBLIC parmg_mapping PRIVATE fmt::fmt yaml-cpp nlohmann_json::nlohmann_json pcl_common pcl_io mrpt::poses mrpt::maps opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio octomap ${LIBDEFLATE_LIBRARY})
 target_include_directories(parmg_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${LIBDEFLATE_INCLUDE_DIR})
+# The presets' folder of a build tree (ConfigPresetDir; an installed parmg finds its own).
+target_compile_definitions(parmg_io PRIVATE PARMG_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 # OctoMap prints debug lines from its header templates unless told not to.
 target_compile_definitions(parmg_io PRIVATE OCTOMAP_NODEBUGOUT)
 
@@ -118,6 +120,7 @@ add_library(parmg_pipeline
   src/pipeline/scene_input.cpp
   src/pipeline/scene_run.cpp
   src/pipeline/scene_sources.cpp
+  src/pipeline/parallel.cpp
   src/pipeline/summary_json.cpp
 )
 add_library(parmg::pipeline ALIAS parmg_pipeline)

@@ -48,6 +48,9 @@ add_executable(parmg_unit_tests
   unit/lidar_reference_test.cpp
   unit/scene_run_test.cpp
   unit/image_quality_test.cpp
+  unit/progress_test.cpp
+  unit/parallel_test.cpp
+  "${PROJECT_SOURCE_DIR}/apps/progress.cpp"  # the app's status line, which nothing else links
 )
 parmg_target_defaults(parmg_unit_tests)
 # Hand-computed expectations mix int and float freely; -Wconversion guards the library, not these.
@@ -55,6 +58,7 @@ target_compile_options(parmg_unit_tests PRIVATE -Wno-conversion)
 target_link_libraries(parmg_unit_tests PRIVATE parmg_test_support parmg::io parmg::sim parmg::pipeline parmg::lidar parmg::study GTest::gtest_main fmt::fmt nlohmann_json::nlohmann_json pcl_common pcl_io opencv_core opencv_imgcodecs opencv_videoio octomap mrpt::maps ${LIBDEFLATE_LIBRARY})
 target_include_directories(parmg_unit_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${LIBDEFLATE_INCLUDE_DIR})
 target_include_directories(parmg_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/libparmg/src/io")  # grey_png.hpp, private to io
+target_include_directories(parmg_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/apps")  # progress.hpp
 target_compile_definitions(parmg_unit_tests PRIVATE PARMG_FIXTURES_DIR="${PARMG_FIXTURES_DIR}"
                                                     PARMG_TEST_PLUGIN_DIR="${PARMG_TEST_PLUGIN_DIR}")
 add_dependencies(parmg_unit_tests parmg_plugin_radar_ism parmg_plugin_umrr_ism parmg_plugin_power_row parmg_plugin_bad_abi parmg_plugin_no_entry

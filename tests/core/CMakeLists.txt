@@ -10,6 +10,7 @@ add_executable(parmg_core_tests
   radar_filter_test.cpp
   rasterizer_test.cpp
   raster_rules_test.cpp
+  simd_levels_test.cpp
 )
 parmg_target_defaults(parmg_core_tests)
 # The tests recompute the rules (parmg/core/rules.hpp) to check the kernels bit for bit: in core's own

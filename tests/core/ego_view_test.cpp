@@ -110,7 +110,10 @@ TEST(EgoView, TheOverlayMarksExactlyTheCellsTheStaticPassSamples) {
     ASSERT_GT(maps.marks, 1000U);
     for (const double yaw : {0.0, 0.01, 0.5, M_PI / 4, 1.7, M_PI, -2.2}) {
       for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
-        if (!CpuHas(level)) continue;  // the Levels/ tests report a missing level as skipped
+        if (!CpuHas(level)) {  // the Levels/ tests report a missing level as skipped (or, required, failed)
+          ExpectLevelNotRequired(level);
+          continue;
+        }
         LimitSimd(level);
         EgoGrid a, b;
         RenderEgoView(maps.with_marks, -78.31, 19.07, yaw, view_size, a);

@@ -144,7 +144,10 @@ TEST(PolarRasterizer, ClippedIntervalsFillWhatThePerCellTestFills) {
         for (std::size_t k = 0; k < grid.azimuth_bins; ++k) tested.free_reach_m[k] = tested.los_reach_m[k];
       }
       for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
-        if (!CpuHas(level)) continue;  // the Levels/ tests report a missing level as skipped
+        if (!CpuHas(level)) {  // the Levels/ tests report a missing level as skipped (or, required, failed)
+          ExpectLevelNotRequired(level);
+          continue;
+        }
         LimitSimd(level);
         ScrollingLayers a = WrappedWindow(), b = WrappedWindow();
         PolarRasterizer ra(grid), rb(grid);
@@ -474,7 +477,10 @@ TEST(PolarRasterizer, ANearlyLevelEdgeFarOutFillsLikeAnyOther) {
   std::fill(e.free_los_log_odds.begin(), e.free_los_log_odds.end(), -1.0F);
   std::fill(e.free_nlos_log_odds.begin(), e.free_nlos_log_odds.end(), -1.0F);
   for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
-    if (!CpuHas(level)) continue;  // the Levels/ tests report a missing level as skipped
+    if (!CpuHas(level)) {  // the Levels/ tests report a missing level as skipped (or, required, failed)
+      ExpectLevelNotRequired(level);
+      continue;
+    }
     LimitSimd(level);
     const FillCount n = CountFills(g, e, SensorPose2D{0.0, 0.0, M_PI}, 0.025, 2817, 35.0);
     EXPECT_EQ(n.twice, 0U) << static_cast<int>(level);
@@ -500,7 +506,10 @@ TEST(PolarRasterizer, EveryCellOfTheFreeAreaIsFilledExactlyOnce) {
        {SensorPose2D{0.0, 0.0, 0.0}, SensorPose2D{0.125, 0.125, 0.0}, SensorPose2D{0.0, 0.0, M_PI},
         SensorPose2D{0.3, -0.7, M_PI / 2.0}, SensorPose2D{0.0, 0.0, -M_PI / 2.0}}) {
     for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
-      if (!CpuHas(level)) continue;  // the Levels/ tests report a missing level as skipped
+      if (!CpuHas(level)) {  // the Levels/ tests report a missing level as skipped (or, required, failed)
+        ExpectLevelNotRequired(level);
+        continue;
+      }
       LimitSimd(level);
       const FillCount n = CountFills(g, e, pose, 0.125, 501, 25.0);
       const std::string where =

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "../core/simd_levels.hpp"
 #include "cli_support.hpp"
 #include "files.hpp"
 #include "parmg/core/simd.hpp"
@@ -41,7 +42,11 @@ TEST(CliDeterminism, EveryJobsCountRunAndSimdLevelWritesTheSameBytes) {
 
   std::vector<SimdLevel> levels;
   for (const SimdLevel level : {SimdLevel::kScalar, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
-    if (CpuHas(level)) levels.push_back(level);
+    if (CpuHas(level)) {
+      levels.push_back(level);
+    } else {
+      ExpectLevelNotRequired(level);  // $PARMG_REQUIRE_SIMD: CI's CPU must run it
+    }
   }
   std::vector<fs::path> runs;
   for (const SimdLevel level : levels) {

@@ -192,6 +192,23 @@ TEST(ConfigFile, AnotherModelThanTheBasesStartsFromItsOwnParams) {
   for (const fs::path& p : {base, same, other, bare}) fs::remove(p);
 }
 
+TEST(ConfigFile, ExtendsABareNameFindsThePresetUnlessAFileBesideItHasThatName) {
+  // No nuscenes.yaml beside it: the preset (config/nuscenes.yaml: 0.125 m, the evidential layer).
+  const fs::path child = WriteConfig("child_of_preset.yaml", "extends: nuscenes\nfilter: {max_range_m: 40.0}\n");
+  ConfigFile c = LoadConfigFile(child, {});
+  const ConfigFile preset = LoadConfigFile(ConfigPresetDir() / "nuscenes.yaml", {});
+  EXPECT_DOUBLE_EQ(c.mapper.resolution_m, preset.mapper.resolution_m);
+  EXPECT_EQ(c.mapper.evidential, preset.mapper.evidential);
+  EXPECT_TRUE(c.mapper.evidential);
+  EXPECT_DOUBLE_EQ(c.mapper.filter.max_range_m, 40.0);
+  // A file of that name beside it wins.
+  const fs::path local = WriteConfig("nuscenes.yaml", "grid: {resolution_m: 0.75}\n");
+  c = LoadConfigFile(child, {});
+  EXPECT_DOUBLE_EQ(c.mapper.resolution_m, 0.75);
+  fs::remove(local);
+  fs::remove(child);
+}
+
 TEST(ConfigFile, ExtendsThatCannotBeFollowedNameTheFile) {
   ExpectError("extends: no_such_base\n", "key 'extends'");
   ExpectError("extends: [a, b]\n", "key 'extends' must name a config file");

@@ -200,8 +200,14 @@ YAML::Node LoadWithBase(const fs::path& path, int depth) {
   fs::path base = path.parent_path() / name;
   std::error_code ec;
   if (!fs::is_regular_file(base, ec) && base.extension() != ".yaml") base += ".yaml";
+  // A bare name with no file beside this one: the preset of that name, as --config finds it.
+  if (!fs::is_regular_file(base, ec) && name.find('/') == std::string::npos) {
+    fs::path preset = ConfigPresetDir() / name;
+    if (preset.extension() != ".yaml") preset += ".yaml";
+    if (fs::is_regular_file(preset, ec)) base = preset;
+  }
   if (!fs::is_regular_file(base, ec))
-    throw InputError(path.string() + ": key 'extends': " + base.string() + ": no such config file");
+    throw InputError(path.string() + ": key 'extends': " + base.string() + ": no such config file, nor a preset");
   root.remove("extends");
   const YAML::Node base_root = LoadWithBase(base, depth + 1);
   YAML::Node merged = Merge(base_root, root, path);
@@ -222,6 +228,16 @@ YAML::Node LoadWithBase(const fs::path& path, int depth) {
 }
 
 }  // namespace
+
+fs::path ConfigPresetDir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "parmg" / "config";
+    if (fs::is_regular_file(installed / "nuscenes.yaml", ec)) return installed;
+  }
+  return PARMG_CONFIG_DIR;
+}
 
 ConfigFile LoadConfigFile(const fs::path& path) {
   return LoadConfigFile(path, {});

@@ -6,7 +6,6 @@
 #include <mutex>
 #include <optional>
 #include <set>
-#include <thread>
 
 #include <fmt/format.h>
 
@@ -15,6 +14,7 @@
 #include "parmg/io/lidar_bev.hpp"
 #include "parmg/io/map_writers.hpp"
 #include "parmg/lidar/fusion.hpp"
+#include "parmg/pipeline/parallel.hpp"
 
 namespace parmg::lidar {
 namespace {
@@ -157,7 +157,6 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
     std::vector<std::vector<fs::path>> pictures(names.size());
     std::vector<std::string> errors(names.size());
     std::mutex lines;
-    std::atomic<std::size_t> next{0};
     std::atomic<bool> cleanup_failed{false};
     std::string cleanup_error;  // written once, by the thread that set cleanup_failed
     const auto say = [&](const std::string& line) {
@@ -165,58 +164,52 @@ FuseRootResult FuseDataroot(const FuseRootRequest& r) {
       const std::lock_guard<std::mutex> lock(lines);
       r.on_line(line);
     };
-    auto worker = [&] {
-      for (std::size_t k = next++; k < names.size(); k = next++) {
-        try {
-          const pipeline::SceneInput in = pipeline::FromNuScenes(data, names[k]);
-          FusionRequest q;
-          q.radar = &in;
-          q.lidar = &lidar[k];
-          q.config = r.config;
-          q.config_model = r.config_model;
-          q.sensor_models = r.sensor_models;
-          q.sync = r.sync;
-          q.points = r.points;
-          q.out_root = root;
-          if (r.on_progress)
-            q.on_progress = [&, k](std::size_t done, std::size_t total) { r.on_progress(names[k], done, total); };
-          SceneFusion f = FuseScene(q);
-          const fs::path dir = root / "parmg_fusion" / names[k];
-          std::error_code made;  // this thread's
-          fs::create_directories(dir, made);
-          WriteFileAtomically(dir / "alignment.csv", [&](std::ostream& o) { o << AlignmentCsv(f); });
-          pictures[k] = Pictures(f, lidar[k], root, r);
-          double dt_max = 0.0, offset_max = 0.0;
-          for (const FrameAlignment& a : f.frames) {
-            dt_max = std::max(dt_max, std::abs(a.nearest_dt_ms));
-            offset_max = std::max(offset_max, a.nearest_offset_m);
-          }
-          say(fmt::format(
-              "scene {}: {} LiDAR sweeps fused with {} radar scans ({} sync), {:.0f} sweeps/s; the "
-              "nearest rule would be off by up to {:.0f} ms, {:.2f} m",
-              names[k], f.frames.size(), f.radar_scans, SyncName(r.sync),
-              f.timings.total > 0 ? static_cast<double>(f.frames.size()) / f.timings.total : 0.0, dt_max, offset_max));
-          fused[k] = std::move(f);
-        } catch (const std::exception& e) {
-          errors[k] = staged.AtFinalPlace(e.what());
-          // What it wrote goes (its sweeps, alignment.csv, pictures): a loader must not read half a
-          // scene fused. If that fails, nothing is published (below).
-          std::error_code rm;
-          for (const NuScenesSweep& s : lidar[k]) {
-            if (!fs::remove(root / s.filename, rm) && rm && !cleanup_failed.exchange(true)) {
-              cleanup_error = (root / s.filename).string() + ": cannot remove a failed scene's sweep: " + rm.message();
-            }
-          }
-          fs::remove_all(root / "parmg_fusion" / names[k], rm);
-          say(fmt::format("parmg: error: scene {}: {}", names[k], errors[k]));
+    // Each scene on its own; a failed one is named and cleaned up here, and the others go on.
+    pipeline::ParallelFor(names.size(), r.jobs, [&](std::size_t k) {
+      try {
+        const pipeline::SceneInput in = pipeline::FromNuScenes(data, names[k]);
+        FusionRequest q;
+        q.radar = &in;
+        q.lidar = &lidar[k];
+        q.config = r.config;
+        q.config_model = r.config_model;
+        q.sensor_models = r.sensor_models;
+        q.sync = r.sync;
+        q.points = r.points;
+        q.out_root = root;
+        if (r.on_progress)
+          q.on_progress = [&, k](std::size_t done, std::size_t total) { r.on_progress(names[k], done, total); };
+        SceneFusion f = FuseScene(q);
+        const fs::path dir = root / "parmg_fusion" / names[k];
+        std::error_code made;  // this thread's
+        fs::create_directories(dir, made);
+        WriteFileAtomically(dir / "alignment.csv", [&](std::ostream& o) { o << AlignmentCsv(f); });
+        pictures[k] = Pictures(f, lidar[k], root, r);
+        double dt_max = 0.0, offset_max = 0.0;
+        for (const FrameAlignment& a : f.frames) {
+          dt_max = std::max(dt_max, std::abs(a.nearest_dt_ms));
+          offset_max = std::max(offset_max, a.nearest_offset_m);
         }
+        say(fmt::format(
+            "scene {}: {} LiDAR sweeps fused with {} radar scans ({} sync), {:.0f} sweeps/s; the "
+            "nearest rule would be off by up to {:.0f} ms, {:.2f} m",
+            names[k], f.frames.size(), f.radar_scans, SyncName(r.sync),
+            f.timings.total > 0 ? static_cast<double>(f.frames.size()) / f.timings.total : 0.0, dt_max, offset_max));
+        fused[k] = std::move(f);
+      } catch (const std::exception& e) {
+        errors[k] = staged.AtFinalPlace(e.what());
+        // What it wrote goes (its sweeps, alignment.csv, pictures): a loader must not read half a
+        // scene fused. If that fails, nothing is published (below).
+        std::error_code rm;
+        for (const NuScenesSweep& s : lidar[k]) {
+          if (!fs::remove(root / s.filename, rm) && rm && !cleanup_failed.exchange(true)) {
+            cleanup_error = (root / s.filename).string() + ": cannot remove a failed scene's sweep: " + rm.message();
+          }
+        }
+        fs::remove_all(root / "parmg_fusion" / names[k], rm);
+        say(fmt::format("parmg: error: scene {}: {}", names[k], errors[k]));
       }
-    };
-    std::vector<std::thread> threads;
-    const int n = std::min<int>(std::max(1, r.jobs), static_cast<int>(names.size()));
-    for (int t = 1; t < n; ++t) threads.emplace_back(worker);
-    worker();
-    for (std::thread& t : threads) t.join();
+    });
     if (cleanup_failed) throw InputError(cleanup_error);
 
     Json doc;

@@ -2,11 +2,7 @@
 #include "parmg/pipeline/calibrate.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
-#include <mutex>
-#include <thread>
 
 #include <fmt/format.h>
 #include <opencv2/core.hpp>
@@ -14,6 +10,7 @@
 
 #include "parmg/core/error.hpp"
 #include "parmg/model/model_helpers.hpp"
+#include "parmg/pipeline/parallel.hpp"
 
 namespace parmg::pipeline {
 namespace {
@@ -23,30 +20,17 @@ std::vector<AccuracyMetrics> ScoreScenes(const ConfigFile& config, const std::ve
                                          int jobs) {
   const std::shared_ptr<const SensorModel> model = MakeSensorModel(config.model);  // one thread: see map_command
   std::vector<AccuracyMetrics> out(scenes.size());
-  std::atomic<std::size_t> next{0};
-  std::mutex mutex;
-  std::exception_ptr error;
-  auto worker = [&] {
-    for (std::size_t k = next++; k < scenes.size(); k = next++) {
-      try {
+  ParallelFor(
+      scenes.size(), jobs,
+      [&](std::size_t k) {
         SceneRunOptions run;
         run.scores_only = true;
         SceneExtras extras;
         extras.lidar_reference = scenes[k].lidar;
         const SceneSummary s = RunScene(scenes[k].input, config, model, "unused", run, extras);
         out[k] = s.accuracy ? s.accuracy->mean_over_frames : AccuracyMetrics{};
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int t = 1; t < std::min<int>(std::max(1, jobs), static_cast<int>(scenes.size())); ++t)
-    threads.emplace_back(worker);
-  worker();
-  for (std::thread& t : threads) t.join();
-  if (error) std::rethrow_exception(error);
+      },
+      OnError::kFinishAll);
   return out;
 }
 

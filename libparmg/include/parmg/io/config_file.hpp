@@ -90,7 +90,14 @@ const std::vector<MountKey>& MountKeys();
 /// and the sensor model's params as given (`sensor_model.params`).
 nlohmann::ordered_json EffectiveConfigJson(const ConfigFile& config);
 
-/// Parses a YAML config. Every key is optional; an unknown key is an InputError naming the file,
+/// The folder of the presets (nuscenes.yaml, thesis.yaml, ...): `../share/parmg/config` next to
+/// the running executable when it holds nuscenes.yaml (an installed parmg), else the source tree's
+/// `config/`.
+std::filesystem::path ConfigPresetDir();
+
+/// Parses a YAML config. `extends: BASE` names a file next to this one (".yaml" optional) or,
+/// when there is none and BASE is a bare name, a preset of ConfigPresetDir(), as `--config` does.
+/// Every key is optional; an unknown key is an InputError naming the file,
 /// the key and the closest valid key; a bad value names the file, the key and the value.
 ConfigFile LoadConfigFile(const std::filesystem::path& path);
 
