@@ -1,7 +1,10 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# Modules and the dependency rule (docs/architecture.md): core <- model <- mapping <- io.
-# Heavy libraries (PCL and friends) are private to io, so nothing that includes a public header
-# pays for them. Plugins see only parmg::model_api (headers of core types and the model ABI).
+# Modules and the dependency rule (docs/architecture.md): core <- model <- mapping <- io <- sim,
+# pipeline <- lidar; study on core alone. The heavy libraries are private to the module that uses
+# them, so nothing that includes a public header pays for them: PCL, MRPT, OctoMap, OpenCV,
+# yaml-cpp and libdeflate to io; MRPT's system and OpenCV's core to pipeline (calibrate's
+# simplex); PCL's common to lidar; OpenCV to study. Plugins see only parmg::model_api (headers of
+# core types and the model ABI).
 
 add_library(parmg_model_api INTERFACE)
 add_library(parmg::model_api ALIAS parmg_model_api)
