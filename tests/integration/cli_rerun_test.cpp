@@ -41,6 +41,16 @@ std::vector<fs::path> Hidden(const fs::path& dir) {
   return out;
 }
 
+// Whether 'dir' holds a staging folder now (a top-level name with a leading dot), read while a run
+// renames them: no error stops the look (a folder gone mid-read counts as not there).
+bool StagingNow(const fs::path& dir) {
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->path().filename().string().front() == '.') return true;
+  }
+  return false;
+}
+
 std::size_t Lines(const std::string& text, const std::string& containing) {
   std::size_t n = 0;
   std::istringstream in(text);
@@ -135,12 +145,13 @@ pid_t SpawnParmg(const std::vector<std::string>& args) {
 
 // The scene folders in place. A staging folder (hidden) holds its summary.json a moment before it
 // is renamed into place, so it does not count: a kill in that moment leaves the scene undone.
-std::size_t Published(const fs::path& out) {
+std::size_t Published(const fs::path& out) {  // read while a run renames folders: no error stops it
   std::size_t n = 0;
   std::error_code ec;
-  for (const auto& e : fs::directory_iterator(out, ec)) {
-    const bool hidden = e.path().filename().string().rfind(".", 0) == 0;
-    n += !hidden && fs::exists(e.path() / "summary.json") ? 1 : 0;
+  for (fs::directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec)) {
+    const bool hidden = it->path().filename().string().rfind(".", 0) == 0;
+    std::error_code exists;
+    n += !hidden && fs::exists(it->path() / "summary.json", exists) ? 1 : 0;
   }
   return n;
 }
@@ -162,12 +173,16 @@ TEST_F(CliRerun, AKilledRunResumesToTheBytesOfAnUninterruptedOne) {
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   ASSERT_EQ(Published(tmp_ / "clean"), 4U);
 
-  // Killed as soon as the first scene is in place: the others are part-way.
+  // Killed as soon as the first scene is in place and another is being written: the others are
+  // part-way. (Both conditions: the scenes are equally long, so the two workers publish almost
+  // together, and between a scene's publication and the next one's staging folder there is a gap
+  // that a loaded machine widens; a kill there would leave nothing part-way.)
   const fs::path out = tmp_ / "killed";
   const pid_t pid = SpawnParmg(with_out(out));
   ASSERT_GT(pid, 0);
   const auto deadline = std::chrono::steady_clock::now() + 120s;
-  while (Published(out) == 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(2ms);
+  while (!(Published(out) > 0 && StagingNow(out)) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(1ms);
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
   ASSERT_EQ(waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFSIGNALED(status));
