@@ -27,7 +27,7 @@ std::string DefaultConfig() {
 std::string ResolveConfig(const std::string& name_or_path) {
   std::error_code ec;
   if (std::filesystem::exists(name_or_path, ec) || name_or_path.find('/') != std::string::npos) return name_or_path;
-  const std::filesystem::path preset = std::filesystem::path(ConfigDir()) / (name_or_path + ".yaml");
+  const std::filesystem::path preset = PresetPath(name_or_path);
   if (std::filesystem::exists(preset, ec)) return preset.string();
   throw InputError("--config " + name_or_path + ": no such config file, nor a preset " + preset.string());
 }

@@ -202,8 +202,7 @@ YAML::Node LoadWithBase(const fs::path& path, int depth) {
   if (!fs::is_regular_file(base, ec) && base.extension() != ".yaml") base += ".yaml";
   // A bare name with no file beside this one: the preset of that name, as --config finds it.
   if (!fs::is_regular_file(base, ec) && name.find('/') == std::string::npos) {
-    fs::path preset = ConfigPresetDir() / name;
-    if (preset.extension() != ".yaml") preset += ".yaml";
+    const fs::path preset = PresetPath(fs::path(name).extension() == ".yaml" ? fs::path(name).stem().string() : name);
     if (fs::is_regular_file(preset, ec)) base = preset;
   }
   if (!fs::is_regular_file(base, ec))
@@ -237,6 +236,10 @@ fs::path ConfigPresetDir() {
     if (fs::is_regular_file(installed / "nuscenes.yaml", ec)) return installed;
   }
   return PARMG_CONFIG_DIR;
+}
+
+fs::path PresetPath(const std::string& name) {
+  return ConfigPresetDir() / (name + ".yaml");
 }
 
 ConfigFile LoadConfigFile(const fs::path& path) {

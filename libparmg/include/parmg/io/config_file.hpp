@@ -95,6 +95,9 @@ nlohmann::ordered_json EffectiveConfigJson(const ConfigFile& config);
 /// `config/`.
 std::filesystem::path ConfigPresetDir();
 
+/// The preset called 'name' ("nuscenes"): ConfigPresetDir()/name.yaml, whether it exists or not.
+std::filesystem::path PresetPath(const std::string& name);
+
 /// Parses a YAML config. `extends: BASE` names a file next to this one (".yaml" optional) or,
 /// when there is none and BASE is a bare name, a preset of ConfigPresetDir(), as `--config` does.
 /// Every key is optional; an unknown key is an InputError naming the file,
